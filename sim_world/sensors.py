@@ -1,0 +1,94 @@
+"""Range sensors: three cones on the robot's rim read by ray casting (REP 117 values).
+
+The paper's robot carries three infrared range sensors, front, left and right, whose readings
+feed both the potential field and the fuzzy controller (Fig. 8, Fig. 9). Here each sensor is a
+cone of half-angle ``fov / 2`` mounted on the rim of the disc at ``mount_angle`` in ``base_link``;
+its origin is the rim point ``(x, y) + R (cos(yaw + a), sin(yaw + a))``. ``rays`` rays spread
+evenly across the cone (both edges included) are cast against every obstacle and the nearest
+return is the reading, measured from the rim. REP 117: ``+inf`` when nothing lies within
+``max_range``, ``-inf`` when the return is closer than ``min_range``. The value is rounded to
+float32, the wire type of ``sensor_msgs/Range``.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from sim_world import geometry
+
+
+@dataclass(frozen=True)
+class RangeSensorParams:
+    """One range cone: name, mount angle in ``base_link`` (rad), width, range limits, rays."""
+
+    name: str
+    mount_angle: float = 0.0
+    fov: float = math.pi / 3.0
+    min_range: float = 0.02
+    max_range: float = 3.0
+    rays: int = 9
+
+    def __post_init__(self):
+        """Refuse impossible parameters."""
+        if not 0.0 <= self.fov <= 2.0 * math.pi:
+            raise ValueError(f'RangeSensorParams.fov: expected 0..2 pi, got {self.fov!r}')
+        if not 0.0 <= self.min_range < self.max_range:
+            raise ValueError('RangeSensorParams: expected 0 <= min_range < max_range, got '
+                             f'{self.min_range!r}, {self.max_range!r}')
+        if not (isinstance(self.rays, int) and self.rays >= 1):
+            raise ValueError('RangeSensorParams.rays: expected an integer >= 1, got '
+                             f'{self.rays!r}')
+
+
+def default_sensors():
+    """Return the three default sensors: front (0), left (+pi/3), right (-pi/3)."""
+    return (RangeSensorParams('front', 0.0),
+            RangeSensorParams('left', math.pi / 3.0),
+            RangeSensorParams('right', -math.pi / 3.0))
+
+
+def ray_angles(sensor, yaw):
+    """Return the world-frame angles of the sensor's rays for a robot heading ``yaw``."""
+    centre = yaw + sensor.mount_angle
+    if sensor.rays == 1:
+        return np.array([centre])
+    return centre + np.linspace(-0.5 * sensor.fov, 0.5 * sensor.fov, sensor.rays)
+
+
+def sensor_origin(sensor, robot_pose, robot_radius):
+    """Return the sensor's position: the rim point of the disc in its mount direction."""
+    x, y, yaw = robot_pose
+    heading = yaw + sensor.mount_angle
+    return np.array([x + robot_radius * math.cos(heading), y + robot_radius * math.sin(heading)])
+
+
+def nearest_return(sensor, robot_pose, robot_radius, obstacles_now):
+    """Return the raw nearest ray distance (m, ``inf`` when every ray misses).
+
+    Obstacles whose nearest boundary point is farther from the sensor than ``max_range`` cannot
+    give a reading and are not ray cast (a miss beyond ``max_range`` reads ``inf`` either way).
+    """
+    origin = sensor_origin(sensor, robot_pose, robot_radius)
+    angles = ray_angles(sensor, robot_pose[2])
+    directions = np.column_stack([np.cos(angles), np.sin(angles)])
+    nearest = math.inf
+    for obstacle in obstacles_now:
+        if geometry.signed_distance(origin, obstacle) > sensor.max_range:
+            continue
+        nearest = min(nearest, float(np.min(geometry.ray_distances(origin, directions, obstacle))))
+    return nearest
+
+
+def to_rep117(distance, sensor):
+    """Map a raw distance to the REP 117 reading, rounded to float32."""
+    if distance < sensor.min_range:
+        return -math.inf
+    if distance > sensor.max_range:
+        return math.inf
+    return float(np.float32(distance))
+
+
+def read_range(sensor, robot_pose, robot_radius, obstacles_now):
+    """Return the sensor's reading for the robot at ``robot_pose`` among ``obstacles_now``."""
+    return to_rep117(nearest_return(sensor, robot_pose, robot_radius, obstacles_now), sensor)
