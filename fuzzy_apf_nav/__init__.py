@@ -1,0 +1,1 @@
+"""Fuzzy-Artificial-Potential-Field navigation of a differential-drive robot."""
