@@ -1,0 +1,42 @@
+# fuzzy_apf_nav developer entry points. `make test` and `make demo` set up the venv when needed.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+PYENV_ROOT ?= $(HOME)/.pyenv
+
+# Python 3.12: first on PATH, then pyenv's installed versions.
+PYTHON312 := $(shell command -v python3.12 2>/dev/null | xargs -r -I{} sh -c '{} -c "import sys; assert sys.version_info[:2] == (3, 12)" 2>/dev/null && echo {}')
+ifeq ($(PYTHON312),)
+PYTHON312 := $(lastword $(sort $(wildcard $(PYENV_ROOT)/versions/3.12*/bin/python3.12)))
+endif
+
+.PHONY: setup test demo bench lint clean
+
+setup: $(STAMP)
+
+$(STAMP): requirements.txt setup.py setup.cfg
+	@if [ -z "$(PYTHON312)" ]; then \
+	  echo "error: Python 3.12 not found (the ROS 2 Jazzy wheels need exactly 3.12)." >&2; \
+	  echo "looked for: python3.12 on PATH, then $(PYENV_ROOT)/versions/3.12*/bin/python3.12" >&2; \
+	  exit 1; fi
+	@[ -x $(PY) ] || $(PYTHON312) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@touch $(STAMP)
+
+test: setup
+	$(PY) -m pytest test -q
+
+demo: setup
+	$(VENV)/bin/fuzzy-apf-nav run paper_static
+
+bench: setup
+	$(PY) -m fuzzy_apf_nav.bench
+
+lint: setup
+	$(PY) -m flake8 fuzzy_apf_nav sim_world test setup.py
+	$(PY) -m pydocstyle fuzzy_apf_nav sim_world
+
+clean:
+	rm -rf $(VENV) build install log *.egg-info

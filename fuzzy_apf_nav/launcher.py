@@ -1,0 +1,276 @@
+"""The launcher: one run of a world through the whole ROS graph, recorded and summarised.
+
+Each node runs as its own process on a domain of its own with localhost-only discovery. The
+launcher sends the world's goal, resumes the simulator, waits for the outcome (reached, collided,
+timeout) or a node's death, stops every process, and leaves ``runs/<world>-<stamp>/`` with the
+bag, ``summary.json`` and ``trajectory.png``. Exit status 0 only when the goal was reached.
+"""
+
+import argparse
+import os
+from pathlib import Path
+import random
+import signal
+import subprocess
+import sys
+import time
+
+from fuzzy_apf_nav.resources import config_file
+from sim_world.world import load_world, WorldError
+
+NODES = {
+    # process name: (python module, uses simulated time)
+    'simulator': ('sim_world.simulator_node', False),
+    'planner': ('fuzzy_apf_nav.nodes.planner', True),
+    'fuzzy_controller': ('fuzzy_apf_nav.nodes.fuzzy_controller', True),
+    'pid_controller': ('fuzzy_apf_nav.nodes.pid_controller', True),
+    'recorder': ('fuzzy_apf_nav.nodes.recorder', True),
+}
+#: Subscriptions that must be matched before the first tick: topic -> number of subscribers.
+READY_SUBSCRIBERS = {
+    '/odom': 4, '/range/front': 3, '/range/left': 3, '/range/right': 3,
+    '/apf/desired_velocity': 2, '/cmd_vel': 2, '/joint_states': 2, '/wheel_command': 2,
+    '/goal_pose': 2, '/clock': 4,
+}
+
+
+def pick_domain_id():
+    """Pick a ROS domain for this run: ROS_DOMAIN_ID when set, else a random one in 1..101."""
+    if os.environ.get('ROS_DOMAIN_ID'):
+        return int(os.environ['ROS_DOMAIN_ID'])
+    return random.SystemRandom().randint(1, 101)
+
+
+def run_environment(domain_id, log_dir):
+    """Environment of every child: isolated domain, localhost discovery, logs in the run."""
+    env = dict(os.environ)
+    env.update({
+        'ROS_DOMAIN_ID': str(domain_id),
+        'ROS_AUTOMATIC_DISCOVERY_RANGE': env.get('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST'),
+        'ROS_LOG_DIR': str(log_dir),
+        'PYTHONUNBUFFERED': '1',
+    })
+    return env
+
+
+def make_run_dir(runs_dir, world_name):
+    """Create a new ``<runs_dir>/<world>-<stamp>`` folder; never reuse an existing one."""
+    stamp = time.strftime('%Y%m%d-%H%M%S')
+    for suffix in [''] + [f'-{i}' for i in range(1, 100)]:
+        path = Path(runs_dir) / f'{world_name}-{stamp}{suffix}'
+        try:
+            path.mkdir(parents=True)
+            return path
+        except FileExistsError:
+            continue
+    raise RuntimeError(f'no free run folder for {world_name} in {runs_dir}')
+
+
+class Graph:
+    """The node processes of one run: start them, watch them, stop them all."""
+
+    def __init__(self, env, log_dir):
+        """Keep the environment and the folder for each process's output."""
+        self.env = env
+        self.log_dir = Path(log_dir)
+        self.procs = {}
+
+    def start(self, name, extra_params):
+        """Start node ``name`` with its params file and ``extra_params`` (-p key:=value)."""
+        module, sim_time = NODES[name]
+        cmd = [sys.executable, '-m', module, '--ros-args',
+               '--params-file', str(config_file(name)),
+               '-p', f'use_sim_time:={str(sim_time).lower()}']
+        for key, value in extra_params.items():
+            cmd += ['-p', f'{key}:={value}']
+        out = open(self.log_dir / f'{name}.log', 'wb')
+        self.procs[name] = (subprocess.Popen(cmd, env=self.env, stdout=out,
+                                             stderr=subprocess.STDOUT), out)
+
+    def dead(self):
+        """(name, exit code) of the first process that ended, else None."""
+        for name, (proc, _) in self.procs.items():
+            code = proc.poll()
+            if code is not None:
+                return name, code
+        return None
+
+    def stop(self, names=None, timeout=5.0):
+        """SIGINT the processes, then SIGTERM and SIGKILL the ones that do not end; reap all."""
+        names = list(self.procs) if names is None else names
+        procs = [self.procs[n][0] for n in names if n in self.procs]
+        for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 2.0),
+                          (signal.SIGKILL, 2.0)):
+            alive = [p for p in procs if p.poll() is None]
+            if not alive:
+                break
+            for proc in alive:
+                proc.send_signal(sig)
+            deadline = time.monotonic() + wait
+            for proc in alive:
+                try:
+                    proc.wait(max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
+        for name in names:
+            if name in self.procs:
+                self.procs[name][1].close()
+
+    def exit_codes(self):
+        """Exit code of every process (None while running)."""
+        return {name: proc.poll() for name, (proc, _) in self.procs.items()}
+
+
+class RunSession:
+    """One run: the graph's processes, an observer node, the outcome and the run folder."""
+
+    def __init__(self, world, args):
+        """Prepare a run of ``world`` with the command-line options ``args``."""
+        self.world = world
+        self.args = args
+        self.status = {}
+        self.interrupted = None
+
+    def on_signal(self, signum, frame):
+        """Ctrl-C or SIGTERM: end the run cleanly, keep the bag."""
+        self.interrupted = signal.Signals(signum).name
+
+    def on_status(self, msg):
+        """Keep the simulator's latest run status (outcome and metrics)."""
+        for status in msg.status:
+            if status.name == 'simulator':
+                self.status = {kv.key: kv.value for kv in status.values}
+                self.status['outcome'] = status.message
+
+    def execute(self):
+        """Run the world; return the process exit code."""
+        started = time.monotonic()
+        run_dir = make_run_dir(self.args.runs_dir, self.world.name)
+        log_dir = run_dir / 'logs'
+        log_dir.mkdir()
+        domain = pick_domain_id()
+        env = run_environment(domain, log_dir)
+        graph = Graph(env, log_dir)
+        previous = {s: signal.signal(s, self.on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        failure = None
+        try:
+            failure = self.drive(graph, env, domain, run_dir)
+        finally:
+            graph.stop(['simulator', 'planner', 'fuzzy_controller', 'pid_controller'])
+            graph.stop(['recorder'], timeout=15.0)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+        summary = self.summarise(run_dir, failure, time.monotonic() - started, domain)
+        print(f"{summary['world']}: {summary['outcome']} in {summary['sim_time_s']} s simulated "
+              f"({summary['wall_time_s']:.1f} s wall), path {summary['path_length_m']} m, "
+              f"min clearance {summary['min_clearance_m']} m, "
+              f"{summary['collisions']} collisions -> {run_dir}")
+        return 0 if summary['outcome'] == 'reached' else 1
+
+    def drive(self, graph, env, domain, run_dir):
+        """Start the nodes, send the goal, wait for the end; return a failure text or None."""
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import PoseStamped
+        from std_srvs.srv import Trigger
+        from fuzzy_apf_nav.nodes.common import LATCHED_QOS, RELIABLE_QOS
+
+        world_file = str(self.world.path) if getattr(self.world, 'path', None) else self.args.world
+        graph.start('recorder', {'output': str(run_dir / 'bag')})
+        sim_params = {'world': world_file, 'start_paused': 'true'}
+        if self.args.realtime is not None:
+            sim_params.update(lockstep='false', real_time_factor=self.args.realtime)
+        graph.start('simulator', sim_params)
+        graph.start('planner', {'goal_tolerance': self.world.goal.tolerance})
+        graph.start('fuzzy_controller', {})
+        graph.start('pid_controller', {})
+
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
+        context = rclpy.Context()
+        rclpy.init(args=[], context=context, domain_id=domain,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        node = rclpy.create_node('navigate', context=context)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        try:
+            node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
+                                     RELIABLE_QOS)
+            goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
+            resume = node.create_client(Trigger, '/sim/resume')
+
+            def wait(predicate, seconds):
+                deadline = time.monotonic() + seconds
+                while time.monotonic() < deadline:
+                    if self.interrupted or graph.dead() or predicate():
+                        return True
+                    executor.spin_once(timeout_sec=0.05)
+                return False
+
+            ready = wait(lambda: all(node.count_subscribers(t) >= n
+                                     for t, n in READY_SUBSCRIBERS.items())
+                         and resume.service_is_ready(), 60.0)
+            failure = self.check(graph)
+            if failure or not ready:
+                return failure or 'the graph did not come up within 60 s'
+            goal = PoseStamped()
+            goal.header.frame_id = 'odom'
+            goal.pose.position.x = float(self.world.goal.x)
+            goal.pose.position.y = float(self.world.goal.y)
+            goal.pose.orientation.w = 1.0
+            goal_pub.publish(goal)
+            wait(lambda: False, 1.0)
+            resume.call_async(Trigger.Request())
+            finished = wait(lambda: self.status.get('outcome', 'running') != 'running',
+                            self.args.wall_timeout)
+            failure = self.check(graph)
+            if not failure and not finished:
+                failure = f'no outcome within {self.args.wall_timeout} s wall time'
+            wait(lambda: False, 1.0)
+            return failure
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)
+
+    def check(self, graph):
+        """Return a failure text for an interruption or a dead node, else None."""
+        if self.interrupted:
+            return f'interrupted by {self.interrupted}'
+        dead = graph.dead()
+        if dead:
+            return f'node {dead[0]} exited with code {dead[1]}'
+        return None
+
+    def summarise(self, run_dir, failure, wall_time, domain):
+        """Write ``summary.json`` and ``trajectory.png``; return the summary."""
+        from fuzzy_apf_nav.summary import run_summary
+        return run_summary(self.world, run_dir, self.status, failure, wall_time,
+                           controller='fuzzy_apf', domain_id=domain)
+
+
+def parse_args(argv=None):
+    """Command line of ``fuzzy-apf-nav run``."""
+    parser = argparse.ArgumentParser(prog='fuzzy-apf-nav run', description=__doc__.split('\n')[0])
+    parser.add_argument('world', help='an installed world name or a world YAML file')
+    parser.add_argument('--runs-dir', default='runs', help='where run folders go (default runs)')
+    parser.add_argument('--realtime', nargs='?', const=1.0, type=float, metavar='FACTOR',
+                        help='real-time mode at FACTOR (default 1.0) instead of lockstep')
+    parser.add_argument('--wall-timeout', type=float, default=600.0,
+                        help='give up after this many wall seconds (default 600)')
+    return parser.parse_args(argv)
+
+
+def main(argv=None):
+    """Run one world through the graph; exit 0 only when the goal was reached."""
+    args = parse_args(argv)
+    try:
+        world = load_world(args.world)
+    except WorldError as error:
+        print(f'error: {error}', file=sys.stderr)
+        return 2
+    return RunSession(world, args).execute()
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,65 @@
+"""The fuzzy collision controller node: follows the APF setpoint, overrides it near obstacles.
+
+Subscribes ``apf/desired_velocity``, ``odom`` and ``range/{front,left,right}``; publishes
+``cmd_vel`` (geometry_msgs/Twist) once per tick, from inputs all stamped with that tick.
+"""
+
+from geometry_msgs.msg import Twist, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import Range
+
+from fuzzy_apf_nav.core.fuzzy import FuzzyParams
+from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, SENSOR_NAMES
+from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
+from fuzzy_apf_nav.nodes.common import StampedInputs
+from fuzzy_apf_nav.nodes.planner import pose_from_odometry
+
+
+class FuzzyController(Node):
+    """Mamdani fuzzy controller of section VII (rules in docs/fuzzy_rules.md)."""
+
+    def __init__(self):
+        """Declare the membership parameters and wire the topics."""
+        super().__init__('fuzzy_controller')
+        params = ParameterSet(self)
+        defaults = FuzzyParams()
+        values = {}
+        for name, value in vars(defaults).items():
+            if isinstance(value, float):
+                values[name] = params.declare(name, value, f'fuzzy set parameter {name}',
+                                              low=-10.0, high=10.0)
+        self.step = CollisionAvoidanceStep(FuzzyParams(**values))
+        self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES)
+        self.pub = self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+        self.create_subscription(Vector3Stamped, 'apf/desired_velocity',
+                                 lambda msg: self.on_input('desired', msg), RELIABLE_QOS)
+        self.create_subscription(Odometry, 'odom',
+                                 lambda msg: self.on_input('odom', msg), RELIABLE_QOS)
+        for name in SENSOR_NAMES:
+            self.create_subscription(Range, f'range/{name}',
+                                     lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
+
+    def on_input(self, name, msg):
+        """Store one input; command when setpoint, odometry and ranges of one tick are in."""
+        self.inputs.put(name, msg, stamp_ns(msg.header))
+        ready = self.inputs.take()
+        if ready is None:
+            return
+        _, latest = ready
+        ranges = {n: latest[n].range for n in SENSOR_NAMES}
+        desired = (latest['desired'].vector.x, latest['desired'].vector.y)
+        yaw = pose_from_odometry(latest['odom'])[2]
+        v, omega = self.step(desired, yaw, ranges)
+        cmd = Twist()
+        cmd.linear.x, cmd.angular.z = v, omega
+        self.pub.publish(cmd)
+
+
+def main(args=None):
+    """Run the fuzzy controller node."""
+    return run(FuzzyController, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,110 @@
+"""The planner node: the APF setpoint (desired heading and speed) toward ``/goal_pose``.
+
+Subscribes ``odom``, ``range/{front,left,right}`` and ``goal_pose``; publishes
+``apf/desired_velocity`` (geometry_msgs/Vector3Stamped in ``odom``: its direction is the desired
+heading, its norm the desired speed) once per tick, stamped with the tick it was computed from.
+"""
+
+import math
+
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import Range
+
+from fuzzy_apf_nav.core.apf import APFParams
+from fuzzy_apf_nav.core.kinematics import yaw_from_quaternion
+from fuzzy_apf_nav.core.navigation import PlannerStep, SENSOR_NAMES
+from fuzzy_apf_nav.nodes.common import (LATCHED_QOS, ParameterSet, RELIABLE_QOS, run,
+                                        SENSOR_QOS, stamp_ns, StampedInputs)
+
+
+def pose_from_odometry(msg):
+    """(x, y, yaw) of a nav_msgs/Odometry."""
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    return p.x, p.y, yaw_from_quaternion(o.x, o.y, o.z, o.w)
+
+
+class Planner(Node):
+    """Artificial potential field planner (classic eq. 1-8 or modified eq. 9-12)."""
+
+    def __init__(self):
+        """Declare the APF parameters and wire the topics."""
+        super().__init__('planner')
+        params = ParameterSet(self)
+        apf = APFParams(
+            variant=params.declare('variant', 'modified_apf',
+                                   'repulsive potential: apf (eq. 4) or modified_apf (eq. 9)',
+                                   choices=('apf', 'modified_apf')),
+            zeta=params.declare('zeta', APFParams.zeta, 'attractive gain zeta (eq. 1)',
+                                low=1e-6, high=1e3),
+            eta=params.declare('eta', APFParams.eta, 'repulsive gain eta (eq. 4, 9)',
+                               low=0.0, high=1e3),
+            d0=params.declare('d0', APFParams.d0, 'obstacle influence distance d0 (m)',
+                              low=1e-3, high=20.0),
+            n=params.declare('n', APFParams.n, 'goal-distance exponent n of eq. 9',
+                             low=1e-3, high=10.0),
+            max_speed=params.declare('max_speed', APFParams.max_speed,
+                                     'highest desired speed (m/s)', low=0.0, high=10.0),
+            min_speed=params.declare('min_speed', APFParams.min_speed,
+                                     'lowest desired speed away from the goal (m/s)',
+                                     low=0.0, high=10.0),
+            slow_radius=params.declare('slow_radius', APFParams.slow_radius,
+                                       'distance to the goal where slowing starts (m)',
+                                       low=0.0, high=50.0),
+        )
+        self.tolerance = params.declare('goal_tolerance', 0.3,
+                                        'distance to the goal counted as reached (m)',
+                                        low=0.01, high=10.0)
+        self.frame = params.declare('odom_frame', 'odom', 'frame of goals and setpoints',
+                                    read_only=True)
+        self.step = PlannerStep(apf)
+        self.goal = None
+        self.inputs = StampedInputs(('odom',) + SENSOR_NAMES)
+        self.pub = self.create_publisher(Vector3Stamped, 'apf/desired_velocity', RELIABLE_QOS)
+        self.create_subscription(Odometry, 'odom', self.on_odom, RELIABLE_QOS)
+        for name in SENSOR_NAMES:
+            self.create_subscription(Range, f'range/{name}',
+                                     lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
+        self.create_subscription(PoseStamped, 'goal_pose', self.on_goal, LATCHED_QOS)
+
+    def on_goal(self, msg):
+        """Take a new goal; refuse non-finite ones and ones in a frame other than odom."""
+        x, y = msg.pose.position.x, msg.pose.position.y
+        if not (math.isfinite(x) and math.isfinite(y)):
+            self.get_logger().error('goal refused: non-finite position')
+            return
+        if msg.header.frame_id not in ('', self.frame):
+            self.get_logger().error(
+                f"goal refused: frame '{msg.header.frame_id}', expected '{self.frame}'")
+            return
+        self.goal = (x, y, self.tolerance)
+        self.get_logger().info(f'goal ({x:.2f}, {y:.2f})')
+
+    def on_odom(self, msg):
+        """Store odometry of a tick."""
+        self.on_input('odom', msg)
+
+    def on_input(self, name, msg):
+        """Store one input; plan when odometry and all ranges of one tick are in."""
+        self.inputs.put(name, msg, stamp_ns(msg.header))
+        ready = self.inputs.take()
+        if ready is None:
+            return
+        _, latest = ready
+        ranges = {n: latest[n].range for n in SENSOR_NAMES}
+        vx, vy = self.step(pose_from_odometry(latest['odom']), ranges, self.goal)
+        out = Vector3Stamped()
+        out.header.stamp = latest['odom'].header.stamp
+        out.header.frame_id = self.frame
+        out.vector.x, out.vector.y = vx, vy
+        self.pub.publish(out)
+
+
+def main(args=None):
+    """Run the planner node."""
+    return run(Planner, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

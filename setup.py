@@ -1,0 +1,44 @@
+"""ament_python package set-up for fuzzy_apf_nav."""
+
+from glob import glob
+
+from setuptools import setup
+
+package_name = 'fuzzy_apf_nav'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=[
+        'fuzzy_apf_nav',
+        'fuzzy_apf_nav.core',
+        'fuzzy_apf_nav.nodes',
+        'sim_world',
+    ],
+    package_data={'sim_world': ['worlds/*.yaml']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/worlds', glob('sim_world/worlds/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='fuzzy_apf_nav maintainers',
+    maintainer_email='maintainers@fuzzy-apf-nav.invalid',
+    description='Fuzzy-Artificial Potential Field navigation for a differential-drive robot.',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest', 'hypothesis']},
+    entry_points={
+        'console_scripts': [
+            'planner = fuzzy_apf_nav.nodes.planner:main',
+            'fuzzy_controller = fuzzy_apf_nav.nodes.fuzzy_controller:main',
+            'pid_controller = fuzzy_apf_nav.nodes.pid_controller:main',
+            'simulator = sim_world.simulator_node:main',
+            'recorder = fuzzy_apf_nav.nodes.recorder:main',
+            'navigate = fuzzy_apf_nav.launcher:main',
+            'fuzzy-apf-nav = fuzzy_apf_nav.cli:main',
+        ],
+    },
+)

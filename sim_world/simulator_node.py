@@ -1,0 +1,240 @@
+"""The simulator node: steps ``sim_world.simulation.Simulation``, speaks its state as topics.
+
+One file, in the spirit of nav2_loopback_sim. The node owns the simulated clock: it publishes
+``/clock`` and every sensor at each control tick. In lockstep mode (the default) it advances to the
+next tick only when the wheel command stamped with the current tick's time has arrived; if that
+takes longer than ``step_timeout`` (wall seconds) it says so and publishes the tick again. In real
+time mode it advances on a wall timer at ``real_time_factor`` times real time, holding the last
+wheel command.
+"""
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState, Range
+from std_srvs.srv import Trigger
+
+from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
+from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
+from sim_world.robot import RobotParams
+from sim_world.sensors import default_sensors
+from sim_world.simulation import Simulation
+from sim_world.world import load_world
+
+WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
+STATUS_LEVEL = {'running': DiagnosticStatus.OK, 'reached': DiagnosticStatus.OK,
+                'timeout': DiagnosticStatus.WARN, 'collided': DiagnosticStatus.ERROR}
+
+
+def time_msg(t_ns):
+    """Return a builtin_interfaces/Time for ``t_ns`` nanoseconds."""
+    msg = ClockMsg().clock
+    msg.sec, msg.nanosec = divmod(int(t_ns), 1_000_000_000)
+    return msg
+
+
+class Simulator(Node):
+    """Publish the robot's clock, odometry, ranges and wheel states; take wheel voltages."""
+
+    def __init__(self):
+        """Load the world and set up topics, services and the stepping timer."""
+        super().__init__('simulator')
+        params = ParameterSet(self)
+        world_arg = params.declare('world', 'paper_static',
+                                   'world to simulate: an installed name or a YAML path',
+                                   read_only=True)
+        self.lockstep = params.declare(
+            'lockstep', True, 'advance only when the wheel command of the current tick arrived',
+            read_only=True)
+        self.real_time_factor = params.declare(
+            'real_time_factor', 1.0, 'simulated seconds per wall second in real-time mode',
+            low=0.01, high=1000.0)
+        control_period = params.declare('control_period', 0.05,
+                                        'seconds between ticks (sensor and control rate)',
+                                        low=0.001, high=1.0, read_only=True)
+        physics_dt = params.declare('physics_dt', 0.005, 'physics integration step (s)',
+                                    low=1e-4, high=0.1, read_only=True)
+        self.step_timeout = params.declare(
+            'step_timeout', 2.0, 'lockstep: wall seconds to wait for a wheel command',
+            low=0.01, high=600.0)
+        paused = params.declare('start_paused', False,
+                                'wait for the resume service before the first tick')
+        self.frame_odom = params.declare('odom_frame', 'odom', 'world-fixed frame',
+                                         read_only=True)
+        self.frame_base = params.declare('base_frame', 'base_link', 'robot body frame',
+                                         read_only=True)
+        self.world = load_world(world_arg)
+        robot = RobotParams(physics_dt=physics_dt)
+        self.sensors = default_sensors()
+        self.sim = Simulation(self.world, robot=robot, sensors=self.sensors,
+                              control_period=control_period)
+        self.period_ns = int(round(control_period * 1e9))
+        self.tick = 0
+        self.paused = paused
+        self.command = (0.0, 0.0)
+        self.waiting_since = None
+        self.published = 0
+        self.republished = 0
+
+        self.pub_clock = self.create_publisher(ClockMsg, '/clock', RELIABLE_QOS)
+        self.pub_odom = self.create_publisher(Odometry, 'odom', RELIABLE_QOS)
+        self.pub_joints = self.create_publisher(JointState, 'joint_states', RELIABLE_QOS)
+        self.pub_status = self.create_publisher(DiagnosticArray, 'sim/status', RELIABLE_QOS)
+        self.pub_ranges = {
+            s.name: self.create_publisher(Range, f'range/{s.name}', SENSOR_QOS)
+            for s in self.sensors}
+        self.create_subscription(JointState, 'wheel_command', self.on_wheel_command,
+                                 RELIABLE_QOS)
+        self.create_service(Trigger, 'sim/pause', self.on_pause)
+        self.create_service(Trigger, 'sim/resume', self.on_resume)
+        self.wall = wall = Clock(clock_type=ClockType.STEADY_TIME)
+        period = 0.01 if self.lockstep else control_period / self.real_time_factor
+        self.timer = self.create_timer(period, self.on_timer, clock=wall)
+        self.status_timer = self.create_timer(0.5, self.publish_status, clock=wall)
+        self.get_logger().info(
+            f"world '{self.world.name}', {'lockstep' if self.lockstep else 'real time'}, "
+            f"{'paused' if paused else 'running'}")
+        if not paused:
+            self.publish_tick()
+
+    @property
+    def now_ns(self):
+        """Return the simulated time of the current tick in nanoseconds."""
+        return self.tick * self.period_ns
+
+    def on_pause(self, request, response):
+        """Stop advancing time."""
+        self.paused = True
+        response.success, response.message = True, 'paused'
+        return response
+
+    def on_resume(self, request, response):
+        """Advance time again; the first resume publishes tick 0."""
+        was_paused = self.paused
+        self.paused = False
+        if was_paused and self.published == 0:
+            self.publish_tick()
+        response.success, response.message = True, 'running'
+        return response
+
+    def on_wheel_command(self, msg):
+        """Take the wheel voltages; in lockstep, advance when they answer the current tick."""
+        try:
+            efforts = dict(zip(msg.name, msg.effort))
+            command = (float(efforts[WHEEL_JOINTS[0]]), float(efforts[WHEEL_JOINTS[1]]))
+        except (KeyError, TypeError, ValueError):
+            self.get_logger().warn('wheel command without both wheel efforts: ignored')
+            return
+        if not all(math.isfinite(u) for u in command):
+            self.get_logger().warn('non-finite wheel command: ignored, wheels held at zero')
+            command = (0.0, 0.0)
+        self.command = command
+        if self.lockstep and not self.paused and stamp_ns(msg.header) == self.now_ns:
+            self.advance()
+
+    def on_timer(self):
+        """Real time: advance one tick. Lockstep: watch for a command that does not come."""
+        if self.paused or self.published == 0 or self.sim.outcome != 'running':
+            return
+        if not self.lockstep:
+            self.advance()
+            return
+        wall = self.wall.now().nanoseconds
+        if self.waiting_since is None:
+            self.waiting_since = wall
+        elif (wall - self.waiting_since) * 1e-9 > self.step_timeout:
+            self.republished += 1
+            self.get_logger().warn(
+                f'lockstep: no wheel command for t={self.now_ns * 1e-9:.3f} s after '
+                f'{self.step_timeout} s; publishing the tick again ({self.republished})')
+            self.publish_tick()
+
+    def advance(self):
+        """Step the physics one control period and publish the new tick."""
+        if self.sim.outcome != 'running':
+            return
+        self.sim.step(*self.command)
+        self.tick += 1
+        self.publish_tick()
+        if self.sim.outcome != 'running':
+            self.get_logger().info(f'outcome: {self.sim.outcome} at t={self.sim.time:.2f} s')
+
+    def publish_tick(self):
+        """Publish clock, joint states, ranges, odometry and status of the current tick."""
+        self.waiting_since = None
+        stamp = time_msg(self.now_ns)
+        clock = ClockMsg()
+        clock.clock = stamp
+        self.pub_clock.publish(clock)
+        self.pub_joints.publish(self.joint_state(stamp))
+        for sensor in self.sensors:
+            self.pub_ranges[sensor.name].publish(self.range_msg(sensor, stamp))
+        self.pub_odom.publish(self.odometry(stamp))
+        self.published += 1
+        self.publish_status()
+
+    def joint_state(self, stamp):
+        """Wheel angles and speeds as sensor_msgs/JointState."""
+        msg = JointState()
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.frame_base
+        msg.name = list(WHEEL_JOINTS)
+        msg.position = [float(a) for a in self.sim.wheel_angles()]
+        msg.velocity = [float(w) for w in self.sim.wheel_speeds()]
+        return msg
+
+    def range_msg(self, sensor, stamp):
+        """One cone's reading as sensor_msgs/Range (REP 117 values)."""
+        msg = Range()
+        msg.header.stamp = stamp
+        msg.header.frame_id = f'range_{sensor.name}'
+        msg.radiation_type = Range.INFRARED
+        msg.field_of_view = float(sensor.fov)
+        msg.min_range = float(sensor.min_range)
+        msg.max_range = float(sensor.max_range)
+        msg.range = float(self.sim.ranges()[sensor.name])
+        return msg
+
+    def odometry(self, stamp):
+        """Pose and body velocity as nav_msgs/Odometry (odom -> base_link)."""
+        x, y, yaw, v, omega = self.sim.odometry()
+        msg = Odometry()
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.frame_odom
+        msg.child_frame_id = self.frame_base
+        msg.pose.pose.position.x = float(x)
+        msg.pose.pose.position.y = float(y)
+        q = quaternion_from_yaw(yaw)
+        o = msg.pose.pose.orientation
+        o.x, o.y, o.z, o.w = (float(c) for c in q)
+        msg.twist.twist.linear.x = float(v)
+        msg.twist.twist.angular.z = float(omega)
+        return msg
+
+    def publish_status(self):
+        """Publish the run status: outcome and metrics so far, in simulated time."""
+        metrics = self.sim.metrics()
+        status = DiagnosticStatus(name='simulator', hardware_id=self.world.name)
+        status.level = STATUS_LEVEL.get(metrics['outcome'], DiagnosticStatus.WARN)
+        status.message = metrics['outcome']
+        values = dict(metrics)
+        values['ticks_published'] = self.published
+        values['ticks_republished'] = self.republished
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        msg = DiagnosticArray()
+        msg.header.stamp = time_msg(self.now_ns)
+        msg.status = [status]
+        self.pub_status.publish(msg)
+
+
+def main(args=None):
+    """Run the simulator node."""
+    return run(Simulator, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
