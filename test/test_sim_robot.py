@@ -118,9 +118,18 @@ def test_heading_is_exact_during_the_motor_transient():
     assert robot.yaw == pytest.approx(R * (robot.angle_right - robot.angle_left) / L, abs=1e-12)
 
 
-def test_transient_position_converges_with_dt():
-    """During a transient the arc approximation is second order: 5 ms is close to 0.05 ms."""
-    coarse = run(DiffDriveRobot(), 2.0, 7.0, 1.0, 0.005)
-    fine = run(DiffDriveRobot(), 2.0, 7.0, 1.0, 0.00005)
-    assert math.hypot(coarse.x - fine.x, coarse.y - fine.y) < 1e-5
-    assert coarse.yaw == pytest.approx(fine.yaw, abs=1e-12)
+def test_transient_position_converges_at_second_order():
+    """From straight driving into a turn, v / omega varies: the error shrinks as dt squared."""
+    def cruising():
+        robot = DiffDriveRobot()
+        robot.w_left = robot.w_right = 16.0
+        return robot
+
+    reference = run(cruising(), 2.0, 7.0, 1.0, 0.00005)
+    errors = []
+    for dt in (0.05, 0.005):
+        robot = run(cruising(), 2.0, 7.0, 1.0, dt)
+        errors.append(math.hypot(robot.x - reference.x, robot.y - reference.y))
+        assert robot.yaw == pytest.approx(reference.yaw, abs=1e-12)
+    assert errors[1] < 1e-5
+    assert 50.0 < errors[0] / errors[1] < 200.0
