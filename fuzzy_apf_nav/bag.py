@@ -1,0 +1,284 @@
+"""Write and read rosbag2 folders in MCAP storage, without rclpy.
+
+A run's recording (see the design card, "A run") is a rosbag2 folder: ``metadata.yaml`` beside
+one ``<folder>.mcap`` file. Messages are stored exactly as they travelled, in CDR, so the writer
+takes serialized bytes and never re-encodes them. The MCAP schemas are the ``ros2msg`` text
+definitions of the ROS 2 Jazzy message types (from the rosbags typestore), which is what any
+MCAP reader or Foxglove needs to decode the channels.
+
+Two independent readers are provided so that a bag can be cross-checked:
+
+- :func:`read_bag_rosbags` decodes with rosbags' own CDR deserializer;
+- :func:`read_bag_mcap` decodes with ``mcap`` + ``mcap-ros2-support`` from the schemas embedded
+  in the MCAP file alone.
+
+Offered QoS profiles are kept in the rosbag2 (version 9) form: a list of dictionaries with the
+keys ``history``, ``depth``, ``reliability``, ``durability``, ``deadline``, ``lifespan``,
+``liveliness``, ``liveliness_lease_duration`` and ``avoid_ros_namespace_conventions``;
+:func:`qos_profile_dict` builds one.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+from rosbags.highlevel import AnyReader
+from rosbags.interfaces import Qos
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.metadata import parse_qos
+from rosbags.typesys import get_typestore, Stores
+
+#: The typestore whose message definitions go into the MCAP schemas.
+DEFAULT_STORE = Stores.ROS2_JAZZY
+
+#: rosbag2 metadata format written (the one ROS 2 Jazzy writes).
+BAG_FORMAT_VERSION = 9
+
+#: rmw's "infinite" duration, in nanoseconds (INT64_MAX).
+DURATION_INFINITE_NS = 2**63 - 1
+
+_NS_PER_S = 1_000_000_000
+
+
+class BagError(ValueError):
+    """A bag could not be written or read as asked; the message says why."""
+
+
+def normalize_msgtype(msgtype: str) -> str:
+    """Return the ``pkg/msg/Name`` form of a message type name.
+
+    ``'sensor_msgs/Range'`` and ``'sensor_msgs/msg/Range'`` both give ``'sensor_msgs/msg/Range'``.
+    """
+    parts = str(msgtype).strip().split('/')
+    if len(parts) == 2 and all(parts):
+        return f'{parts[0]}/msg/{parts[1]}'
+    if len(parts) == 3 and all(parts) and parts[1] == 'msg':
+        return '/'.join(parts)
+    raise BagError(f"message type {msgtype!r}: expected 'package/msg/Name'")
+
+
+def _duration_dict(nanoseconds: int) -> dict:
+    """Split a duration in nanoseconds into rosbag2's ``{sec, nsec}``."""
+    nanoseconds = int(nanoseconds)
+    return {'sec': nanoseconds // _NS_PER_S, 'nsec': nanoseconds % _NS_PER_S}
+
+
+def qos_profile_dict(
+    reliability: str = 'reliable',
+    durability: str = 'volatile',
+    depth: int = 10,
+    history: str = 'keep_last',
+    deadline_ns: int = DURATION_INFINITE_NS,
+    lifespan_ns: int = DURATION_INFINITE_NS,
+    liveliness: str = 'automatic',
+    liveliness_lease_duration_ns: int = DURATION_INFINITE_NS,
+    avoid_ros_namespace_conventions: bool = False,
+) -> dict:
+    """Build one offered QoS profile in rosbag2's metadata form (lower-case policy names)."""
+    return {
+        'history': str(history).lower(),
+        'depth': int(depth),
+        'reliability': str(reliability).lower(),
+        'durability': str(durability).lower(),
+        'deadline': _duration_dict(deadline_ns),
+        'lifespan': _duration_dict(lifespan_ns),
+        'liveliness': str(liveliness).lower(),
+        'liveliness_lease_duration': _duration_dict(liveliness_lease_duration_ns),
+        'avoid_ros_namespace_conventions': bool(avoid_ros_namespace_conventions),
+    }
+
+
+def parse_offered_qos(offered_qos) -> list[Qos]:
+    """Turn offered QoS given as YAML text, dictionaries or rosbags ``Qos`` into ``Qos``.
+
+    ``None`` or an empty value means "not known" and gives an empty list. A single dictionary or
+    ``Qos`` is taken as a list of one.
+    """
+    if offered_qos is None or (isinstance(offered_qos, str) and not offered_qos.strip()):
+        return []
+    if isinstance(offered_qos, (dict, Qos)):
+        offered_qos = [offered_qos]
+    if isinstance(offered_qos, str):
+        loaded = yaml.safe_load(offered_qos)
+        if loaded is None:
+            return []
+        offered_qos = loaded if isinstance(loaded, list) else [loaded]
+    items = list(offered_qos)
+    if all(isinstance(item, Qos) for item in items):
+        return items
+    if not all(isinstance(item, dict) for item in items):
+        raise BagError(f'offered QoS {offered_qos!r}: expected YAML, dictionaries or Qos')
+    try:
+        return parse_qos(items)
+    except (KeyError, TypeError) as exc:
+        raise BagError(f'offered QoS {items!r}: missing or malformed key {exc}') from None
+
+
+class BagWriter:
+    """Write a rosbag2 folder with MCAP storage from raw CDR messages.
+
+    ``BagWriter(path, topics)`` creates the folder at once (it must not exist yet) and
+    registers the topics given as ``{name: (msgtype, offered_qos_or_None)}``; more topics can be
+    added later with :meth:`add_topic`. Use it as a context manager, or call :meth:`close`,
+    which writes the MCAP summary and ``metadata.yaml``.
+    """
+
+    def __init__(self, path, topics: dict | None = None, *, typestore=None):
+        """Create the bag folder at ``path`` and register ``topics``."""
+        self.path = Path(path)
+        self.typestore = typestore if typestore is not None else get_typestore(DEFAULT_STORE)
+        self._writer = Writer(
+            self.path, version=BAG_FORMAT_VERSION, storage_plugin=StoragePlugin.MCAP)
+        self._connections = {}
+        self._counts = {}
+        self._closed = False
+        self._writer.open()
+        for name, (msgtype, offered_qos) in (topics or {}).items():
+            self.add_topic(name, msgtype, offered_qos)
+
+    def __enter__(self):
+        """Return the open writer."""
+        return self
+
+    def __exit__(self, exc_type, exc, traceback):
+        """Finalize the bag, also when the block raised (what was written is kept)."""
+        self.close()
+        return False
+
+    @property
+    def closed(self) -> bool:
+        """Tell whether :meth:`close` has run."""
+        return self._closed
+
+    @property
+    def topics(self) -> dict:
+        """Return the registered topics: ``{name: msgtype}``."""
+        return {name: conn.msgtype for name, conn in self._connections.items()}
+
+    @property
+    def counts(self) -> dict:
+        """Return the messages written so far per topic: ``{name: count}``."""
+        return dict(self._counts)
+
+    def has_topic(self, name: str) -> bool:
+        """Tell whether ``name`` is registered."""
+        return name in self._connections
+
+    def add_topic(self, name: str, msgtype: str, offered_qos=None) -> None:
+        """Register topic ``name`` of type ``msgtype`` with its publishers' offered QoS.
+
+        Adding the same topic again with the same type does nothing; with another type it is
+        refused (one topic, one type).
+        """
+        self._check_open()
+        msgtype = normalize_msgtype(msgtype)
+        if name in self._connections:
+            known = self._connections[name].msgtype
+            if known != msgtype:
+                raise BagError(f'topic {name}: already registered as {known}, not {msgtype}')
+            return
+        if msgtype not in self.typestore.fielddefs:
+            raise BagError(f'topic {name}: type {msgtype} is unknown to the typestore')
+        self._connections[name] = self._writer.add_connection(
+            name, msgtype, typestore=self.typestore,
+            offered_qos_profiles=parse_offered_qos(offered_qos))
+        self._counts[name] = 0
+
+    def write(self, topic: str, timestamp_ns: int, cdr_bytes) -> None:
+        """Write one serialized message of ``topic`` received at ``timestamp_ns`` (bytes as is)."""
+        self._check_open()
+        if topic not in self._connections:
+            raise BagError(f'topic {topic}: not registered, call add_topic first')
+        timestamp_ns = int(timestamp_ns)
+        if timestamp_ns < 0:
+            raise BagError(f'topic {topic}: negative timestamp {timestamp_ns} ns')
+        self._writer.write(self._connections[topic], timestamp_ns, bytes(cdr_bytes))
+        self._counts[topic] += 1
+
+    def close(self) -> None:
+        """Finalize the MCAP file and write ``metadata.yaml``; calling it again does nothing."""
+        if self._closed:
+            return
+        self._closed = True
+        if not any(self._counts.values()):
+            # An empty bag starts at 0 rather than at rosbags' "no message yet" sentinel.
+            self._writer.min_timestamp = 0
+        self._writer.close()
+
+    def _check_open(self) -> None:
+        """Refuse to touch a closed bag."""
+        if self._closed:
+            raise BagError(f'bag {self.path}: already closed')
+
+
+def read_metadata(path) -> dict:
+    """Return the ``rosbag2_bagfile_information`` mapping of the bag folder ``path``."""
+    metadata_path = Path(path) / 'metadata.yaml'
+    if not metadata_path.is_file():
+        raise BagError(f'bag {path}: no metadata.yaml (not a rosbag2 folder, or not finalized)')
+    with metadata_path.open(encoding='utf-8') as stream:
+        document = yaml.safe_load(stream)
+    try:
+        return document['rosbag2_bagfile_information']
+    except (KeyError, TypeError):
+        raise BagError(f'{metadata_path}: no rosbag2_bagfile_information key') from None
+
+
+def message_counts(path) -> dict:
+    """Return ``{topic: message_count}`` as recorded in the bag's ``metadata.yaml``."""
+    info = read_metadata(path)
+    return {
+        entry['topic_metadata']['name']: int(entry['message_count'])
+        for entry in info.get('topics_with_message_count') or []
+    }
+
+
+def read_bag_rosbags(path, typestore=None) -> dict:
+    """Decode every message with rosbags: ``{topic: [(t_ns, msg), ...]}`` in time order.
+
+    Every registered topic is present, those without messages with an empty list. Types the
+    typestore does not know are taken from the definitions stored in the bag.
+    """
+    store = typestore if typestore is not None else get_typestore(DEFAULT_STORE)
+    with AnyReader([Path(path)], default_typestore=store) as reader:
+        messages = {conn.topic: [] for conn in reader.connections}
+        for conn, timestamp, raw in reader.messages():
+            messages[conn.topic].append((timestamp, reader.deserialize(raw, conn.msgtype)))
+    return messages
+
+
+def _mcap_files(path) -> list[Path]:
+    """List the bag's MCAP files, as named in its metadata (or found in the folder)."""
+    folder = Path(path)
+    try:
+        names = read_metadata(folder).get('relative_file_paths') or []
+    except BagError:
+        names = []
+    files = [folder / name for name in names] or sorted(folder.glob('*.mcap'))
+    if not files:
+        raise BagError(f'bag {path}: no MCAP file')
+    return files
+
+
+def read_bag_mcap(path) -> dict:
+    """Decode every message with ``mcap`` + ``mcap-ros2-support``: ``{topic: [(t_ns, msg)]}``.
+
+    This reader only uses the MCAP files and the schemas inside them (log time order); every
+    channel is present, those without messages with an empty list.
+    """
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    messages = {}
+    for mcap_path in _mcap_files(path):
+        with mcap_path.open('rb') as stream:
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            summary = reader.get_summary()
+            if summary is not None:
+                for channel in summary.channels.values():
+                    messages.setdefault(channel.topic, [])
+            for _schema, channel, message, decoded in reader.iter_decoded_messages(
+                    log_time_order=True):
+                messages.setdefault(channel.topic, []).append((message.log_time, decoded))
+    return messages

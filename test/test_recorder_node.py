@@ -1,0 +1,232 @@
+"""The recorder node in its own process: what the graph publishes is what the bag holds.
+
+The test process publishes on an isolated domain a sensor-QoS (best effort) Range topic, a
+reliable Twist topic and ``/clock``. Messages sent before any clock must be written at the first
+clock's time; later ones at the clock's current value, exactly (sim time does not interpolate).
+SIGINT and SIGTERM must both finalize the bag and exit 0.
+"""
+
+import math
+import signal
+
+import pytest
+import yaml
+
+from fuzzy_apf_nav.bag import message_counts, read_bag_mcap, read_bag_rosbags, read_metadata
+from fuzzy_apf_nav.nodes.recorder import RecorderConfigError, resolve_topic_types
+from ros_helpers import ManagedProcess, release_domain_id, reserve_domain_id, ros_env, RosTestNode
+
+RECORDER = 'fuzzy_apf_nav.nodes.recorder'
+N_BEFORE_CLOCK = 3      # sent while ROS time is still 0
+N_AT_FIRST_CLOCK = 7    # sent after /clock = T1
+N_AT_SECOND_CLOCK = 10  # sent after /clock = T2
+N = N_BEFORE_CLOCK + N_AT_FIRST_CLOCK + N_AT_SECOND_CLOCK
+T1_NS = 100 * 10**9
+T2_NS = 200 * 10**9 + 5 * 10**8
+
+
+@pytest.fixture
+def domain_id():
+    """Reserve a ROS domain for this test."""
+    reserved = reserve_domain_id()
+    yield reserved
+    release_domain_id(reserved)
+
+
+def _range_value(index: int) -> float:
+    """Return the range sent as message ``index`` (every fifth one is REP 117 +inf)."""
+    return math.inf if index % 5 == 4 else 0.25 * index
+
+
+def _publish_run(ros, recorder):
+    """Publish the three phases from the test node; return once all are sent."""
+    from geometry_msgs.msg import Twist
+    from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Range
+
+    node = ros.node
+    clock_pub = node.create_publisher(
+        Clock, '/clock', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    range_pub = node.create_publisher(Range, '/range/front', qos_profile_sensor_data)
+    twist_pub = node.create_publisher(
+        Twist, '/cmd_vel', QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+    publishers = (clock_pub, range_pub, twist_pub)
+    matched = ros.spin_until(
+        lambda: all(pub.get_subscription_count() >= 1 for pub in publishers)
+        or not recorder.is_running(), timeout_sec=20.0)
+    assert matched and recorder.is_running(), recorder.output()
+
+    def send_clock(stamp_ns):
+        message = Clock()
+        message.clock.sec, message.clock.nanosec = divmod(stamp_ns, 10**9)
+        clock_pub.publish(message)
+        ros.spin_for(0.3)
+
+    def send_messages(indices):
+        for index in indices:
+            range_msg = Range()
+            range_msg.header.frame_id = 'range_front'
+            range_msg.min_range, range_msg.max_range = 0.02, 3.0
+            range_msg.range = _range_value(index)
+            range_pub.publish(range_msg)
+            twist_msg = Twist()
+            twist_msg.linear.x = float(index)
+            twist_msg.angular.z = -0.5 * index
+            twist_pub.publish(twist_msg)
+            ros.spin_for(0.005)
+        ros.spin_for(0.3)
+
+    send_messages(range(N_BEFORE_CLOCK))
+    send_clock(T1_NS)
+    send_messages(range(N_BEFORE_CLOCK, N_BEFORE_CLOCK + N_AT_FIRST_CLOCK))
+    send_clock(T2_NS)
+    send_messages(range(N_BEFORE_CLOCK + N_AT_FIRST_CLOCK, N))
+    ros.spin_for(0.2)
+
+
+def _expected_stamp(index: int) -> int:
+    """Return the sim time at which message ``index`` must have been recorded."""
+    return T1_NS if index < N_BEFORE_CLOCK + N_AT_FIRST_CLOCK else T2_NS
+
+
+@pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM],
+                         ids=['SIGINT', 'SIGTERM'])
+def test_recorder_writes_exactly_what_was_published(tmp_path, domain_id, stop_signal):
+    """N messages of each type, stamped with sim time, and a finalized bag on either signal."""
+    bag_path = tmp_path / 'run' / 'bag'
+    params = {
+        'output': str(bag_path),
+        'topics': ['/range/front', '/cmd_vel'],
+        'topic_types': ['sensor_msgs/msg/Range', 'geometry_msgs/msg/Twist'],
+        'use_sim_time': True,
+    }
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id),
+                              tmp_path / 'recorder.log', params=params)
+    with recorder, RosTestNode(domain_id, 'recorder_test_publisher') as ros:
+        _publish_run(ros, recorder)
+        recorder.send_signal(stop_signal)
+        exit_code = recorder.wait(timeout=20.0)
+        log = recorder.output()
+    assert exit_code == 0, log
+    assert 'finalized' in log, log
+
+    assert message_counts(bag_path) == {'/range/front': N, '/cmd_vel': N}
+    info = read_metadata(bag_path)
+    assert info['message_count'] == 2 * N
+    assert info['starting_time']['nanoseconds_since_epoch'] == T1_NS
+    assert info['duration']['nanoseconds'] == T2_NS - T1_NS
+    offered = {entry['topic_metadata']['name']: entry['topic_metadata']['offered_qos_profiles']
+               for entry in info['topics_with_message_count']}
+    assert [profile['reliability'] for profile in offered['/range/front']] == ['best_effort']
+    assert [profile['reliability'] for profile in offered['/cmd_vel']] == ['reliable']
+
+    expected_stamps = [_expected_stamp(index) for index in range(N)]
+    expected_ranges = [_range_value(index) for index in range(N)]
+    for messages in (read_bag_rosbags(bag_path), read_bag_mcap(bag_path)):
+        ranges = messages['/range/front']
+        twists = messages['/cmd_vel']
+        assert [stamp for stamp, _ in ranges] == expected_stamps
+        assert [stamp for stamp, _ in twists] == expected_stamps
+        # Within one stamp the order of arrival is kept, so values follow the send order.
+        assert [msg.range for _, msg in ranges] == expected_ranges
+        assert all(msg.header.frame_id == 'range_front' for _, msg in ranges)
+        assert [msg.linear.x for _, msg in twists] == [float(i) for i in range(N)]
+        assert [msg.angular.z for _, msg in twists] == [-0.5 * i for i in range(N)]
+
+
+def test_recorder_refuses_an_existing_output(tmp_path, domain_id):
+    """An existing output folder is never overwritten: exit 2 with the reason."""
+    existing = tmp_path / 'taken'
+    existing.mkdir()
+    (existing / 'keep.txt').write_text('mine')
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'refused.log',
+                              params={'output': str(existing)})
+    with recorder:
+        exit_code = recorder.wait(timeout=20.0)
+    assert exit_code == 2, recorder.output()
+    assert 'exists already' in recorder.output()
+    assert sorted(p.name for p in existing.iterdir()) == ['keep.txt']
+
+
+def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
+    """A best-effort /odom still gets recorded; a goal latched before matching is recorded.
+
+    By default /odom is subscribed reliable, which a best-effort publisher cannot serve: the
+    recorder must notice the publisher and re-subscribe best effort. /goal_pose is subscribed
+    transient local, so the one goal published before the recorder matched arrives anyway.
+    Without sim time the stamps are wall-clock times taken while the test ran.
+    """
+    import time
+
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile
+
+    bag_path = tmp_path / 'bag'
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'qos.log',
+                              params={'output': str(bag_path), 'topics': ['/goal_pose', '/odom']})
+    wall_start = time.time_ns()
+    with recorder, RosTestNode(domain_id, 'qos_test_publisher') as ros:
+        goal_pub = ros.node.create_publisher(
+            PoseStamped, '/goal_pose',
+            QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        goal = PoseStamped()
+        goal.header.frame_id = 'odom'
+        goal.pose.position.x, goal.pose.position.y = 6.0, 14.0
+        goal_pub.publish(goal)
+        odom_pub = ros.node.create_publisher(Odometry, '/odom', qos_profile_sensor_data)
+        matched = ros.spin_until(
+            lambda: odom_pub.get_subscription_count() >= 1
+            and goal_pub.get_subscription_count() >= 1, timeout_sec=20.0)
+        assert matched, recorder.output()
+        for index in range(5):
+            odom = Odometry()
+            odom.pose.pose.position.x = 0.1 * index
+            odom_pub.publish(odom)
+            ros.spin_for(0.01)
+        ros.spin_for(0.5)
+        recorder.send_signal(signal.SIGINT)
+        exit_code = recorder.wait(timeout=20.0)
+    wall_end = time.time_ns()
+    assert exit_code == 0, recorder.output()
+    assert 'subscribing with that instead of RELIABLE' in recorder.output()
+    assert message_counts(bag_path) == {'/goal_pose': 1, '/odom': 5}
+    for messages in (read_bag_rosbags(bag_path), read_bag_mcap(bag_path)):
+        [(goal_stamp, goal_msg)] = messages['/goal_pose']
+        assert (goal_msg.pose.position.x, goal_msg.pose.position.y) == (6.0, 14.0)
+        odom_stamps = [stamp for stamp, _ in messages['/odom']]
+        assert [msg.pose.pose.position.x for _, msg in messages['/odom']] == [
+            0.1 * index for index in range(5)]
+        assert odom_stamps == sorted(odom_stamps)
+        assert all(wall_start <= stamp <= wall_end for stamp in [goal_stamp] + odom_stamps)
+
+
+def test_resolve_topic_types_defaults_and_reasons():
+    """Types come parallel to topics, or from the graph's defaults; mistakes are refused."""
+    assert resolve_topic_types(['/odom', '/x'], ['', 'std_msgs/String']) == {
+        '/odom': 'nav_msgs/msg/Odometry', '/x': 'std_msgs/msg/String'}
+    assert resolve_topic_types(['/range/left'], None) == {'/range/left': 'sensor_msgs/msg/Range'}
+    with pytest.raises(RecorderConfigError, match='parallel'):
+        resolve_topic_types(['/odom', '/cmd_vel'], ['nav_msgs/msg/Odometry'])
+    with pytest.raises(RecorderConfigError, match='not a graph topic'):
+        resolve_topic_types(['/unknown'], [])
+    with pytest.raises(RecorderConfigError, match='absolute'):
+        resolve_topic_types(['odom'], [])
+    with pytest.raises(RecorderConfigError, match='duplicate'):
+        resolve_topic_types(['/odom', '/odom'], [])
+
+
+def test_offered_qos_yaml_round_trip():
+    """The rclpy sensor-data profile is written in rosbag2's form (rmw 'default' = 0 s)."""
+    from rclpy.qos import qos_profile_sensor_data
+
+    from fuzzy_apf_nav.nodes.recorder import qos_to_bag_dict
+
+    profile = qos_to_bag_dict(qos_profile_sensor_data)
+    assert yaml.safe_load(yaml.safe_dump(profile)) == {
+        'history': 'keep_last', 'depth': 5, 'reliability': 'best_effort',
+        'durability': 'volatile', 'deadline': {'sec': 0, 'nsec': 0},
+        'lifespan': {'sec': 0, 'nsec': 0}, 'liveliness': 'system_default',
+        'liveliness_lease_duration': {'sec': 0, 'nsec': 0},
+        'avoid_ros_namespace_conventions': False}
