@@ -96,6 +96,20 @@ def closest_point_polygon(point, points):
     return best
 
 
+def bounding_circle(obstacle):
+    """Return ``(x, y, radius)`` of a circle holding the whole shape (for quick lower bounds).
+
+    A circle bounds itself; a polygon is bounded by the circle about its vertex mean through
+    its farthest vertex. ``|p - c| - radius`` never exceeds the distance from ``p`` to the shape.
+    """
+    if is_circle(obstacle):
+        return (obstacle.center[0], obstacle.center[1], obstacle.radius)
+    xs = [point[0] for point in obstacle.points]
+    ys = [point[1] for point in obstacle.points]
+    cx, cy = sum(xs) / len(xs), sum(ys) / len(ys)
+    return (cx, cy, max(math.hypot(x - cx, y - cy) for x, y in zip(xs, ys)))
+
+
 def closest_point(point, obstacle):
     """Return the point of the obstacle's boundary nearest to ``point``."""
     if is_circle(obstacle):

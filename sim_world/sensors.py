@@ -11,6 +11,7 @@ float32, the wire type of ``sensor_msgs/Range``.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 import math
 
 import numpy as np
@@ -48,12 +49,17 @@ def default_sensors():
             RangeSensorParams('right', -math.pi / 3.0))
 
 
+@lru_cache(maxsize=64)
+def _ray_offsets(sensor):
+    """Return the rays' angles relative to the cone's axis: evenly spread, edges included."""
+    if sensor.rays == 1:
+        return np.zeros(1)
+    return np.linspace(-0.5 * sensor.fov, 0.5 * sensor.fov, sensor.rays)
+
+
 def ray_angles(sensor, yaw):
     """Return the world-frame angles of the sensor's rays for a robot heading ``yaw``."""
-    centre = yaw + sensor.mount_angle
-    if sensor.rays == 1:
-        return np.array([centre])
-    return centre + np.linspace(-0.5 * sensor.fov, 0.5 * sensor.fov, sensor.rays)
+    return yaw + sensor.mount_angle + _ray_offsets(sensor)
 
 
 def sensor_origin(sensor, robot_pose, robot_radius):
@@ -66,15 +72,16 @@ def sensor_origin(sensor, robot_pose, robot_radius):
 def nearest_return(sensor, robot_pose, robot_radius, obstacles_now):
     """Return the raw nearest ray distance (m, ``inf`` when every ray misses).
 
-    Obstacles whose nearest boundary point is farther from the sensor than ``max_range`` cannot
-    give a reading and are not ray cast (a miss beyond ``max_range`` reads ``inf`` either way).
+    Obstacles whose bounding circle lies farther from the sensor than ``max_range`` cannot give
+    a reading and are not ray cast (a return beyond ``max_range`` reads ``+inf`` either way).
     """
     origin = sensor_origin(sensor, robot_pose, robot_radius)
     angles = ray_angles(sensor, robot_pose[2])
     directions = np.column_stack([np.cos(angles), np.sin(angles)])
     nearest = math.inf
     for obstacle in obstacles_now:
-        if geometry.signed_distance(origin, obstacle) > sensor.max_range:
+        bx, by, b_radius = geometry.bounding_circle(obstacle)
+        if math.hypot(origin[0] - bx, origin[1] - by) - b_radius > sensor.max_range:
             continue
         nearest = min(nearest, float(np.min(geometry.ray_distances(origin, directions, obstacle))))
     return nearest

@@ -22,7 +22,7 @@ import math
 from sim_world import geometry
 from sim_world.robot import DiffDriveRobot, RobotParams
 from sim_world.sensors import default_sensors, read_range
-from sim_world.world import obstacles_at
+from sim_world.world import motion_position, obstacles_at
 
 RUNNING = 'running'
 REACHED = 'reached'
@@ -54,8 +54,11 @@ class Simulation:
         self.contacts = []
         self.min_clearance = math.inf
         self._in_contact = False
-        self._obstacles = obstacles_at(world.obstacles, 0.0)
+        self._bounding_circles = [geometry.bounding_circle(o) for o in world.obstacles]
         self._moving = any(obstacle.motion is not None for obstacle in world.obstacles)
+        self._offsets = [(0.0, 0.0)] * len(world.obstacles)
+        self._snapshot = None
+        self._move_obstacles()
         self._check_events()
         self.trajectory = [(self.time,) + self.robot.pose()]
 
@@ -74,32 +77,51 @@ class Simulation:
             self.robot.step(u_left, u_right, self.params.physics_dt)
             self.physics_steps += 1
             if self._moving:
-                self._obstacles = obstacles_at(self.world.obstacles, self.time)
+                self._move_obstacles()
             self._check_events()
             if self.outcome != RUNNING:
                 break
         self.trajectory.append((self.time,) + self.robot.pose())
 
+    def _move_obstacles(self):
+        """Store each obstacle's translation ``p(t) - waypoints[0]`` at the current time."""
+        self._snapshot = None
+        for index, obstacle in enumerate(self.world.obstacles):
+            if obstacle.motion is not None:
+                x, y = motion_position(obstacle.motion, self.time)
+                x0, y0 = obstacle.motion.waypoints[0]
+                self._offsets[index] = (x - x0, y - y0)
+
     def _check_events(self):
-        """Update clearance, contacts and the outcome for the current state."""
-        centre = (self.robot.x, self.robot.y)
+        """Update clearance, contacts and the outcome for the current state.
+
+        The distance to a moved obstacle is the distance from the centre moved back by the
+        obstacle's translation to the shape as written. A bounding circle gives a lower bound of
+        that distance; an obstacle whose bound can neither touch the robot nor lower
+        ``min_clearance`` is skipped, so the result is the same as checking every one exactly.
+        """
         radius = self.params.radius
         touching = None
-        for obstacle in self._obstacles:
-            clearance = geometry.signed_distance(centre, obstacle) - radius
+        for obstacle, (bx, by, b_radius), (dx, dy) in zip(
+                self.world.obstacles, self._bounding_circles, self._offsets):
+            local = (self.robot.x - dx, self.robot.y - dy)
+            lower_bound = math.hypot(local[0] - bx, local[1] - by) - b_radius - radius
+            if lower_bound >= 0.0 and lower_bound >= self.min_clearance:
+                continue
+            clearance = geometry.signed_distance(local, obstacle) - radius
             self.min_clearance = min(self.min_clearance, clearance)
             if clearance < 0.0 and touching is None:
-                touching = obstacle
+                contact = geometry.closest_point(local, obstacle)
+                touching = (float(contact[0]) + dx, float(contact[1]) + dy)
         if touching is not None and not self._in_contact:
             self.collisions += 1
-            contact = geometry.closest_point(centre, touching)
-            self.contacts.append((self.time, float(contact[0]), float(contact[1])))
+            self.contacts.append((self.time,) + touching)
             if self.stop_on_collision:
                 self.outcome = COLLIDED
         self._in_contact = touching is not None
         if self.outcome == RUNNING:
             goal = self.world.goal
-            if math.hypot(centre[0] - goal.x, centre[1] - goal.y) <= goal.tolerance:
+            if math.hypot(self.robot.x - goal.x, self.robot.y - goal.y) <= goal.tolerance:
                 self.outcome = REACHED
                 self.time_to_goal = self.time
             elif self.time >= self.world.time_limit - 1e-9:
@@ -125,12 +147,15 @@ class Simulation:
 
     def obstacles_now(self):
         """Return the obstacles as they stand at the current time (snapshots)."""
-        return self._obstacles
+        if self._snapshot is None:
+            self._snapshot = obstacles_at(self.world.obstacles, self.time)
+        return self._snapshot
 
     def ranges(self):
         """Return the current REP 117 readings ``{sensor name: range}`` (front, left, right)."""
         pose = self.robot.pose()
-        return {sensor.name: read_range(sensor, pose, self.params.radius, self._obstacles)
+        obstacles = self.obstacles_now()
+        return {sensor.name: read_range(sensor, pose, self.params.radius, obstacles)
                 for sensor in self.sensors}
 
     @property
