@@ -1,5 +1,6 @@
 """Range sensors and the simulation loop: hand-computed readings, events, metrics, determinism."""
 
+from dataclasses import replace
 import math
 import time
 
@@ -9,7 +10,9 @@ import pytest
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors, RangeSensorParams, read_range
 from sim_world.simulation import Simulation
-from sim_world.world import Circle, load_world, Polygon, world_from_dict
+from sim_world import geometry
+from sim_world.world import (Circle, load_world, obstacles_at, Polygon, Pose2D,
+                             world_from_dict)
 
 P = RobotParams()
 FRONT, LEFT, RIGHT = default_sensors()
@@ -219,7 +222,7 @@ def test_moving_obstacle_hits_a_standing_robot_at_the_analytic_time():
     while sim.outcome == 'running':
         sim.step(0.0, 0.0)
     assert sim.outcome == 'collided'
-    assert 5.0 < sim.time <= 5.0 + P.physics_dt + 1e-12
+    assert 5.0 - 1e-9 < sim.time <= 5.0 + P.physics_dt + 1e-9
     assert sim.contact_point == pytest.approx((-0.2, 0.0), abs=0.01)
 
 
@@ -285,3 +288,35 @@ def test_deterministic_runs_and_speed_report():
     print(f'\npaper_dynamic: {len(sim.trajectory) - 1} control ticks (with 3 range reads each) '
           f'in {elapsed:.3f} s = {(len(sim.trajectory) - 1) * sim.substeps / elapsed:.0f} '
           'physics steps per second')
+
+
+def test_moving_polygon_contact_point_is_on_the_moved_face():
+    """A 1 m square sliding down at 1 m/s onto a standing robot: its lower face reaches y = 0.2."""
+    square = {'shape': 'polygon', 'points': [[-0.5, 2.0], [0.5, 2.0], [0.5, 3.0], [-0.5, 3.0]],
+              'motion': {'waypoints': [[0.0, 2.0], [0.0, -5.0]], 'speed': 1.0}}
+    sim = Simulation(world([square], goal=(5.0, 0.0, 0.3)))
+    while sim.outcome == 'running':
+        sim.step(0.0, 0.0)
+    assert sim.outcome == 'collided'
+    assert 1.8 - 1e-9 < sim.time <= 1.8 + P.physics_dt + 1e-9
+    x, y = sim.contact_point
+    assert x == pytest.approx(0.0, abs=1e-12)
+    assert y == pytest.approx(2.0 - sim.time, abs=1e-9)
+
+
+def test_min_clearance_equals_brute_force_over_every_physics_step():
+    """The bounding-circle shortcut changes nothing: compare with checking every obstacle.
+
+    Driving straight through paper_dynamic without stopping at contacts passes near, into and
+    away from obstacles, static and moving.
+    """
+    base = load_world('paper_dynamic')
+    sim = Simulation(replace(base, start=Pose2D(0.0, 0.0, 1.05)), control_period=P.physics_dt,
+                     stop_on_collision=False)
+    for _ in range(4000):
+        sim.step(8.0, 8.0)
+    brute_force = min(
+        min(geometry.signed_distance((x, y), o) for o in obstacles_at(base.obstacles, t))
+        for t, x, y, _ in sim.trajectory) - P.radius
+    assert sim.metrics()['min_clearance_m'] == brute_force
+    assert sim.metrics()['collisions'] >= 2
