@@ -56,12 +56,17 @@ def _publish_run(ros, recorder):
         lambda: all(pub.get_subscription_count() >= 1 for pub in publishers)
         or not recorder.is_running(), timeout_sec=20.0)
     assert matched and recorder.is_running(), recorder.output()
+    # Best-effort samples are lost until the recorder's reader knows our writer: wait for it.
+    for topic in ('/range/front', '/cmd_vel'):
+        assert recorder.wait_for_output(f'{topic}: 1 publisher(s) matched', 20.0), \
+            recorder.output()
 
     def send_clock(stamp_ns):
         message = Clock()
         message.clock.sec, message.clock.nanosec = divmod(stamp_ns, 10**9)
-        clock_pub.publish(message)
-        ros.spin_for(0.3)
+        for _ in range(3):  # the same time again is harmless, a lost clock would not be
+            clock_pub.publish(message)
+            ros.spin_for(0.1)
 
     def send_messages(indices):
         for index in indices:
@@ -180,6 +185,7 @@ def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
             lambda: odom_pub.get_subscription_count() >= 1
             and goal_pub.get_subscription_count() >= 1, timeout_sec=20.0)
         assert matched, recorder.output()
+        assert recorder.wait_for_output('/odom: 1 publisher(s) matched', 20.0), recorder.output()
         for index in range(5):
             odom = Odometry()
             odom.pose.pose.position.x = 0.1 * index

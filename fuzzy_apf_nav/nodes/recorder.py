@@ -12,7 +12,10 @@ QoS: keep-last ``queue_depth`` everywhere; reliable and volatile, except best ef
 ``transient_local_topics`` (``/goal_pose``, so a latched goal is recorded). A steady-clock timer
 watches the publishers: a subscription whose reliability or durability no publisher can offer
 is re-created with the weaker policy, so a topic is never silently lost to a QoS mismatch. The
-publishers' offered QoS goes into ``metadata.yaml``.
+publishers' offered QoS goes into ``metadata.yaml``. Every change in the publishers matched on a
+topic is logged as ``<topic>: <n> publisher(s) matched``: the recorder's side of discovery is
+then done, which a launcher or a test can wait for before sending best-effort samples (a
+best-effort sample sent before the reader knows the writer is simply lost).
 
 SIGINT and SIGTERM end the recording the same way: in-flight messages are drained, the bag is
 finalized, counts per topic are logged, and the process exits 0.
@@ -25,6 +28,7 @@ import time
 
 import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
@@ -183,6 +187,7 @@ class Recorder(Node):
         self.held_back = []
         self.last_message_wall = time.monotonic()
         self.subscriptions_by_topic = {}
+        self.matched_publishers = {topic: 0 for topic in self.topic_types}
         for topic in self.topic_types:
             self._subscribe(topic)
         self.watch_timer = self.create_timer(
@@ -200,7 +205,14 @@ class Recorder(Node):
         self.subscriptions_by_topic[topic] = self.create_subscription(
             self.message_classes[topic], topic,
             lambda data, topic=topic: self._on_message(topic, data),
-            self.subscription_qos[topic], raw=True)
+            self.subscription_qos[topic], raw=True,
+            event_callbacks=SubscriptionEventCallbacks(
+                matched=lambda status, topic=topic: self._on_matched(topic, status)))
+
+    def _on_matched(self, topic: str, status) -> None:
+        """Log each change in the publishers matched on ``topic`` (a readiness signal)."""
+        self.matched_publishers[topic] = status.current_count
+        self.get_logger().info(f'{topic}: {status.current_count} publisher(s) matched')
 
     def _adapt_qos(self, topic: str) -> None:
         """Weaken the subscription's QoS where a publisher cannot offer it."""
