@@ -28,7 +28,7 @@ NODES = {
 }
 #: Subscriptions that must be matched before the first tick: topic -> number of subscribers.
 READY_SUBSCRIBERS = {
-    '/odom': 4, '/range/front': 3, '/range/left': 3, '/range/right': 3,
+    '/odom': 3, '/range/front': 3, '/range/left': 3, '/range/right': 3,
     '/apf/desired_velocity': 2, '/cmd_vel': 2, '/joint_states': 2, '/wheel_command': 2,
     '/goal_pose': 2, '/clock': 4,
 }
@@ -47,7 +47,7 @@ def run_environment(domain_id, log_dir):
     env.update({
         'ROS_DOMAIN_ID': str(domain_id),
         'ROS_AUTOMATIC_DISCOVERY_RANGE': env.get('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST'),
-        'ROS_LOG_DIR': str(log_dir),
+        'ROS_LOG_DIR': str(Path(log_dir) / 'ros'),
         'PYTHONUNBUFFERED': '1',
     })
     return env
@@ -207,12 +207,19 @@ class RunSession:
                     executor.spin_once(timeout_sec=0.05)
                 return False
 
-            ready = wait(lambda: all(node.count_subscribers(t) >= n
-                                     for t, n in READY_SUBSCRIBERS.items())
-                         and resume.service_is_ready(), 60.0)
+            def missing():
+                lacking = [f'{t} ({node.count_subscribers(t)}/{n} subscribers)'
+                           for t, n in READY_SUBSCRIBERS.items()
+                           if node.count_subscribers(t) < n]
+                if not resume.service_is_ready():
+                    lacking.append('/sim/resume service')
+                return lacking
+
+            ready = wait(lambda: not missing(), 60.0)
             failure = self.check(graph)
             if failure or not ready:
-                return failure or 'the graph did not come up within 60 s'
+                return failure or 'the graph did not come up within 60 s: missing ' + \
+                    ', '.join(missing())
             goal = PoseStamped()
             goal.header.frame_id = 'odom'
             goal.pose.position.x = float(self.world.goal.x)

@@ -1,0 +1,64 @@
+"""The whole navigation loop in one process: simulator, planner, fuzzy controller and PID.
+
+It runs the same steps as the nodes (``fuzzy_apf_nav.core.navigation``) on the same values the
+messages carry, tick by tick as the lockstep graph does:
+
+    tick k: ranges, odometry, wheel speeds of the simulator at t_k
+        -> planner -> desired velocity -> fuzzy controller -> cmd_vel -> PID -> wheel voltages
+        -> the simulator advances to t_{k+1}
+
+Used for fast batch runs, tuning and tests; the ROS graph is the product.
+"""
+
+from dataclasses import dataclass, field
+
+from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw, yaw_from_quaternion
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, PlannerStep, RobotGeometry,
+                                           WheelControlStep)
+from sim_world.robot import RobotParams
+from sim_world.simulation import Simulation
+
+
+@dataclass
+class LoopRecord:
+    """What one in-process run leaves: the metrics and the per-tick trace."""
+
+    metrics: dict
+    poses: list = field(default_factory=list)
+    commands: list = field(default_factory=list)
+
+
+def wire_yaw(yaw):
+    """The yaw as the planner reads it back from the odometry quaternion."""
+    return yaw_from_quaternion(*quaternion_from_yaw(yaw))
+
+
+def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
+              robot=None, max_ticks=None):
+    """Run ``world`` to its outcome in-process; return a :class:`LoopRecord`."""
+    robot = robot or RobotParams()
+    geometry = RobotGeometry(radius=robot.radius, wheel_radius=robot.wheel_radius,
+                             wheel_separation=robot.wheel_separation,
+                             max_speed=robot.max_speed)
+    sim = Simulation(world, robot=robot, control_period=control_period)
+    planner = PlannerStep(apf_params, geometry)
+    avoidance = CollisionAvoidanceStep(fuzzy_params, geometry)
+    wheels = WheelControlStep(control_period, geometry=geometry,
+                              max_voltage=robot.max_voltage, motor_gain=robot.motor_gain)
+    goal = (world.goal.x, world.goal.y, world.goal.tolerance)
+    record = LoopRecord(metrics={})
+    ticks = 0
+    while sim.outcome == 'running' and (max_ticks is None or ticks < max_ticks):
+        x, y, yaw, _, _ = sim.odometry()
+        pose = (x, y, wire_yaw(yaw))
+        ranges = sim.ranges()
+        desired = planner(pose, ranges, goal)
+        cmd = avoidance(desired, pose[2], ranges)
+        voltages = wheels(cmd, sim.wheel_speeds())
+        record.poses.append((sim.time, x, y, yaw))
+        record.commands.append(cmd)
+        sim.step(*voltages)
+        ticks += 1
+    record.poses.append((sim.time,) + tuple(sim.pose()))
+    record.metrics = sim.metrics()
+    return record
