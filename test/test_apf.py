@@ -130,11 +130,13 @@ def test_conic_attraction_is_continuous_at_d_att():
 
 
 @settings(max_examples=150, deadline=None)
-@given(q=point, goal=point, obstacle=point, eta=gain, d0=influence, n=exponent)
-def test_repulsion_points_away_inside_d0(q, goal, obstacle, eta, d0, n):
+@given(q=point, goal=point, eta=gain, d0=influence, n=exponent,
+       bearing=st.floats(-math.pi, math.pi), fraction=st.floats(0.05, 0.99))
+def test_repulsion_points_away_inside_d0(q, goal, eta, d0, n, bearing, fraction):
     """Classic and F_rep1 point away from the obstacle, F_rep2 toward the goal."""
+    distance = max(0.05, fraction * d0)
+    obstacle = (q[0] + distance * math.cos(bearing), q[1] + distance * math.sin(bearing))
     d = math.dist(q, obstacle)
-    assume(0.05 < d < d0 - 1e-3)
     assume(math.dist(q, goal) > 0.05)
     away = (np.asarray(q) - np.asarray(obstacle)) / d
     classic = apf.repulsive_force(q, [obstacle], eta, d0)

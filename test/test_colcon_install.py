@@ -11,11 +11,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
-from ros_helpers import REPO_ROOT, release_domain_id, reserve_domain_id, ros_env
+from ros_helpers import (REPO_ROOT, release_domain_id, reserve_domain_id, ros_env,
+                         RosTestNode)
 
 PACKAGE = 'fuzzy_apf_nav'
 NODE_EXECUTABLES = ['planner', 'fuzzy_controller', 'pid_controller', 'simulator', 'recorder']
@@ -77,7 +77,7 @@ def test_install_layout(install):
 
 @pytest.mark.parametrize('executable', NODE_EXECUTABLES)
 def test_node_executable_starts(install, tmp_path, executable):
-    """Each node resolves, keeps running for two seconds, and exits cleanly on Ctrl-C."""
+    """Each node resolves, joins the graph under its name, and exits cleanly on Ctrl-C."""
     path = resolve(install, executable)
     assert path.is_file() and os.access(path, os.X_OK), path
     domain_id = reserve_domain_id()
@@ -88,8 +88,11 @@ def test_node_executable_starts(install, tmp_path, executable):
     proc = subprocess.Popen(args, env=installed_env(install, tmp_path, domain_id),
                             cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT)
     try:
-        time.sleep(2.0)
-        assert proc.poll() is None, (tmp_path / 'out.log').read_text()
+        with RosTestNode(domain_id) as ros:
+            joined = ros.spin_until(
+                lambda: executable in ros.node.get_node_names() or proc.poll() is not None,
+                60.0)
+        assert joined and proc.poll() is None, (tmp_path / 'out.log').read_text()
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=15) == 0, (tmp_path / 'out.log').read_text()
     finally:
