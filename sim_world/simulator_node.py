@@ -72,8 +72,6 @@ class Simulator(Node):
         self.sensors = default_sensors()
         self.sim = Simulation(self.world, robot=robot, sensors=self.sensors,
                               control_period=control_period)
-        self.period_ns = int(round(control_period * 1e9))
-        self.tick = 0
         self.paused = paused
         self.command = (0.0, 0.0)
         self.waiting_since = None
@@ -103,8 +101,12 @@ class Simulator(Node):
 
     @property
     def now_ns(self):
-        """Return the simulated time of the current tick in nanoseconds."""
-        return self.tick * self.period_ns
+        """Return the simulated time of the current tick in nanoseconds.
+
+        A run ends at the physics step of its event, so the last tick may fall between two
+        control periods.
+        """
+        return int(round(self.sim.time * 1e9))
 
     def on_pause(self, request, response):
         """Stop advancing time."""
@@ -158,7 +160,6 @@ class Simulator(Node):
         if self.sim.outcome != 'running':
             return
         self.sim.step(*self.command)
-        self.tick += 1
         self.publish_tick()
         if self.sim.outcome != 'running':
             self.get_logger().info(f'outcome: {self.sim.outcome} at t={self.sim.time:.2f} s')

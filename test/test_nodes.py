@@ -13,7 +13,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, Range
 
 from fuzzy_apf_nav.nodes.common import LATCHED_QOS, RELIABLE_QOS, SENSOR_QOS
-from ros_helpers import ros_domain, ros_processes, RosTestNode  # noqa: F401
+from ros_helpers import RosTestNode
 
 pytestmark = pytest.mark.ros
 

@@ -29,7 +29,7 @@ class LoopRecord:
 
 
 def wire_yaw(yaw):
-    """The yaw as the planner reads it back from the odometry quaternion."""
+    """Return the yaw as the planner reads it back from the odometry quaternion."""
     return yaw_from_quaternion(*quaternion_from_yaw(yaw))
 
 
