@@ -23,7 +23,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import yaml
-from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.metadata import parse_qos
@@ -240,6 +239,8 @@ def read_bag_rosbags(path, typestore=None) -> dict:
     Every registered topic is present, those without messages with an empty list. Types the
     typestore does not know are taken from the definitions stored in the bag.
     """
+    from rosbags.highlevel import AnyReader
+
     store = typestore if typestore is not None else get_typestore(DEFAULT_STORE)
     with AnyReader([Path(path)], default_typestore=store) as reader:
         messages = {conn.topic: [] for conn in reader.connections}

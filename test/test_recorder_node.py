@@ -3,7 +3,7 @@
 The test process publishes on an isolated domain a sensor-QoS (best effort) Range topic, a
 reliable Twist topic and ``/clock``. Messages sent before any clock must be written at the first
 clock's time; later ones at the clock's current value, exactly (sim time does not interpolate).
-SIGINT and SIGTERM must both finalize the bag and exit 0.
+SIGINT and SIGTERM must both finalize the bag and exit 0; bad parameters are refused.
 """
 
 import math
@@ -95,10 +95,8 @@ def _expected_stamp(index: int) -> int:
     return T1_NS if index < N_BEFORE_CLOCK + N_AT_FIRST_CLOCK else T2_NS
 
 
-@pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM],
-                         ids=['SIGINT', 'SIGTERM'])
-def test_recorder_writes_exactly_what_was_published(tmp_path, domain_id, stop_signal):
-    """N messages of each type, stamped with sim time, and a finalized bag on either signal."""
+def test_recorder_writes_exactly_what_was_published(tmp_path, domain_id):
+    """N messages of each type, stamped with sim time, and a bag finalized on SIGINT."""
     bag_path = tmp_path / 'run' / 'bag'
     params = {
         'output': str(bag_path),
@@ -110,7 +108,7 @@ def test_recorder_writes_exactly_what_was_published(tmp_path, domain_id, stop_si
                               tmp_path / 'recorder.log', params=params)
     with recorder, RosTestNode(domain_id, 'recorder_test_publisher') as ros:
         _publish_run(ros, recorder)
-        recorder.send_signal(stop_signal)
+        recorder.send_signal(signal.SIGINT)
         exit_code = recorder.wait(timeout=20.0)
         log = recorder.output()
     assert exit_code == 0, log
@@ -141,7 +139,7 @@ def test_recorder_writes_exactly_what_was_published(tmp_path, domain_id, stop_si
 
 
 def test_recorder_refuses_an_existing_output(tmp_path, domain_id):
-    """An existing output folder is never overwritten: exit 2 with the reason."""
+    """An existing output folder is never overwritten: the process exits 2 with the reason."""
     existing = tmp_path / 'taken'
     existing.mkdir()
     (existing / 'keep.txt').write_text('mine')
@@ -154,13 +152,34 @@ def test_recorder_refuses_an_existing_output(tmp_path, domain_id):
     assert sorted(p.name for p in existing.iterdir()) == ['keep.txt']
 
 
+@pytest.mark.parametrize('overrides, reason', [
+    ({'output': ''}, 'output: empty'),
+    ({'topics': ['/odom', '/cmd_vel'], 'topic_types': ['nav_msgs/msg/Odometry']}, 'parallel'),
+    ({'topics': ['/x'], 'topic_types': ['no_such_msgs/msg/X']}, 'cannot import no_such_msgs'),
+    ({'topics': ['/x'], 'topic_types': ['std_msgs/msg/NoSuchType']}, 'has no NoSuchType'),
+])
+def test_recorder_refuses_bad_parameters(tmp_path, domain_id, overrides, reason):
+    """Each bad parameter is refused with its reason, before any bag is created."""
+    from rclpy.parameter import Parameter
+
+    from fuzzy_apf_nav.nodes.recorder import Recorder
+
+    params = {'output': str(tmp_path / 'bag'), **overrides}
+    with RosTestNode(domain_id, 'refusal_test') as ros:
+        with pytest.raises(RecorderConfigError, match=reason):
+            Recorder(context=ros.context, parameter_overrides=[
+                Parameter(name, value=value) for name, value in params.items()])
+    assert not (tmp_path / 'bag').exists()
+
+
 def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
     """A best-effort /odom still gets recorded; a goal latched before matching is recorded.
 
     By default /odom is subscribed reliable, which a best-effort publisher cannot serve: the
     recorder must notice the publisher and re-subscribe best effort. /goal_pose is subscribed
     transient local, so the one goal published before the recorder matched arrives anyway.
-    Without sim time the stamps are wall-clock times taken while the test ran.
+    Without sim time the stamps are wall-clock times taken while the test ran. SIGTERM ends
+    the recording like SIGINT: bag finalized, exit 0.
     """
     import time
 
@@ -192,7 +211,7 @@ def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
             odom_pub.publish(odom)
             ros.spin_for(0.01)
         ros.spin_for(0.5)
-        recorder.send_signal(signal.SIGINT)
+        recorder.send_signal(signal.SIGTERM)
         exit_code = recorder.wait(timeout=20.0)
     wall_end = time.time_ns()
     assert exit_code == 0, recorder.output()
@@ -206,6 +225,43 @@ def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
             0.1 * index for index in range(5)]
         assert odom_stamps == sorted(odom_stamps)
         assert all(wall_start <= stamp <= wall_end for stamp in [goal_stamp] + odom_stamps)
+
+
+def test_recorder_keeps_up_with_a_fast_reliable_stream(tmp_path, domain_id):
+    """4000 messages/s for 1 s from a depth-10 reliable publisher are all recorded, in order.
+
+    A keep-last reliable writer overwrites what the reader has not taken after 10 samples, so
+    this holds only if the recorder takes messages faster than they come (rclpy's
+    single-threaded executor managed about 2000 of 5000 here; the events executor all).
+    """
+    import time
+
+    from geometry_msgs.msg import Twist
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    count, rate = 4000, 4000.0
+    bag_path = tmp_path / 'bag'
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'fast.log',
+                              params={'output': str(bag_path), 'topics': ['/cmd_vel']})
+    with recorder, RosTestNode(domain_id, 'fast_test_publisher') as ros:
+        twist_pub = ros.node.create_publisher(
+            Twist, '/cmd_vel', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        assert ros.spin_until(lambda: twist_pub.get_subscription_count() >= 1, 20.0)
+        assert recorder.wait_for_output('/cmd_vel: 1 publisher(s) matched', 20.0)
+        start = time.monotonic()
+        for index in range(count):
+            twist = Twist()
+            twist.linear.x = float(index)
+            twist_pub.publish(twist)
+            while time.monotonic() < start + (index + 1) / rate:
+                pass
+        ros.spin_for(0.5)
+        recorder.send_signal(signal.SIGINT)
+        exit_code = recorder.wait(timeout=20.0)
+    assert exit_code == 0, recorder.output()
+    assert message_counts(bag_path) == {'/cmd_vel': count}
+    twists = read_bag_rosbags(bag_path)['/cmd_vel']
+    assert [msg.linear.x for _, msg in twists] == [float(i) for i in range(count)]
 
 
 def test_resolve_topic_types_defaults_and_reasons():
