@@ -217,6 +217,9 @@ class Recorder(Node):
     def _adapt_qos(self, topic: str) -> None:
         """Weaken the subscription's QoS where a publisher cannot offer it."""
         current = self.subscription_qos[topic]
+        weakest = (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE)
+        if (current.reliability, current.durability) == weakest:
+            return  # already matches any publisher
         publishers = self.get_publishers_info_by_topic(topic)
         reliability, durability = current.reliability, current.durability
         if any(info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
