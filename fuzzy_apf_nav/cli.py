@@ -1,23 +1,46 @@
-"""The umbrella command ``fuzzy-apf-nav``: ``run`` a world through the ROS graph."""
+"""The umbrella command ``fuzzy-apf-nav``: one verb per task, each its own module's ``main``.
 
-import argparse
+    fuzzy-apf-nav run WORLD         one world through the whole ROS graph (the launcher)
+    fuzzy-apf-nav world check|show  validate or draw a world file
+    fuzzy-apf-nav tune-pid          tune the PID gains with particle swarm optimisation
+    fuzzy-apf-nav report RUN        rebuild a run's summary and plots from its bag
+    fuzzy-apf-nav bench             benchmarks
+"""
+
+import importlib
 import sys
+
+#: verb -> (module with a ``main(argv)``, one-line help)
+VERBS = {
+    'run': ('fuzzy_apf_nav.launcher', 'run one world through the whole ROS graph'),
+    'world': ('sim_world.world_cli', 'check or show a world file'),
+    'tune-pid': ('fuzzy_apf_nav.tune_pid', 'tune the PID gains with PSO (paper section VI)'),
+    'report': ('fuzzy_apf_nav.report', "rebuild a run's summary and plots from its bag"),
+    'bench': ('fuzzy_apf_nav.bench', 'benchmarks'),
+}
+
+
+def usage():
+    """Return the help text listing the verbs."""
+    lines = ['usage: fuzzy-apf-nav VERB [options]', '', 'verbs:']
+    lines += [f'  {verb:<10} {text}' for verb, (_, text) in VERBS.items()]
+    lines += ['', "'fuzzy-apf-nav VERB --help' tells more."]
+    return '\n'.join(lines)
 
 
 def main(argv=None):
-    """Dispatch a verb."""
+    """Dispatch to the verb's module; return its exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog='fuzzy-apf-nav', description=__doc__)
-    parser.add_argument('verb', choices=['run'], help='run: one world through the ROS graph')
     if not argv or argv[0] in ('-h', '--help'):
-        parser.print_help()
+        print(usage())
         return 0 if argv else 2
     verb, rest = argv[0], argv[1:]
-    if verb == 'run':
-        from fuzzy_apf_nav.launcher import main as run_main
-        return run_main(rest)
-    parser.parse_args([verb])
-    return 2
+    if verb not in VERBS:
+        print(f"fuzzy-apf-nav: unknown verb '{verb}'\n\n{usage()}", file=sys.stderr)
+        return 2
+    module = importlib.import_module(VERBS[verb][0])
+    code = module.main(rest)
+    return 0 if code is None else code
 
 
 if __name__ == '__main__':

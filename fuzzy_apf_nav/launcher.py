@@ -26,6 +26,12 @@ NODES = {
     'pid_controller': ('fuzzy_apf_nav.nodes.pid_controller', True),
     'recorder': ('fuzzy_apf_nav.nodes.recorder', True),
 }
+#: --controller -> (planner variant, fuzzy_controller mode)
+CONTROLLERS = {
+    'apf': ('apf', 'follow'),                   # classic APF, eq. 1-8, heading follower
+    'modified_apf': ('modified_apf', 'follow'),  # modified repulsion, eq. 9-12
+    'fuzzy_apf': ('modified_apf', 'fuzzy'),      # the paper's method: eq. 9-12 + fuzzy control
+}
 #: Subscriptions that must be matched before the first tick: topic -> number of subscribers.
 READY_SUBSCRIBERS = {
     '/odom': 3, '/range/front': 3, '/range/left': 3, '/range/right': 3,
@@ -182,8 +188,10 @@ class RunSession:
         if self.args.realtime is not None:
             sim_params.update(lockstep='false', real_time_factor=self.args.realtime)
         graph.start('simulator', sim_params)
-        graph.start('planner', {'goal_tolerance': self.world.goal.tolerance})
-        graph.start('fuzzy_controller', {})
+        variant, mode = CONTROLLERS[self.args.controller]
+        graph.start('planner', {'goal_tolerance': self.world.goal.tolerance,
+                                'variant': variant})
+        graph.start('fuzzy_controller', {'mode': mode})
         graph.start('pid_controller', {})
 
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
@@ -253,13 +261,15 @@ class RunSession:
         """Write ``summary.json`` and ``trajectory.png``; return the summary."""
         from fuzzy_apf_nav.summary import run_summary
         return run_summary(self.world, run_dir, self.status, failure, wall_time,
-                           controller='fuzzy_apf', domain_id=domain)
+                           controller=self.args.controller, domain_id=domain)
 
 
 def parse_args(argv=None):
     """Command line of ``fuzzy-apf-nav run``."""
     parser = argparse.ArgumentParser(prog='fuzzy-apf-nav run', description=__doc__.split('\n')[0])
     parser.add_argument('world', help='an installed world name or a world YAML file')
+    parser.add_argument('--controller', default='fuzzy_apf', choices=sorted(CONTROLLERS),
+                        help='navigation method (default fuzzy_apf, the paper\'s)')
     parser.add_argument('--runs-dir', default='runs', help='where run folders go (default runs)')
     parser.add_argument('--realtime', nargs='?', const=1.0, type=float, metavar='FACTOR',
                         help='real-time mode at FACTOR (default 1.0) instead of lockstep')
