@@ -24,7 +24,7 @@ from pathlib import Path
 
 import yaml
 from rosbags.interfaces import Qos
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import parse_qos
 from rosbags.typesys import get_typestore, Stores
 
@@ -114,6 +114,14 @@ def parse_offered_qos(offered_qos) -> list[Qos]:
         raise BagError(f'offered QoS {items!r}: missing or malformed key {exc}') from None
 
 
+#: Chunk compression choices of :class:`BagWriter` (``zstd``: MCAP chunks compressed with zstd,
+#: what ``ros2 bag record --storage-preset-profile zstd_fast`` gives; readers decompress alone).
+COMPRESSIONS = ('none', 'zstd')
+
+#: Bytes of an MCAP message record beside its payload (opcode, length, channel, sequence, times).
+_MESSAGE_RECORD_OVERHEAD = 31
+
+
 class BagWriter:
     """Write a rosbag2 folder with MCAP storage from raw CDR messages.
 
@@ -121,18 +129,50 @@ class BagWriter:
     registers the topics given as ``{name: (msgtype, offered_qos_or_None)}``; more topics can be
     added later with :meth:`add_topic`. Use it as a context manager, or call :meth:`close`,
     which writes the MCAP summary and ``metadata.yaml``.
+
+    Options, as ``ros2 bag record`` has them:
+
+    - ``compression``: ``'none'`` or ``'zstd'`` (MCAP chunk compression, see :data:`COMPRESSIONS`);
+    - ``max_bag_size``: start a new MCAP file once the current one holds this many bytes of
+      messages (uncompressed payload and record headers); 0 never splits by size;
+    - ``max_bag_duration_ns``: start a new file when a message is this much later than the
+      current file's first one; 0 never splits by time;
+    - ``custom_data``: ``{key: text}`` kept in ``metadata.yaml`` (``custom_data``).
+
+    A bag that is never split holds one file, ``<folder>.mcap``. A split bag holds
+    ``<folder>_0.mcap``, ``<folder>_1.mcap``, ... (rosbag2's naming), each a complete MCAP file
+    with every topic known when it was started, and one ``metadata.yaml`` listing them all with
+    per-file start, duration and count. Each file is written in a hidden sub-folder and moved
+    into the bag when it is full, so a reader never sees a half-written split.
     """
 
-    def __init__(self, path, topics: dict | None = None, *, typestore=None):
+    def __init__(self, path, topics: dict | None = None, *, typestore=None,
+                 compression: str = 'none', max_bag_size: int = 0,
+                 max_bag_duration_ns: int = 0, custom_data: dict | None = None):
         """Create the bag folder at ``path`` and register ``topics``."""
         self.path = Path(path)
         self.typestore = typestore if typestore is not None else get_typestore(DEFAULT_STORE)
-        self._writer = Writer(
-            self.path, version=BAG_FORMAT_VERSION, storage_plugin=StoragePlugin.MCAP)
-        self._connections = {}
+        if compression not in COMPRESSIONS:
+            raise BagError(f'compression {compression!r}: expected one of {COMPRESSIONS}')
+        if int(max_bag_size) < 0 or int(max_bag_duration_ns) < 0:
+            raise BagError(f'max_bag_size {max_bag_size}, max_bag_duration_ns '
+                           f'{max_bag_duration_ns}: expected >= 0 (0 = no split)')
+        self.compression = compression
+        self.max_bag_size = int(max_bag_size)
+        self.max_bag_duration_ns = int(max_bag_duration_ns)
+        self.custom_data = {str(k): str(v) for k, v in (custom_data or {}).items()}
+        self._splitting = bool(self.max_bag_size or self.max_bag_duration_ns)
+        self._topics = {}  # name -> (msgtype, [Qos])
         self._counts = {}
         self._closed = False
-        self._writer.open()
+        self._files = []  # metadata of each finished file of a split bag
+        self._split_index = -1
+        if self._splitting:
+            try:
+                self.path.mkdir(parents=True)
+            except FileExistsError:
+                raise BagError(f'{self.path} exists already, not overwriting.') from None
+        self._open_file()
         for name, (msgtype, offered_qos) in (topics or {}).items():
             self.add_topic(name, msgtype, offered_qos)
 
@@ -153,16 +193,21 @@ class BagWriter:
     @property
     def topics(self) -> dict:
         """Return the registered topics: ``{name: msgtype}``."""
-        return {name: conn.msgtype for name, conn in self._connections.items()}
+        return {name: msgtype for name, (msgtype, _) in self._topics.items()}
 
     @property
     def counts(self) -> dict:
         """Return the messages written so far per topic: ``{name: count}``."""
         return dict(self._counts)
 
+    @property
+    def file_count(self) -> int:
+        """Return how many MCAP files the bag has (or will have once closed)."""
+        return self._split_index + 1
+
     def has_topic(self, name: str) -> bool:
         """Tell whether ``name`` is registered."""
-        return name in self._connections
+        return name in self._topics
 
     def add_topic(self, name: str, msgtype: str, offered_qos=None) -> None:
         """Register topic ``name`` of type ``msgtype`` with its publishers' offered QoS.
@@ -172,38 +217,127 @@ class BagWriter:
         """
         self._check_open()
         msgtype = normalize_msgtype(msgtype)
-        if name in self._connections:
-            known = self._connections[name].msgtype
+        if name in self._topics:
+            known = self._topics[name][0]
             if known != msgtype:
                 raise BagError(f'topic {name}: already registered as {known}, not {msgtype}')
             return
         if msgtype not in self.typestore.fielddefs:
             raise BagError(f'topic {name}: type {msgtype} is unknown to the typestore')
-        self._connections[name] = self._writer.add_connection(
-            name, msgtype, typestore=self.typestore,
-            offered_qos_profiles=parse_offered_qos(offered_qos))
+        self._topics[name] = (msgtype, parse_offered_qos(offered_qos))
         self._counts[name] = 0
+        self._connect(name)
 
     def write(self, topic: str, timestamp_ns: int, cdr_bytes) -> None:
         """Write one serialized message of ``topic`` received at ``timestamp_ns`` (bytes as is)."""
         self._check_open()
-        if topic not in self._connections:
+        if topic not in self._topics:
             raise BagError(f'topic {topic}: not registered, call add_topic first')
         timestamp_ns = int(timestamp_ns)
         if timestamp_ns < 0:
             raise BagError(f'topic {topic}: negative timestamp {timestamp_ns} ns')
-        self._writer.write(self._connections[topic], timestamp_ns, bytes(cdr_bytes))
+        data = bytes(cdr_bytes)
+        if self._file_is_full(timestamp_ns):
+            self._finish_file()
+            self._open_file()
+        self._writer.write(self._connections[topic], timestamp_ns, data)
         self._counts[topic] += 1
+        self._file_bytes += len(data) + _MESSAGE_RECORD_OVERHEAD
+        if self._file_start_ns is None:
+            self._file_start_ns = timestamp_ns
 
     def close(self) -> None:
-        """Finalize the MCAP file and write ``metadata.yaml``; calling it again does nothing."""
+        """Finalize the MCAP file(s) and write ``metadata.yaml``; calling it again does nothing."""
         if self._closed:
             return
         self._closed = True
-        if not any(self._counts.values()):
-            # An empty bag starts at 0 rather than at rosbags' "no message yet" sentinel.
+        self._finish_file()
+        if self._splitting:
+            self._write_split_metadata()
+
+    # --- files ----------------------------------------------------------------------------
+    def _file_is_full(self, timestamp_ns: int) -> bool:
+        """Tell whether the next message must go into a new file (split limits reached)."""
+        if not self._splitting or self._file_start_ns is None:
+            return False
+        if self.max_bag_size and self._file_bytes >= self.max_bag_size:
+            return True
+        return bool(self.max_bag_duration_ns
+                    and timestamp_ns - self._file_start_ns >= self.max_bag_duration_ns)
+
+    def _staging_path(self) -> Path:
+        """Return the hidden folder the current file of a split bag is written in."""
+        return self.path / f'.{self.path.name}_{self._split_index}'
+
+    def _open_file(self) -> None:
+        """Start the next MCAP file and register every known topic in it."""
+        self._split_index += 1
+        target = self._staging_path() if self._splitting else self.path
+        self._writer = Writer(target, version=BAG_FORMAT_VERSION,
+                              storage_plugin=StoragePlugin.MCAP)
+        if self.compression == 'zstd':
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        for key, value in self.custom_data.items():
+            self._writer.set_custom_data(key, value)
+        self._writer.open()
+        self._connections = {}
+        self._file_bytes = 0
+        self._file_start_ns = None
+        for name in self._topics:
+            self._connect(name)
+
+    def _connect(self, name: str) -> None:
+        """Register topic ``name`` in the current file."""
+        msgtype, offered_qos = self._topics[name]
+        self._connections[name] = self._writer.add_connection(
+            name, msgtype, typestore=self.typestore, offered_qos_profiles=offered_qos)
+
+    def _finish_file(self) -> None:
+        """Close the current file; in a split bag move it into the bag and keep its metadata."""
+        if self._file_start_ns is None:
+            # An empty file starts at 0 rather than at rosbags' "no message yet" sentinel.
             self._writer.min_timestamp = 0
         self._writer.close()
+        if not self._splitting:
+            return
+        staging = self._staging_path()
+        info = read_metadata(staging)
+        [staged_name] = info['relative_file_paths']
+        final_name = f'{self.path.name}_{self._split_index}.mcap'
+        (staging / staged_name).replace(self.path / final_name)
+        (staging / 'metadata.yaml').unlink()
+        staging.rmdir()
+        info['relative_file_paths'] = [final_name]
+        info['files'][0]['path'] = final_name
+        self._files.append(info)
+
+    def _write_split_metadata(self) -> None:
+        """Write the ``metadata.yaml`` of a split bag: every file, counts summed per topic."""
+        last = self._files[-1]
+        topics = {}
+        for info in self._files:
+            for entry in info['topics_with_message_count']:
+                name = entry['topic_metadata']['name']
+                topics.setdefault(name, {'topic_metadata': entry['topic_metadata'],
+                                         'message_count': 0})
+                topics[name]['message_count'] += int(entry['message_count'])
+        with_messages = [info for info in self._files if info['message_count']]
+        start = min((info['starting_time']['nanoseconds_since_epoch'] for info in with_messages),
+                    default=0)
+        end = max((info['starting_time']['nanoseconds_since_epoch']
+                   + info['duration']['nanoseconds'] for info in with_messages), default=0)
+        document = {'rosbag2_bagfile_information': {
+            **last,
+            'relative_file_paths': [info['relative_file_paths'][0] for info in self._files],
+            'duration': {'nanoseconds': end - start},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': sum(info['message_count'] for info in self._files),
+            'topics_with_message_count': list(topics.values()),
+            'files': [info['files'][0] for info in self._files],
+        }}
+        staged = self.path / 'metadata.yaml.tmp'
+        staged.write_text(yaml.safe_dump(document, sort_keys=False), encoding='utf-8')
+        staged.replace(self.path / 'metadata.yaml')
 
     def _check_open(self) -> None:
         """Refuse to touch a closed bag."""

@@ -234,3 +234,84 @@ def test_reading_a_folder_that_is_not_a_bag(tmp_path):
     """A folder without metadata.yaml is refused with the reason."""
     with pytest.raises(BagError, match='no metadata.yaml'):
         message_counts(tmp_path)
+
+
+def _write_twists(path, count, step_ns, **options):
+    """Write ``count`` Twists (linear.x = index) ``step_ns`` apart; return the writer."""
+    with BagWriter(path, {'/cmd_vel': ('geometry_msgs/msg/Twist', SENSOR_QOS)},
+                   **options) as bag:
+        for index in range(count):
+            twist = Twist()
+            twist.linear.x = float(index)
+            bag.write('/cmd_vel', T0_NS + index * step_ns, serialize_message(twist))
+            if index == count // 2:
+                bag.add_topic('/late', 'std_msgs/msg/String')
+    return bag
+
+
+def _values_in_both_readers(path):
+    """Return the Twist values read by rosbags and by mcap (they must agree)."""
+    got = [[msg.linear.x for _, msg in reader(path)['/cmd_vel']]
+           for reader in (read_bag_rosbags, read_bag_mcap)]
+    assert got[0] == got[1]
+    return got[0]
+
+
+def test_split_by_size_keeps_every_message_and_lists_every_file(tmp_path):
+    """A bag split by size: files named rosbag2's way, counts that add up, one metadata.yaml."""
+    path = tmp_path / 'bag'
+    twist_record = len(serialize_message(Twist())) + 31
+    bag = _write_twists(path, 100, 1_000_000, max_bag_size=10 * twist_record)
+    assert bag.file_count == 10
+    info = read_metadata(path)
+    names = [f'bag_{index}.mcap' for index in range(10)]
+    assert info['relative_file_paths'] == names
+    assert sorted(p.name for p in path.iterdir()) == sorted(names + ['metadata.yaml'])
+    assert [entry['message_count'] for entry in info['files']] == [10] * 10
+    assert [entry['starting_time']['nanoseconds_since_epoch'] for entry in info['files']] == [
+        T0_NS + 10 * index * 1_000_000 for index in range(10)]
+    assert info['message_count'] == 100
+    assert info['starting_time']['nanoseconds_since_epoch'] == T0_NS
+    assert info['duration']['nanoseconds'] == 99 * 1_000_000
+    assert message_counts(path) == {'/cmd_vel': 100, '/late': 0}
+    topics = {entry['topic_metadata']['name']: entry['topic_metadata']
+              for entry in info['topics_with_message_count']}
+    assert topics['/cmd_vel']['offered_qos_profiles'] == SENSOR_QOS
+    assert topics['/cmd_vel']['type_description_hash'].startswith('RIHS01_')
+    assert _values_in_both_readers(path) == [float(i) for i in range(100)]
+    # every file is a complete MCAP on its own; the late topic is in the files after it came
+    with (path / 'bag_9.mcap').open('rb') as stream:
+        summary = make_reader(stream).get_summary()
+    assert {channel.topic for channel in summary.channels.values()} == {'/cmd_vel', '/late'}
+    assert summary.statistics.message_count == 10
+
+
+def test_split_by_duration(tmp_path):
+    """A new file starts when a message is max_bag_duration later than the file's first."""
+    path = tmp_path / 'bag'
+    bag = _write_twists(path, 25, 100_000_000, max_bag_duration_ns=1_000_000_000)
+    assert bag.file_count == 3
+    info = read_metadata(path)
+    assert [entry['message_count'] for entry in info['files']] == [10, 10, 5]
+    assert [entry['duration']['nanoseconds'] for entry in info['files']] == [
+        900_000_000, 900_000_000, 400_000_000]
+    assert _values_in_both_readers(path) == [float(i) for i in range(25)]
+
+
+def test_zstd_chunk_compression_and_custom_data(tmp_path):
+    """zstd compresses the MCAP chunks (both readers decode them); custom data is kept."""
+    plain, packed = tmp_path / 'plain', tmp_path / 'packed'
+    _write_twists(plain, 2000, 1000)
+    _write_twists(packed, 2000, 1000, compression='zstd', custom_data={'world': 'paper_static'})
+    with (packed / 'packed.mcap').open('rb') as stream:
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    assert chunks and {chunk.compression for chunk in chunks} == {'zstd'}
+    assert (packed / 'packed.mcap').stat().st_size < (plain / 'plain.mcap').stat().st_size / 3
+    assert _values_in_both_readers(packed) == [float(i) for i in range(2000)]
+    assert read_metadata(packed)['custom_data'] == {'world': 'paper_static'}
+    assert read_metadata(plain)['custom_data'] is None
+    with pytest.raises(BagError, match='compression'):
+        BagWriter(tmp_path / 'x', compression='lz5')
+    with pytest.raises(BagError, match='>= 0'):
+        BagWriter(tmp_path / 'y', max_bag_size=-1)
+    assert not (tmp_path / 'x').exists() and not (tmp_path / 'y').exists()

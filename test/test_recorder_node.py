@@ -292,3 +292,81 @@ def test_offered_qos_yaml_round_trip():
         'lifespan': {'sec': 0, 'nsec': 0}, 'liveliness': 'system_default',
         'liveliness_lease_duration': {'sec': 0, 'nsec': 0},
         'avoid_ros_namespace_conventions': False}
+
+
+def test_recorder_regex_split_zstd_and_custom_data(tmp_path, domain_id):
+    """Topics picked by regex as they appear, a bag split by size, zstd chunks, custom data.
+
+    /cmd_vel (reliable) and /range/front (best effort) match the regex and must be recorded
+    in full across several files; /other does not match and must be absent. SIGINT finalizes
+    the split bag: one metadata.yaml whose counts equal what was published.
+    """
+    from geometry_msgs.msg import Twist
+    from mcap.reader import make_reader
+    from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Range
+    from std_msgs.msg import String
+
+    count = 300
+    bag_path = tmp_path / 'bag'
+    params = {'output': str(bag_path), 'topics_regex': '^/(cmd_vel|range/front)$',
+              'compression': 'zstd', 'max_bag_size': 4000,
+              'custom_data': ['world=paper_static', 'note=a=b']}
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'regex.log',
+                              params=params)
+    with recorder, RosTestNode(domain_id, 'regex_test_publisher') as ros:
+        twist_pub = ros.node.create_publisher(
+            Twist, '/cmd_vel', QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        range_pub = ros.node.create_publisher(Range, '/range/front', qos_profile_sensor_data)
+        other_pub = ros.node.create_publisher(String, '/other', 10)
+        for topic in ('/cmd_vel', '/range/front'):
+            assert recorder.wait_for_output(f'{topic}: 1 publisher(s) matched', 20.0), \
+                recorder.output()
+        for index in range(count):
+            twist = Twist()
+            twist.linear.x = float(index)
+            twist_pub.publish(twist)
+            reading = Range()
+            reading.range = 0.01 * index
+            range_pub.publish(reading)
+            other_pub.publish(String(data='ignored'))
+            ros.spin_for(0.002)
+        ros.spin_for(0.5)
+        recorder.send_signal(signal.SIGINT)
+        exit_code = recorder.wait(timeout=20.0)
+    assert exit_code == 0, recorder.output()
+    assert message_counts(bag_path) == {'/cmd_vel': count, '/range/front': count}
+    info = read_metadata(bag_path)
+    assert len(info['relative_file_paths']) > 3
+    assert sum(entry['message_count'] for entry in info['files']) == 2 * count
+    assert info['custom_data'] == {'world': 'paper_static', 'note': 'a=b'}
+    offered = {entry['topic_metadata']['name']: entry['topic_metadata']['offered_qos_profiles']
+               for entry in info['topics_with_message_count']}
+    assert [p['reliability'] for p in offered['/range/front']] == ['best_effort']
+    for messages in (read_bag_rosbags(bag_path), read_bag_mcap(bag_path)):
+        assert [msg.linear.x for _, msg in messages['/cmd_vel']] == [
+            float(i) for i in range(count)]
+        assert len(messages['/range/front']) == count
+        assert '/other' not in messages
+    with (bag_path / info['relative_file_paths'][0]).open('rb') as stream:
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    assert {chunk.compression for chunk in chunks} == {'zstd'}
+
+
+@pytest.mark.parametrize('overrides, reason', [
+    ({'topics_regex': '(unclosed'}, 'not a regular expression'),
+    ({'compression': 'lz5'}, 'compression'),
+    ({'custom_data': ['novalue']}, "not 'key=value'"),
+])
+def test_recorder_refuses_bad_bag_options(tmp_path, domain_id, overrides, reason):
+    """Bad regex, compression or custom data is refused with the reason, no bag created."""
+    from rclpy.parameter import Parameter
+
+    from fuzzy_apf_nav.nodes.recorder import Recorder
+
+    params = {'output': str(tmp_path / 'bag'), **overrides}
+    with RosTestNode(domain_id, 'options_refusal_test') as ros:
+        with pytest.raises(RecorderConfigError, match=reason):
+            Recorder(context=ros.context, parameter_overrides=[
+                Parameter(name, value=value) for name, value in params.items()])
+    assert not (tmp_path / 'bag').exists()

@@ -17,11 +17,20 @@ topic is logged as ``<topic>: <n> publisher(s) matched``: the recorder's side of
 then done, which a launcher or a test can wait for before sending best-effort samples (a
 best-effort sample sent before the reader knows the writer is simply lost).
 
+Topics: the exact names of ``topics`` (types from ``topic_types`` or the graph's defaults), or,
+when ``topics_regex`` is set, every topic of the graph whose name the regular expression matches
+(``re.search``, as ``ros2 bag record --regex``; ``.*`` records everything), subscribed as they
+appear with a QoS every publisher seen can serve. Bag options as ``ros2 bag record`` has them:
+``compression`` (``zstd`` MCAP chunks), ``max_bag_size`` (bytes) and ``max_bag_duration``
+(seconds) to split into several files, ``custom_data`` (``key=value`` entries kept in
+``metadata.yaml``; the launcher records the world file there).
+
 SIGINT and SIGTERM end the recording the same way: in-flight messages are drained, the bag is
 finalized, counts per topic are logged, and the process exits 0.
 """
 
 import importlib
+import re
 import signal
 import sys
 import time
@@ -35,9 +44,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-from fuzzy_apf_nav.bag import BagError, BagWriter, normalize_msgtype, qos_profile_dict
+from fuzzy_apf_nav.bag import (
+    BagError, BagWriter, COMPRESSIONS, normalize_msgtype, qos_profile_dict)
 
 #: The graph's topics and their types (design card and architecture page).
 DEFAULT_TOPIC_TYPES = {
@@ -80,6 +90,30 @@ def import_message_class(msgtype: str):
         return getattr(module, name)
     except AttributeError:
         raise RecorderConfigError(f'type {msgtype}: {package}.msg has no {name}') from None
+
+
+def parse_custom_data(entries) -> dict:
+    """Turn ``['key=value', ...]`` into ``{key: value}`` (empty entries are skipped)."""
+    custom = {}
+    for entry in entries or []:
+        if not entry:
+            continue
+        key, sep, value = entry.partition('=')
+        if not sep or not key.strip():
+            raise RecorderConfigError(f"custom_data: {entry!r} is not 'key=value'")
+        custom[key.strip()] = value
+    return custom
+
+
+def compile_topics_regex(pattern: str):
+    """Compile ``topics_regex``; an empty pattern gives None (record the ``topics`` list)."""
+    if not pattern:
+        return None
+    try:
+        return re.compile(pattern)
+    except re.error as exc:
+        raise RecorderConfigError(f'topics_regex: {pattern!r} is not a regular expression '
+                                  f'({exc})') from None
 
 
 def resolve_topic_types(topics, topic_types) -> dict:
@@ -141,6 +175,25 @@ class Recorder(Node):
             read_only=True))
         self.declare_parameter('topics', list(DEFAULT_TOPIC_TYPES), ParameterDescriptor(
             description='exact topic names to record', read_only=True))
+        self.declare_parameter('topics_regex', '', ParameterDescriptor(
+            description="record every graph topic whose name matches this regular expression "
+                        "(re.search; '.*' records all) instead of the 'topics' list; "
+                        "empty: use 'topics'",
+            read_only=True))
+        self.declare_parameter('compression', 'none', ParameterDescriptor(
+            description="MCAP chunk compression, one of: " + ', '.join(COMPRESSIONS),
+            additional_constraints='one of: ' + ', '.join(COMPRESSIONS), read_only=True))
+        self.declare_parameter('max_bag_size', 0, ParameterDescriptor(
+            description='start a new MCAP file after this many bytes of messages; 0: never',
+            integer_range=[IntegerRange(from_value=0, to_value=2**62, step=1)],
+            read_only=True))
+        self.declare_parameter('max_bag_duration', 0.0, ParameterDescriptor(
+            description='start a new MCAP file after this many seconds of recording; 0: never',
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1e9, step=0.0)],
+            read_only=True))
+        self.declare_parameter('custom_data', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+            description="'key=value' entries kept in metadata.yaml custom_data",
+            read_only=True))
         self.declare_parameter('topic_types', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
             description="message types parallel to 'topics', e.g. 'sensor_msgs/msg/Range'; "
                         'unset or empty entries take the graph default of that topic',
@@ -163,24 +216,31 @@ class Recorder(Node):
         output = self.get_parameter('output').value
         if not output:
             raise RecorderConfigError('output: empty, give the bag folder to create')
-        self.topic_types = resolve_topic_types(
-            self.get_parameter('topics').value, self.get_parameter_or('topic_types').value)
+        self.topics_regex = compile_topics_regex(self.get_parameter('topics_regex').value)
+        if self.topics_regex is None:
+            self.topic_types = resolve_topic_types(
+                self.get_parameter('topics').value, self.get_parameter_or('topic_types').value)
+        else:
+            self.topic_types = {}
         self.message_classes = {
             topic: import_message_class(msgtype) for topic, msgtype in self.topic_types.items()}
-        depth = self.get_parameter('queue_depth').value
-        best_effort = set(self.get_parameter('best_effort_topics').value)
-        transient_local = set(self.get_parameter('transient_local_topics').value)
-        self.subscription_qos = {
-            topic: QoSProfile(
-                history=HistoryPolicy.KEEP_LAST, depth=depth,
-                reliability=(ReliabilityPolicy.BEST_EFFORT if topic in best_effort
-                             else ReliabilityPolicy.RELIABLE),
-                durability=(DurabilityPolicy.TRANSIENT_LOCAL if topic in transient_local
-                            else DurabilityPolicy.VOLATILE))
-            for topic in self.topic_types}
+        self.depth = self.get_parameter('queue_depth').value
+        self.best_effort = set(self.get_parameter('best_effort_topics').value)
+        self.transient_local = set(self.get_parameter('transient_local_topics').value)
+        self.subscription_qos = {topic: self._configured_qos(topic) for topic in self.topic_types}
+        compression = self.get_parameter('compression').value
+        if compression not in COMPRESSIONS:
+            raise RecorderConfigError(
+                f'compression: {compression!r}, expected one of: ' + ', '.join(COMPRESSIONS))
+        custom_data = parse_custom_data(self.get_parameter_or('custom_data').value)
 
         try:
-            self.bag = BagWriter(output)
+            self.bag = BagWriter(
+                output, compression=compression,
+                max_bag_size=self.get_parameter('max_bag_size').value,
+                max_bag_duration_ns=int(round(
+                    self.get_parameter('max_bag_duration').value * 1e9)),
+                custom_data=custom_data)
         except Exception as exc:  # rosbags' WriterError or an OSError: refuse with the reason
             raise RecorderConfigError(f'output: cannot create bag {output!r}: {exc}') from None
         self.received = {topic: 0 for topic in self.topic_types}
@@ -188,13 +248,62 @@ class Recorder(Node):
         self.last_message_wall = time.monotonic()
         self.subscriptions_by_topic = {}
         self.matched_publishers = {topic: 0 for topic in self.topic_types}
+        self.unrecordable = set()
         for topic in self.topic_types:
             self._subscribe(topic)
         self.watch_timer = self.create_timer(
             WATCH_PERIOD_S, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.get_logger().info(
-            f'recording {len(self.topic_types)} topics to {output}: '
-            + ', '.join(self.topic_types))
+        what = (f'topics matching {self.topics_regex.pattern!r}' if self.topics_regex
+                else f'{len(self.topic_types)} topics: ' + ', '.join(self.topic_types))
+        self.get_logger().info(f'recording to {output} ({compression} compression), {what}')
+
+    def _configured_qos(self, topic: str) -> QoSProfile:
+        """Return the QoS of an explicitly listed topic (from the QoS parameters)."""
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self.depth,
+            reliability=(ReliabilityPolicy.BEST_EFFORT if topic in self.best_effort
+                         else ReliabilityPolicy.RELIABLE),
+            durability=(DurabilityPolicy.TRANSIENT_LOCAL if topic in self.transient_local
+                        else DurabilityPolicy.VOLATILE))
+
+    def _discover(self) -> None:
+        """Subscribe to graph topics that match ``topics_regex`` and are not recorded yet.
+
+        The QoS is the strongest every publisher seen can serve (reliable only if all are,
+        transient local only if all are), so nothing is lost to a mismatch.
+        """
+        for topic, types in self.get_topic_names_and_types():
+            if (topic in self.topic_types or topic in self.unrecordable
+                    or not self.topics_regex.search(topic)):
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue
+            try:
+                if len(types) != 1:
+                    raise RecorderConfigError(f'{topic}: several types {types}')
+                msgtype = normalize_msgtype(types[0])
+                if msgtype not in self.bag.typestore.fielddefs:
+                    raise RecorderConfigError(f'{topic}: type {msgtype} unknown to the bag')
+                self.message_classes[topic] = import_message_class(msgtype)
+            except (RecorderConfigError, BagError) as exc:
+                self.unrecordable.add(topic)
+                self.get_logger().warning(f'not recording {exc}')
+                continue
+            profiles = [info.qos_profile for info in publishers]
+            self.topic_types[topic] = msgtype
+            self.received[topic] = 0
+            self.matched_publishers[topic] = 0
+            self.subscription_qos[topic] = QoSProfile(
+                history=HistoryPolicy.KEEP_LAST, depth=self.depth,
+                reliability=(ReliabilityPolicy.RELIABLE if all(
+                    p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
+                    else ReliabilityPolicy.BEST_EFFORT),
+                durability=(DurabilityPolicy.TRANSIENT_LOCAL if all(
+                    p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
+                    else DurabilityPolicy.VOLATILE))
+            self.get_logger().info(f'subscribing to {topic} ({msgtype})')
+            self._subscribe(topic)
 
     # --- subscriptions -------------------------------------------------------------------
     def _subscribe(self, topic: str) -> None:
@@ -239,8 +348,10 @@ class Recorder(Node):
         self._subscribe(topic)
 
     def _watch(self) -> None:
-        """Periodic (steady clock): adapt QoS to the publishers, flush held-back messages."""
-        for topic in self.topic_types:
+        """Periodic (steady clock): discover, adapt QoS to the publishers, flush held-back."""
+        if self.topics_regex is not None:
+            self._discover()
+        for topic in list(self.topic_types):
             self._adapt_qos(topic)
         now = self.get_clock().now().nanoseconds
         if self.held_back and now > 0:
