@@ -1,8 +1,10 @@
 """Exact planar geometry of the simulator's obstacles: distances, closest points, ray casts.
 
-Two shapes exist: a circle (``center``, ``radius``) and a simple polygon (``points``, convex or
-not, either orientation). The functions accept any object with those attributes (the
-``sim_world.world`` dataclasses), so this module imports nothing from the rest of the package.
+Three shapes exist: a circle (``center``, ``radius``), a simple polygon (``points``, convex or
+not, either orientation) and a segment or wall (``start``, ``end``, ``thickness``: every point
+within ``thickness / 2`` of the segment, a capsule with rounded ends; a thin line when the
+thickness is 0). The functions accept any object with those attributes (the ``sim_world.world``
+dataclasses), so this module imports nothing from the rest of the package.
 
 Conventions:
 - signed distance to the boundary: positive outside, zero on the boundary, negative inside;
@@ -22,8 +24,13 @@ def _cross(a, b):
 
 
 def is_circle(obstacle):
-    """Tell whether ``obstacle`` is a circle (has a ``radius``) rather than a polygon."""
+    """Tell whether ``obstacle`` is a circle (has a ``radius``)."""
     return hasattr(obstacle, 'radius')
+
+
+def is_segment(obstacle):
+    """Tell whether ``obstacle`` is a segment or wall (has a ``thickness``)."""
+    return hasattr(obstacle, 'thickness')
 
 
 def polygon_signed_area(points):
@@ -55,6 +62,54 @@ def point_in_polygon(point, points):
         if (y0 > py) != (y1 > py) and px < x0 + (py - y0) * (x1 - x0) / (y1 - y0):
             inside = not inside
     return inside
+
+
+def _segments_touch(a, b, c, d):
+    """Tell whether the closed segments ``a b`` and ``c d`` share a point (orientation test)."""
+    def orient(p, q, r):
+        value = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+        return (value > 0.0) - (value < 0.0)
+
+    def within(p, q, r):
+        return (min(p[0], q[0]) <= r[0] <= max(p[0], q[0])
+                and min(p[1], q[1]) <= r[1] <= max(p[1], q[1]))
+
+    o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
+    if o1 != o2 and o3 != o4 and 0 not in (o1, o2, o3, o4):
+        return True
+    return ((o1 == 0 and within(a, b, c)) or (o2 == 0 and within(a, b, d))
+            or (o3 == 0 and within(c, d, a)) or (o4 == 0 and within(c, d, b)))
+
+
+def polygon_self_intersection(points):
+    """Return ``(i, j)``, two edges of the polygon that touch or cross, or ``None`` if simple.
+
+    Edge ``i`` runs from vertex ``i`` to vertex ``i + 1``. Neighbouring edges may only share
+    their common vertex (they must not fold back onto each other); any other pair must not
+    meet at all. A repeated vertex makes a zero-length edge, which counts as touching.
+    """
+    n = len(points)
+    edges = [(points[i], points[(i + 1) % n]) for i in range(n)]
+    for i, (a, b) in enumerate(edges):
+        if a == b:
+            return (i, (i + 1) % n)
+    for i in range(n):
+        for j in range(i + 1, n):
+            a, b = edges[i]
+            c, d = edges[j]
+            if j == i + 1 or (i == 0 and j == n - 1):
+                # neighbours share one vertex: they overlap only if the other end lies on the
+                # neighbour (folding back along the same line)
+                shared = b if j == i + 1 else a
+                other_i = a if shared == b else b
+                other_j = d if shared == c else c
+                if _segments_touch(a, b, other_j, other_j) or \
+                        _segments_touch(c, d, other_i, other_i):
+                    return (i, j)
+                continue
+            if _segments_touch(a, b, c, d):
+                return (i, j)
+    return None
 
 
 def closest_point_on_segment(point, start, end):
@@ -96,14 +151,35 @@ def closest_point_polygon(point, points):
     return best
 
 
+def closest_point_capsule(point, start, end, half_width):
+    """Return the point of a capsule's boundary nearest to ``point``.
+
+    It is the segment's nearest point ``q`` moved by ``half_width`` toward ``point``; a point on
+    the segment itself (``p = q``) is moved along the segment's left normal.
+    """
+    qx, qy = closest_point_on_segment(point, start, end)
+    dx, dy = float(point[0]) - qx, float(point[1]) - qy
+    norm = math.hypot(dx, dy)
+    if norm == 0.0:
+        ex, ey = float(end[0]) - float(start[0]), float(end[1]) - float(start[1])
+        length = math.hypot(ex, ey)
+        dx, dy, norm = (-ey, ex, length) if length > 0.0 else (1.0, 0.0, 1.0)
+    return (qx + half_width * dx / norm, qy + half_width * dy / norm)
+
+
 def bounding_circle(obstacle):
     """Return ``(x, y, radius)`` of a circle holding the whole shape (for quick lower bounds).
 
-    A circle bounds itself; a polygon is bounded by the circle about its vertex mean through
+    A circle bounds itself; a segment is bounded by the circle about its midpoint through its
+    ends, widened by half its thickness; a polygon by the circle about its vertex mean through
     its farthest vertex. ``|p - c| - radius`` never exceeds the distance from ``p`` to the shape.
     """
     if is_circle(obstacle):
         return (obstacle.center[0], obstacle.center[1], obstacle.radius)
+    if is_segment(obstacle):
+        (x0, y0), (x1, y1) = obstacle.start, obstacle.end
+        return (0.5 * (x0 + x1), 0.5 * (y0 + y1),
+                0.5 * math.hypot(x1 - x0, y1 - y0) + 0.5 * obstacle.thickness)
     xs = [point[0] for point in obstacle.points]
     ys = [point[1] for point in obstacle.points]
     cx, cy = sum(xs) / len(xs), sum(ys) / len(ys)
@@ -114,12 +190,21 @@ def closest_point(point, obstacle):
     """Return the point of the obstacle's boundary nearest to ``point``."""
     if is_circle(obstacle):
         return closest_point_circle(point, obstacle.center, obstacle.radius)
+    if is_segment(obstacle):
+        return closest_point_capsule(point, obstacle.start, obstacle.end,
+                                     0.5 * obstacle.thickness)
     return closest_point_polygon(point, obstacle.points)
 
 
 def circle_signed_distance(point, center, radius):
     """Return ``|p - center| - radius``: the signed distance to a circle's boundary."""
     return math.hypot(point[0] - center[0], point[1] - center[1]) - radius
+
+
+def capsule_signed_distance(point, start, end, half_width):
+    """Return the distance from ``point`` to the segment minus ``half_width`` (a capsule)."""
+    qx, qy = closest_point_on_segment(point, start, end)
+    return math.hypot(point[0] - qx, point[1] - qy) - half_width
 
 
 def polygon_signed_distance(point, points):
@@ -136,6 +221,9 @@ def signed_distance(point, obstacle):
     """Return the signed distance from ``point`` to the obstacle's boundary (negative inside)."""
     if is_circle(obstacle):
         return circle_signed_distance(point, obstacle.center, obstacle.radius)
+    if is_segment(obstacle):
+        return capsule_signed_distance(point, obstacle.start, obstacle.end,
+                                       0.5 * obstacle.thickness)
     return polygon_signed_distance(point, obstacle.points)
 
 
@@ -160,21 +248,16 @@ def ray_distances_circle(origin, directions, center, radius):
     return np.where(hit, t_near, np.inf)
 
 
-def ray_distances_polygon(origin, directions, points):
-    """Return, for each unit ``directions[i]``, the distance along the ray to the polygon.
+def _ray_distances_segments(origin, directions, starts, ends):
+    """Return, per ray, the nearest ``t >= 0`` where it crosses any of the given segments.
 
-    Every edge ``a + s e`` (``s`` in [0, 1]) is intersected with every ray ``o + t d``:
-    ``t d - s e = a - o = w`` gives ``t = (w x e) / (d x e)`` and ``s = (w x d) / (d x e)``.
-    The nearest ``t >= 0`` over the edges is kept; edges parallel to a ray are skipped (their
-    end points are reached through the neighbouring edges). Works for non-convex polygons. An
-    origin inside or on the polygon gives 0.
+    The same ``t = (w x e) / (d x e)``, ``s = (w x d) / (d x e)`` as for polygon edges; segments
+    parallel to a ray are skipped.
     """
     o = np.asarray(origin, dtype=float)
     d = np.atleast_2d(np.asarray(directions, dtype=float))
-    start = np.asarray(points, dtype=float)
-    if polygon_signed_distance(o, start) <= 0.0:
-        return np.zeros(len(d))
-    edge = np.roll(start, -1, axis=0) - start
+    start = np.atleast_2d(np.asarray(starts, dtype=float))
+    edge = np.atleast_2d(np.asarray(ends, dtype=float)) - start
     w = start - o
     denominator = _cross(d[:, None, :], edge[None, :, :])
     parallel = np.abs(denominator) < 1e-15
@@ -185,13 +268,92 @@ def ray_distances_polygon(origin, directions, points):
     return np.min(np.where(valid, t, np.inf), axis=1)
 
 
+def ray_distances_polygon(origin, directions, points):
+    """Return, for each unit ``directions[i]``, the distance along the ray to the polygon.
+
+    Every edge ``a + s e`` (``s`` in [0, 1]) is intersected with every ray ``o + t d``:
+    ``t d - s e = a - o = w`` gives ``t = (w x e) / (d x e)`` and ``s = (w x d) / (d x e)``.
+    The nearest ``t >= 0`` over the edges is kept; edges parallel to a ray are skipped (their
+    end points are reached through the neighbouring edges). Works for non-convex polygons. An
+    origin inside or on the polygon gives 0.
+    """
+    d = np.atleast_2d(np.asarray(directions, dtype=float))
+    start = np.asarray(points, dtype=float)
+    if polygon_signed_distance(origin, start) <= 0.0:
+        return np.zeros(len(d))
+    return _ray_distances_segments(origin, d, start, np.roll(start, -1, axis=0))
+
+
+def ray_distances_capsule(origin, directions, start, end, half_width):
+    """Return, for each unit ``directions[i]``, the distance along the ray to a capsule.
+
+    The capsule's boundary is two discs of radius ``half_width`` at the ends and the two sides,
+    the segment moved by ``+-half_width`` along its normal; the nearest hit of those four is
+    the entry point. An origin inside or on the capsule gives 0. A zero thickness is the
+    segment itself (both sides coincide, the end discs are points).
+    """
+    d = np.atleast_2d(np.asarray(directions, dtype=float))
+    if capsule_signed_distance(origin, start, end, half_width) <= 0.0:
+        return np.zeros(len(d))
+    a = np.asarray(start, dtype=float)
+    b = np.asarray(end, dtype=float)
+    edge = b - a
+    length = math.hypot(edge[0], edge[1])
+    nearest = np.minimum(ray_distances_circle(origin, d, a, half_width),
+                         ray_distances_circle(origin, d, b, half_width))
+    if length > 0.0:
+        offset = half_width * np.array([-edge[1], edge[0]]) / length
+        sides = _ray_distances_segments(origin, d, [a + offset, a - offset],
+                                        [b + offset, b - offset])
+        nearest = np.minimum(nearest, sides)
+    return nearest
+
+
 def ray_distances(origin, directions, obstacle):
     """Return the distance along each unit ray in ``directions`` (shape (n, 2)) to ``obstacle``."""
     if is_circle(obstacle):
         return ray_distances_circle(origin, directions, obstacle.center, obstacle.radius)
+    if is_segment(obstacle):
+        return ray_distances_capsule(origin, directions, obstacle.start, obstacle.end,
+                                     0.5 * obstacle.thickness)
     return ray_distances_polygon(origin, directions, obstacle.points)
 
 
 def ray_distance(origin, direction, obstacle):
     """Return the distance along one unit ray to ``obstacle`` (``inf`` when it misses)."""
     return float(ray_distances(origin, np.asarray(direction, dtype=float)[None, :], obstacle)[0])
+
+
+# ---------------------------------------------------------------- many points at once
+
+def _segment_distances(points, start, end):
+    """Return the distance from each of ``points`` (n, 2) to the segment ``start -> end``."""
+    a = np.asarray(start, dtype=float)
+    e = np.asarray(end, dtype=float) - a
+    w = points - a
+    length_sq = float(e @ e)
+    s = np.zeros(len(points)) if length_sq == 0.0 else np.clip(w @ e / length_sq, 0.0, 1.0)
+    return np.hypot(w[:, 0] - s * e[0], w[:, 1] - s * e[1])
+
+
+def signed_distances(points, obstacle):
+    """Return the signed distance of each of ``points`` (n, 2) to ``obstacle`` (vectorised).
+
+    The same values as :func:`signed_distance` point by point (inside test: even-odd rule).
+    """
+    p = np.atleast_2d(np.asarray(points, dtype=float))
+    if is_circle(obstacle):
+        c = obstacle.center
+        return np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) - obstacle.radius
+    if is_segment(obstacle):
+        return _segment_distances(p, obstacle.start, obstacle.end) - 0.5 * obstacle.thickness
+    vertices = [tuple(map(float, v)) for v in obstacle.points]
+    distance = np.full(len(p), np.inf)
+    inside = np.zeros(len(p), dtype=bool)
+    for x0, y0, x1, y1 in _polygon_edges(vertices):
+        distance = np.minimum(distance, _segment_distances(p, (x0, y0), (x1, y1)))
+        straddles = (y0 > p[:, 1]) != (y1 > p[:, 1])
+        if y1 != y0:
+            crossing = x0 + (p[:, 1] - y0) * (x1 - x0) / (y1 - y0)
+            inside ^= straddles & (p[:, 0] < crossing)
+    return np.where(inside, -distance, distance)

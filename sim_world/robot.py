@@ -20,10 +20,22 @@ closed form:
 Heading and travelled distance are then exact (both are linear in the wheel speeds); only the
 position during a motor transient carries the (second-order) arc approximation. ``max_speed`` is
 the navigation's speed limit, not enforced by the physics (12 V gives 1.2 m/s).
+
+Saturation: the motor is voltage driven, so the only hard limit is ``|u| <= max_voltage``. It
+bounds the wheel speed to ``K max_voltage`` (24 rad/s, 1.2 m/s at the rim by default) and the
+wheel acceleration to ``(K max_voltage + |w|) / tau``; the torque is implicit in the lag
+(``tau dw/dt`` is torque over inertia) and is not limited separately.
+
+Noise (optional, ``voltage_noise`` > 0): each physics step adds a Gaussian draw of standard
+deviation ``voltage_noise`` (V) to each wheel's commanded voltage before saturation. The draws come
+from a ``numpy`` generator seeded with ``noise_seed``, so a noisy run is repeatable; with the
+default 0 no random number is drawn at all.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import math
+
+import numpy as np
 
 
 def wrap_angle(angle):
@@ -46,12 +58,22 @@ class RobotParams:
     motor_time_constant: float = 0.1
     max_voltage: float = 12.0
     physics_dt: float = 0.005
+    voltage_noise: float = 0.0
+    noise_seed: int = 0
 
     def __post_init__(self):
-        """Refuse non-positive parameters."""
-        for name, value in vars(self).items():
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f'RobotParams.{name}: expected a positive number, got {value!r}')
+        """Refuse non-positive parameters (the noise may be 0, the seed any integer >= 0)."""
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if item.name == 'noise_seed':
+                if not (isinstance(value, int) and value >= 0):
+                    raise ValueError(f'RobotParams.noise_seed: expected an integer >= 0, got '
+                                     f'{value!r}')
+                continue
+            low_ok = value >= 0 if item.name == 'voltage_noise' else value > 0
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and low_ok):
+                expected = 'a number >= 0' if item.name == 'voltage_noise' else 'a positive number'
+                raise ValueError(f'RobotParams.{item.name}: expected {expected}, got {value!r}')
 
 
 class DiffDriveRobot:
@@ -68,6 +90,8 @@ class DiffDriveRobot:
         self.angle_left = 0.0
         self.angle_right = 0.0
         self.distance_travelled = 0.0
+        self._noise = (np.random.default_rng(params.noise_seed)
+                       if params.voltage_noise > 0.0 else None)
 
     def pose(self):
         """Return ``(x, y, yaw)``."""
@@ -92,6 +116,9 @@ class DiffDriveRobot:
         """Advance by ``dt`` seconds holding the wheel voltages (saturated) constant."""
         gain = self.params.motor_gain
         tau = self.params.motor_time_constant
+        if self._noise is not None:
+            noise_left, noise_right = self._noise.normal(0.0, self.params.voltage_noise, 2)
+            u_left, u_right = u_left + noise_left, u_right + noise_right
         decay = 1.0 - math.exp(-dt / tau)
         target_left = gain * self.saturate(u_left)
         target_right = gain * self.saturate(u_right)

@@ -8,6 +8,12 @@ evenly across the cone (both edges included) are cast against every obstacle and
 return is the reading, measured from the rim. REP 117: ``+inf`` when nothing lies within
 ``max_range``, ``-inf`` when the return is closer than ``min_range``. The value is rounded to
 float32, the wire type of ``sensor_msgs/Range``.
+
+Noise (optional, ``noise`` > 0): a Gaussian draw of standard deviation ``noise`` (m) is added to
+a finite return before the REP 117 limits apply. The draw of sensor ``i`` at physics step ``k`` comes
+from a generator seeded with ``(seed, k, i)``, so it does not depend on how often or in what
+order readings are asked for. ``publish_every`` = k makes the simulator node publish the sensor
+on every k-th control tick only (the readings themselves exist at every tick).
 """
 
 from dataclasses import dataclass
@@ -29,6 +35,8 @@ class RangeSensorParams:
     min_range: float = 0.02
     max_range: float = 3.0
     rays: int = 9
+    noise: float = 0.0
+    publish_every: int = 1
 
     def __post_init__(self):
         """Refuse impossible parameters."""
@@ -37,9 +45,13 @@ class RangeSensorParams:
         if not 0.0 <= self.min_range < self.max_range:
             raise ValueError('RangeSensorParams: expected 0 <= min_range < max_range, got '
                              f'{self.min_range!r}, {self.max_range!r}')
-        if not (isinstance(self.rays, int) and self.rays >= 1):
-            raise ValueError('RangeSensorParams.rays: expected an integer >= 1, got '
-                             f'{self.rays!r}')
+        for name in ('rays', 'publish_every'):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise ValueError(f'RangeSensorParams.{name}: expected an integer >= 1, got '
+                                 f'{value!r}')
+        if not (math.isfinite(self.noise) and self.noise >= 0.0):
+            raise ValueError(f'RangeSensorParams.noise: expected a number >= 0, got {self.noise!r}')
 
 
 def default_sensors():
@@ -96,6 +108,19 @@ def to_rep117(distance, sensor):
     return float(np.float32(distance))
 
 
-def read_range(sensor, robot_pose, robot_radius, obstacles_now):
-    """Return the sensor's reading for the robot at ``robot_pose`` among ``obstacles_now``."""
-    return to_rep117(nearest_return(sensor, robot_pose, robot_radius, obstacles_now), sensor)
+def noisy(distance, sensor, seed_sequence):
+    """Return ``distance`` plus the sensor's Gaussian noise drawn from ``seed_sequence``."""
+    if sensor.noise <= 0.0 or not math.isfinite(distance):
+        return distance
+    return distance + float(np.random.default_rng(seed_sequence).normal(0.0, sensor.noise))
+
+
+def read_range(sensor, robot_pose, robot_radius, obstacles_now, seed_sequence=None):
+    """Return the sensor's reading for the robot at ``robot_pose`` among ``obstacles_now``.
+
+    ``seed_sequence`` (e.g. ``(seed, step, index)``) seeds the noise of a noisy sensor.
+    """
+    distance = nearest_return(sensor, robot_pose, robot_radius, obstacles_now)
+    if seed_sequence is not None:
+        distance = noisy(distance, sensor, seed_sequence)
+    return to_rep117(distance, sensor)

@@ -5,24 +5,33 @@ hold) over ``control_period / physics_dt`` physics steps. After each physics ste
 are placed at the new simulated time and the events are checked, in this order:
 
 - collision: the robot disc touches an obstacle when the signed distance from its centre to the
-  obstacle's boundary is below the robot radius (exact for circles and polygons). A contact
-  episode (consecutive physics steps in contact) counts once; its time and the contact point
-  (the obstacle's boundary point nearest the centre) are stored. The first contact ends the run
-  with outcome ``collided`` (unless ``stop_on_collision=False``, then contacts are only counted);
+  obstacle's boundary is below the robot radius (exact for circles, polygons and segments). A
+  contact episode (consecutive physics steps in contact) counts once; its time and the contact
+  point (the obstacle's boundary point nearest the centre) are stored. The first contact ends
+  the run with outcome ``collided`` (unless the world says ``stop_on_collision: false`` or the
+  constructor's ``stop_on_collision=False``; then contacts are only counted);
 - goal: the centre within ``goal.tolerance`` of the goal ends the run with ``reached``;
 - timeout: the simulated time reaching ``world.time_limit`` ends the run with ``timeout``.
 
 The run stops at the physics step of its event (so the final time may fall between control
-ticks); afterwards ``step`` does nothing. Everything is deterministic: no randomness, no wall
-clock.
+ticks); afterwards ``step`` does nothing. Everything is deterministic: no wall clock, and the
+optional motor and sensor noise come from seeded generators (``RobotParams.noise_seed``).
+``reset()`` puts the run back to its start, noise generators included.
+
+Broad phase: each obstacle's bounding circle (moved with the obstacle) gives a lower bound of its
+distance; one numpy expression per physics step bounds all of them, and only the obstacles whose
+bound could touch the robot or lower ``min_clearance`` are checked exactly, so the result is the
+same as checking every one.
 """
 
 import math
 
+import numpy as np
+
 from sim_world import geometry
 from sim_world.robot import DiffDriveRobot, RobotParams
 from sim_world.sensors import default_sensors, read_range
-from sim_world.world import motion_position, obstacles_at
+from sim_world.world import motion_offset, translated
 
 RUNNING = 'running'
 REACHED = 'reached'
@@ -34,8 +43,11 @@ class Simulation:
     """A world, a robot and its range sensors advanced in lockstep with the controller."""
 
     def __init__(self, world, robot=RobotParams(), sensors=None, control_period=0.05,
-                 stop_on_collision=True):
-        """Place the robot at the world's start; check the events of time 0."""
+                 stop_on_collision=None):
+        """Place the robot at the world's start; check the events of time 0.
+
+        ``stop_on_collision`` None takes the world's ``stop_on_collision``.
+        """
         substeps = control_period / robot.physics_dt
         if control_period <= 0.0 or abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
             raise ValueError('control_period: expected a positive multiple of physics_dt '
@@ -45,8 +57,18 @@ class Simulation:
         self.sensors = tuple(default_sensors() if sensors is None else sensors)
         self.control_period = float(control_period)
         self.substeps = int(round(substeps))
-        self.stop_on_collision = stop_on_collision
-        self.robot = DiffDriveRobot(robot, world.start.x, world.start.y, world.start.yaw)
+        self.stop_on_collision = (world.stop_on_collision if stop_on_collision is None
+                                  else stop_on_collision)
+        bounds = np.array([geometry.bounding_circle(o) for o in world.obstacles],
+                          dtype=float).reshape(-1, 3)
+        self._bound_x, self._bound_y, self._bound_r = bounds.T.copy()
+        self._moving = [i for i, o in enumerate(world.obstacles) if o.motion is not None]
+        self.reset()
+
+    def reset(self):
+        """Put the robot back at the start at rest, time 0, metrics and noise restarted."""
+        world = self.world
+        self.robot = DiffDriveRobot(self.params, world.start.x, world.start.y, world.start.yaw)
         self.physics_steps = 0
         self.outcome = RUNNING
         self.time_to_goal = None
@@ -54,10 +76,10 @@ class Simulation:
         self.contacts = []
         self.min_clearance = math.inf
         self._in_contact = False
-        self._bounding_circles = [geometry.bounding_circle(o) for o in world.obstacles]
-        self._moving = any(obstacle.motion is not None for obstacle in world.obstacles)
-        self._offsets = [(0.0, 0.0)] * len(world.obstacles)
+        self._offset_x = np.zeros(len(world.obstacles))
+        self._offset_y = np.zeros(len(world.obstacles))
         self._snapshot = None
+        self._ranges = None
         self._move_obstacles()
         self._check_events()
         self.trajectory = [(self.time,) + self.robot.pose()]
@@ -73,6 +95,8 @@ class Simulation:
         """Advance one control period with the wheel voltages held; no-op once the run ended."""
         if self.outcome != RUNNING:
             return
+        self._snapshot = None
+        self._ranges = None
         for _ in range(self.substeps):
             self.robot.step(u_left, u_right, self.params.physics_dt)
             self.physics_steps += 1
@@ -84,35 +108,36 @@ class Simulation:
         self.trajectory.append((self.time,) + self.robot.pose())
 
     def _move_obstacles(self):
-        """Store each obstacle's translation ``p(t) - waypoints[0]`` at the current time."""
-        self._snapshot = None
-        for index, obstacle in enumerate(self.world.obstacles):
-            if obstacle.motion is not None:
-                x, y = motion_position(obstacle.motion, self.time)
-                x0, y0 = obstacle.motion.waypoints[0]
-                self._offsets[index] = (x - x0, y - y0)
+        """Store each moving obstacle's translation at the current time."""
+        t = self.time
+        for index in self._moving:
+            dx, dy = motion_offset(self.world.obstacles[index].motion, t)
+            self._offset_x[index] = dx
+            self._offset_y[index] = dy
 
     def _check_events(self):
         """Update clearance, contacts and the outcome for the current state.
 
         The distance to a moved obstacle is the distance from the centre moved back by the
-        obstacle's translation to the shape as written. A bounding circle gives a lower bound of
-        that distance; an obstacle whose bound can neither touch the robot nor lower
-        ``min_clearance`` is skipped, so the result is the same as checking every one exactly.
+        obstacle's translation to the shape as written. The bounding circles' lower bounds
+        select the obstacles that can touch the robot or lower ``min_clearance``; only those
+        are measured exactly, in index order.
         """
         radius = self.params.radius
+        x, y = self.robot.x, self.robot.y
+        local_x = x - self._offset_x
+        local_y = y - self._offset_y
+        lower = np.hypot(local_x - self._bound_x, local_y - self._bound_y) - self._bound_r - radius
         touching = None
-        for obstacle, (bx, by, b_radius), (dx, dy) in zip(
-                self.world.obstacles, self._bounding_circles, self._offsets):
-            local = (self.robot.x - dx, self.robot.y - dy)
-            lower_bound = math.hypot(local[0] - bx, local[1] - by) - b_radius - radius
-            if lower_bound >= 0.0 and lower_bound >= self.min_clearance:
-                continue
+        for index in np.flatnonzero((lower < 0.0) | (lower < self.min_clearance)).tolist():
+            obstacle = self.world.obstacles[index]
+            local = (float(local_x[index]), float(local_y[index]))
             clearance = geometry.signed_distance(local, obstacle) - radius
-            self.min_clearance = min(self.min_clearance, clearance)
+            if clearance < self.min_clearance:
+                self.min_clearance = clearance
             if clearance < 0.0 and touching is None:
                 contact = geometry.closest_point(local, obstacle)
-                touching = (float(contact[0]) + dx, float(contact[1]) + dy)
+                touching = (float(contact[0]) + x - local[0], float(contact[1]) + y - local[1])
         if touching is not None and not self._in_contact:
             self.collisions += 1
             self.contacts.append((self.time,) + touching)
@@ -121,7 +146,7 @@ class Simulation:
         self._in_contact = touching is not None
         if self.outcome == RUNNING:
             goal = self.world.goal
-            if math.hypot(self.robot.x - goal.x, self.robot.y - goal.y) <= goal.tolerance:
+            if math.hypot(x - goal.x, y - goal.y) <= goal.tolerance:
                 self.outcome = REACHED
                 self.time_to_goal = self.time
             elif self.time >= self.world.time_limit - 1e-9:
@@ -148,15 +173,26 @@ class Simulation:
     def obstacles_now(self):
         """Return the obstacles as they stand at the current time (snapshots)."""
         if self._snapshot is None:
-            self._snapshot = obstacles_at(self.world.obstacles, self.time)
+            self._snapshot = tuple(
+                translated(o, float(dx), float(dy)) if o.motion is not None else o
+                for o, dx, dy in zip(self.world.obstacles, self._offset_x, self._offset_y))
         return self._snapshot
 
     def ranges(self):
-        """Return the current REP 117 readings ``{sensor name: range}`` (front, left, right)."""
-        pose = self.robot.pose()
-        obstacles = self.obstacles_now()
-        return {sensor.name: read_range(sensor, pose, self.params.radius, obstacles)
-                for sensor in self.sensors}
+        """Return the current REP 117 readings ``{sensor name: range}`` (front, left, right).
+
+        Computed once per tick (a copy is returned); a noisy sensor's draw is seeded with
+        ``(noise_seed, physics step, sensor index)``.
+        """
+        if self._ranges is None:
+            pose = self.robot.pose()
+            obstacles = self.obstacles_now()
+            seed = self.params.noise_seed
+            self._ranges = {
+                sensor.name: read_range(sensor, pose, self.params.radius, obstacles,
+                                        (seed, self.physics_steps, index))
+                for index, sensor in enumerate(self.sensors)}
+        return dict(self._ranges)
 
     @property
     def contact_point(self):

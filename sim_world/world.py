@@ -1,17 +1,23 @@
 """The world model: world files, their validation, and obstacle motion in time.
 
-A world file (``sim_world/worlds/<name>.yaml``, format of the design card) gives the start pose,
-the goal, the time limit and the obstacles (circles and polygons, optionally moving along
-waypoints). ``load_world`` reads one with ``yaml.safe_load`` and checks every key; a malformed
-file raises ``WorldError`` naming the file, the key at fault and what was expected.
+A world file (``sim_world/worlds/<name>.yaml``, format of the design card, every key in
+docs/worlds.md) gives the start pose, the goal, the time limit and the obstacles (circles,
+polygons and segments/walls, optionally moving). ``load_world`` reads one with
+``yaml.safe_load`` and checks every key; a malformed file raises ``WorldError`` naming the file,
+the key at fault and what was expected.
 
-Optional ``bounds: {x_min, x_max, y_min, y_max}`` only describe the arena (plots, checks that start
-and goal lie inside); they are not walls.
+Optional ``bounds: {x_min, x_max, y_min, y_max}`` describe the arena (plots, checks that start and
+goal lie inside, the box bouncing obstacles stay in); with ``walls: true`` its four sides are
+also obstacles (zero-thickness segments appended to ``World.obstacles``).
 
-Motion of an obstacle: the shape as written sits at the first waypoint; at time ``t`` it is
-translated by ``p(t) - waypoints[0]``, where ``p(t)`` runs along the waypoint polyline at constant
-``speed``. With ``loop: true`` the polyline is closed (last waypoint back to the first) and run
-round and round; with ``loop: false`` it is run forth and back (ping-pong).
+Motion of an obstacle is a translation of the shape as written, in one of two forms:
+
+- waypoints: the shape sits at the first waypoint; at time ``t`` it is translated by
+  ``p(t) - waypoints[0]``, where ``p(t)`` runs along the waypoint polyline at constant ``speed``.
+  With ``loop: true`` the polyline is closed (last waypoint back to the first) and run round and
+  round; with ``loop: false`` it is run forth and back (ping-pong);
+- constant velocity: translated by ``velocity * t``; with ``bounce: true`` each axis is folded
+  back at the bounds (elastic reflection of the shape's bounding box off the bounds' sides).
 """
 
 from bisect import bisect_right
@@ -72,6 +78,19 @@ class Motion:
 
 
 @dataclass(frozen=True)
+class Drift:
+    """Constant-velocity travel, optionally bouncing inside the bounds.
+
+    ``limits`` = ``(dx_min, dx_max, dy_min, dy_max)``: the translations that keep the shape's
+    bounding box inside the world's bounds (set on load when ``bounce`` is true).
+    """
+
+    velocity: tuple
+    bounce: bool = False
+    limits: tuple = None
+
+
+@dataclass(frozen=True)
 class Circle:
     """A disc obstacle: ``center`` (x, y) and ``radius`` in metres."""
 
@@ -89,6 +108,16 @@ class Polygon:
 
 
 @dataclass(frozen=True)
+class Segment:
+    """A wall: every point within ``thickness / 2`` of the segment ``start`` -> ``end`` (m)."""
+
+    start: tuple
+    end: tuple
+    thickness: float = 0.0
+    motion: Motion = None
+
+
+@dataclass(frozen=True)
 class World:
     """A scenario: start, goal, time limit (simulated seconds) and obstacles."""
 
@@ -99,6 +128,7 @@ class World:
     time_limit: float
     obstacles: tuple
     bounds: dict = None
+    stop_on_collision: bool = True
 
 
 # ---------------------------------------------------------------- obstacle motion in time
@@ -113,6 +143,65 @@ def _motion_path(motion):
     for (x0, y0), (x1, y1) in zip(path[:-1], path[1:]):
         cumulative.append(cumulative[-1] + math.hypot(x1 - x0, y1 - y0))
     return tuple(path), tuple(cumulative)
+
+
+def _fold(value, low, high):
+    """Fold ``value`` into ``[low, high]`` as a point bouncing between both ends (period 2 span)."""
+    span = high - low
+    if span <= 0.0:
+        return low
+    u = math.fmod(value - low, 2.0 * span)
+    u = u + 2.0 * span if u < 0.0 else u
+    return low + (2.0 * span - u if u > span else u)
+
+
+def motion_offset(motion, t):
+    """Return the translation ``(dx, dy)`` of a moving shape at time ``t`` from where it is written.
+
+    Waypoints: ``p(t) - waypoints[0]``. Velocity: ``velocity * t``, each axis folded into its
+    limits when bouncing.
+    """
+    if isinstance(motion, Drift):
+        dx, dy = motion.velocity[0] * t, motion.velocity[1] * t
+        if motion.bounce:
+            x_low, x_high, y_low, y_high = motion.limits
+            dx, dy = _fold(dx, x_low, x_high), _fold(dy, y_low, y_high)
+        return (dx, dy)
+    x, y = motion_position(motion, t)
+    return (x - motion.waypoints[0][0], y - motion.waypoints[0][1])
+
+
+def translated(obstacle, dx, dy):
+    """Return a static copy of ``obstacle`` moved by ``(dx, dy)``."""
+    if geometry.is_circle(obstacle):
+        cx, cy = obstacle.center
+        return replace(obstacle, center=(cx + dx, cy + dy), motion=None)
+    if geometry.is_segment(obstacle):
+        return replace(obstacle, start=(obstacle.start[0] + dx, obstacle.start[1] + dy),
+                       end=(obstacle.end[0] + dx, obstacle.end[1] + dy), motion=None)
+    moved = tuple((px + dx, py + dy) for px, py in obstacle.points)
+    return replace(obstacle, points=moved, motion=None)
+
+
+def extent(obstacle):
+    """Return the axis-aligned bounding box ``(x_min, x_max, y_min, y_max)`` of a shape."""
+    if geometry.is_circle(obstacle):
+        (cx, cy), r = obstacle.center, obstacle.radius
+        return (cx - r, cx + r, cy - r, cy + r)
+    if geometry.is_segment(obstacle):
+        h = 0.5 * obstacle.thickness
+        xs, ys = (obstacle.start[0], obstacle.end[0]), (obstacle.start[1], obstacle.end[1])
+        return (min(xs) - h, max(xs) + h, min(ys) - h, max(ys) + h)
+    xs = [point[0] for point in obstacle.points]
+    ys = [point[1] for point in obstacle.points]
+    return (min(xs), max(xs), min(ys), max(ys))
+
+
+def bounds_walls(bounds):
+    """Return the four sides of ``bounds`` as zero-thickness segments (counter-clockwise)."""
+    corners = ((bounds['x_min'], bounds['y_min']), (bounds['x_max'], bounds['y_min']),
+               (bounds['x_max'], bounds['y_max']), (bounds['x_min'], bounds['y_max']))
+    return tuple(Segment(start=corners[i], end=corners[(i + 1) % 4]) for i in range(4))
 
 
 def motion_position(motion, t):
@@ -144,14 +233,7 @@ def obstacle_at(obstacle, t):
     """
     if obstacle.motion is None:
         return obstacle
-    x, y = motion_position(obstacle.motion, t)
-    dx = x - obstacle.motion.waypoints[0][0]
-    dy = y - obstacle.motion.waypoints[0][1]
-    if geometry.is_circle(obstacle):
-        cx, cy = obstacle.center
-        return replace(obstacle, center=(cx + dx, cy + dy), motion=None)
-    moved = tuple((px + dx, py + dy) for px, py in obstacle.points)
-    return replace(obstacle, points=moved, motion=None)
+    return translated(obstacle, *motion_offset(obstacle.motion, t))
 
 
 def obstacles_at(obstacles, t):
@@ -209,8 +291,16 @@ class _Checker:
             self.fail(key, f'a list of at least {minimum} points [x, y]', value)
         return tuple(self.point(f'{key}[{i}]', item) for i, item in enumerate(value))
 
-    def motion(self, key, value):
-        """Check a ``motion`` mapping; return a ``Motion``."""
+    def flag(self, key, value):
+        """Check a ``true``/``false`` value; return it."""
+        if not isinstance(value, bool):
+            self.fail(key, 'true or false', value)
+        return value
+
+    def motion(self, key, value, shape, bounds):
+        """Check a ``motion`` mapping (waypoints or velocity form); return a ``Motion``/``Drift``."""
+        if isinstance(value, dict) and 'velocity' in value:
+            return self.drift(key, value, shape, bounds)
         self.mapping(key, value, ('waypoints', 'speed'), ('loop',))
         waypoints = self.point_list(f'{key}.waypoints', value['waypoints'], 2)
         lengths = np.hypot(*np.diff(np.asarray(waypoints), axis=0).T)
@@ -218,42 +308,81 @@ class _Checker:
             self.fail(f'{key}.waypoints', 'waypoints that are not all the same point',
                       value['waypoints'])
         speed = self.number(f'{key}.speed', value['speed'], positive=True)
-        loop = value.get('loop', False)
-        if not isinstance(loop, bool):
-            self.fail(f'{key}.loop', 'true or false', loop)
+        loop = self.flag(f'{key}.loop', value.get('loop', False))
         return Motion(waypoints=waypoints, speed=speed, loop=loop)
 
-    def obstacle(self, key, value):
-        """Check one obstacle mapping; return a ``Circle`` or a ``Polygon``."""
+    def drift(self, key, value, shape, bounds):
+        """Check a constant-velocity ``motion``; a bouncing one needs bounds around the shape."""
+        self.mapping(key, value, ('velocity',), ('bounce',))
+        velocity = self.point(f'{key}.velocity', value['velocity'])
+        bounce = self.flag(f'{key}.bounce', value.get('bounce', False))
+        if not bounce:
+            return Drift(velocity=velocity)
+        if bounds is None:
+            self.fail(f'{key}.bounce', 'world bounds to bounce in (the key bounds)',
+                      got_text='no bounds')
+        x_min, x_max, y_min, y_max = extent(shape)
+        limits = (bounds['x_min'] - x_min, bounds['x_max'] - x_max,
+                  bounds['y_min'] - y_min, bounds['y_max'] - y_max)
+        if not (limits[0] <= 0.0 <= limits[1] and limits[2] <= 0.0 <= limits[3]):
+            self.fail(f'{key}.bounce', 'a shape inside bounds to bounce in',
+                      got_text=f'a shape spanning x {x_min}..{x_max}, y {y_min}..{y_max}')
+        return Drift(velocity=velocity, bounce=True, limits=limits)
+
+    def polygon_points(self, key, value):
+        """Check a polygon's vertices: at least 3, non-zero area, no repeated or crossing edges."""
+        points = self.point_list(key, value, 3)
+        if abs(geometry.polygon_signed_area(points)) < 1e-12:
+            self.fail(key, 'a polygon of non-zero area', value)
+        crossing = geometry.polygon_self_intersection(points)
+        if crossing is not None:
+            self.fail(key, 'a simple polygon (edges meet only at shared vertices)',
+                      got_text=f'edges {crossing[0]} and {crossing[1]} touching or crossing')
+        return points
+
+    def obstacle(self, key, value, bounds):
+        """Check one obstacle mapping; return a ``Circle``, ``Polygon`` or ``Segment``."""
+        shapes = 'circle, polygon or segment'
         if not isinstance(value, dict):
             self.fail(key, 'a mapping with a shape', value)
         if 'shape' not in value:
-            self.fail(f'{key}.shape', 'circle or polygon', missing=True)
-        shape = value['shape']
-        if shape == 'circle':
+            self.fail(f'{key}.shape', shapes, missing=True)
+        kind = value['shape']
+        if kind == 'circle':
             self.mapping(key, value, ('shape', 'center', 'radius'), ('motion',))
-            center = self.point(f'{key}.center', value['center'])
-            radius = self.number(f'{key}.radius', value['radius'], positive=True)
-            motion = self.motion(f'{key}.motion', value['motion']) if 'motion' in value else None
-            return Circle(center=center, radius=radius, motion=motion)
-        if shape == 'polygon':
+            shape = Circle(center=self.point(f'{key}.center', value['center']),
+                           radius=self.number(f'{key}.radius', value['radius'], positive=True))
+        elif kind == 'polygon':
             self.mapping(key, value, ('shape', 'points'), ('motion',))
-            points = self.point_list(f'{key}.points', value['points'], 3)
-            if abs(geometry.polygon_signed_area(points)) < 1e-12:
-                self.fail(f'{key}.points', 'a polygon of non-zero area', value['points'])
-            motion = self.motion(f'{key}.motion', value['motion']) if 'motion' in value else None
-            return Polygon(points=points, motion=motion)
-        self.fail(f'{key}.shape', 'circle or polygon', shape)
+            shape = Polygon(points=self.polygon_points(f'{key}.points', value['points']))
+        elif kind == 'segment':
+            self.mapping(key, value, ('shape', 'points'), ('thickness', 'motion'))
+            ends = value['points']
+            if not isinstance(ends, (list, tuple)) or len(ends) != 2:
+                self.fail(f'{key}.points', 'two points [[x, y], [x, y]]', ends)
+            start, end = (self.point(f'{key}.points[{i}]', ends[i]) for i in range(2))
+            if start == end:
+                self.fail(f'{key}.points', 'two different points', ends)
+            thickness = self.number(f'{key}.thickness', value.get('thickness', 0.0))
+            if thickness < 0.0:
+                self.fail(f'{key}.thickness', 'a number >= 0', value['thickness'])
+            shape = Segment(start=start, end=end, thickness=thickness)
+        else:
+            self.fail(f'{key}.shape', shapes, kind)
+        if 'motion' not in value:
+            return shape
+        return replace(shape, motion=self.motion(f'{key}.motion', value['motion'], shape, bounds))
 
     def bounds(self, value):
-        """Check the optional ``bounds`` mapping; return it as a dict of floats."""
+        """Check the optional ``bounds`` mapping; return it as a dict (floats, ``walls`` flag)."""
         names = ('x_min', 'x_max', 'y_min', 'y_max')
-        self.mapping('bounds', value, names)
+        self.mapping('bounds', value, names, ('walls',))
         bounds = {name: self.number(f'bounds.{name}', value[name]) for name in names}
         for axis in ('x', 'y'):
             if not bounds[f'{axis}_min'] < bounds[f'{axis}_max']:
                 self.fail(f'bounds.{axis}_max', f'a number greater than {axis}_min',
                           value[f'{axis}_max'])
+        bounds['walls'] = self.flag('bounds.walls', value.get('walls', False))
         return bounds
 
 
@@ -261,7 +390,7 @@ def world_from_dict(document, path='<memory>'):
     """Validate a parsed world document and return the ``World``; ``path`` names it in errors."""
     check = _Checker(path)
     check.mapping('', document, ('name', 'start', 'goal', 'obstacles'),
-                  ('description', 'time_limit', 'bounds'))
+                  ('description', 'time_limit', 'bounds', 'stop_on_collision'))
     name = document['name']
     if not isinstance(name, str) or not name:
         check.fail('name', 'a non-empty string', name)
@@ -276,14 +405,15 @@ def world_from_dict(document, path='<memory>'):
                 check.number('goal.tolerance', document['goal']['tolerance'], positive=True))
     time_limit = check.number('time_limit', document.get('time_limit', DEFAULT_TIME_LIMIT),
                               positive=True)
+    stop_on_collision = check.flag('stop_on_collision', document.get('stop_on_collision', True))
+    bounds = check.bounds(document['bounds']) if 'bounds' in document else None
     raw_obstacles = document['obstacles']
     if raw_obstacles is None:
         raw_obstacles = []
     if not isinstance(raw_obstacles, list):
         check.fail('obstacles', 'a list of obstacles', raw_obstacles)
-    obstacles = tuple(check.obstacle(f'obstacles[{i}]', item)
+    obstacles = tuple(check.obstacle(f'obstacles[{i}]', item, bounds)
                       for i, item in enumerate(raw_obstacles))
-    bounds = check.bounds(document['bounds']) if 'bounds' in document else None
     for key, (x, y) in (('start', (start.x, start.y)), ('goal', (goal.x, goal.y))):
         for i, obstacle in enumerate(obstacles_at(obstacles, 0.0)):
             if geometry.signed_distance((x, y), obstacle) < 0.0:
@@ -292,8 +422,11 @@ def world_from_dict(document, path='<memory>'):
         if bounds is not None and not (bounds['x_min'] <= x <= bounds['x_max']
                                        and bounds['y_min'] <= y <= bounds['y_max']):
             check.fail(key, 'a point inside bounds', got_text=f'({x}, {y})')
+    if bounds is not None and bounds['walls']:
+        obstacles += bounds_walls(bounds)
     return World(name=name, description=description, start=start, goal=goal,
-                 time_limit=time_limit, obstacles=obstacles, bounds=bounds)
+                 time_limit=time_limit, obstacles=obstacles, bounds=bounds,
+                 stop_on_collision=stop_on_collision)
 
 
 # ---------------------------------------------------------------- files and names

@@ -85,7 +85,8 @@ def _delete(path):
 
 @pytest.mark.parametrize('change, message', [
     (_set(('colour',), 'red'), "w.yaml: colour: expected one of the keys name, start, goal, "
-     "obstacles, description, time_limit, bounds, got the unknown key 'colour'"),
+     "obstacles, description, time_limit, bounds, stop_on_collision, got the unknown key "
+     "'colour'"),
     (_delete(('name',)), 'w.yaml: name: expected a value, got nothing (the key is missing)'),
     (_delete(('start',)), 'w.yaml: start: expected a value, got nothing'),
     (_delete(('goal',)), 'w.yaml: goal: expected a value, got nothing'),
@@ -105,10 +106,10 @@ def _delete(path):
      "{'a': 1}"),
     (_set(('obstacles', 0), 'circle'), "w.yaml: obstacles[0]: expected a mapping with a shape, "
      "got 'circle'"),
-    (_delete(('obstacles', 0, 'shape')), 'w.yaml: obstacles[0].shape: expected circle or '
-     'polygon, got nothing'),
-    (_set(('obstacles', 0, 'shape'), 'ellipse'), "w.yaml: obstacles[0].shape: expected circle or "
-     "polygon, got 'ellipse'"),
+    (_delete(('obstacles', 0, 'shape')), 'w.yaml: obstacles[0].shape: expected circle, '
+     'polygon or segment, got nothing'),
+    (_set(('obstacles', 0, 'shape'), 'ellipse'), "w.yaml: obstacles[0].shape: expected circle, "
+     "polygon or segment, got 'ellipse'"),
     (_set(('obstacles', 0, 'radius'), -1), 'w.yaml: obstacles[0].radius: expected a positive '
      'number, got -1'),
     (_delete(('obstacles', 0, 'radius')), 'w.yaml: obstacles[0].radius: expected a value, got '
@@ -123,6 +124,37 @@ def _delete(path):
      'a list of at least 3 points [x, y], got [[0, 0], [1, 0]]'),
     (_set(('obstacles', 1, 'points'), [[0, 0], [1, 1], [2, 2]]), 'w.yaml: obstacles[1].points: '
      'expected a polygon of non-zero area, got [[0, 0], [1, 1], [2, 2]]'),
+    (_set(('obstacles', 1, 'points'), [[0, 0], [2, 2], [2, 0], [0, 1]]), 'w.yaml: '
+     'obstacles[1].points: expected a simple polygon (edges meet only at shared vertices), got '
+     'edges 0 and 2 touching or crossing'),
+    (_set(('obstacles', 1, 'points'), [[0, 0], [1, 0], [1, 0], [0, 1]]), 'w.yaml: '
+     'obstacles[1].points: expected a simple polygon (edges meet only at shared vertices), got '
+     'edges 1 and 2 touching or crossing'),
+    (_set(('obstacles', 1, 'points'), [[0, 0], [2, 0], [2, 2], [1, 0], [0, 2]]), 'w.yaml: '
+     'obstacles[1].points: expected a simple polygon'),
+    (_set(('obstacles', 0), {'shape': 'segment', 'points': [[0, 1], [1, 2]], 'thickness': -0.1}),
+     'w.yaml: obstacles[0].thickness: expected a number >= 0, got -0.1'),
+    (_set(('obstacles', 0), {'shape': 'segment', 'points': [[0, 1], [0, 1]]}),
+     'w.yaml: obstacles[0].points: expected two different points, got [[0, 1], [0, 1]]'),
+    (_set(('obstacles', 0), {'shape': 'segment', 'points': [[0, 1]]}),
+     'w.yaml: obstacles[0].points: expected two points [[x, y], [x, y]], got [[0, 1]]'),
+    (_set(('obstacles', 0), {'shape': 'segment', 'points': [[0, 1], [2, 'a']]}),
+     "w.yaml: obstacles[0].points[1][1]: expected a finite number, got 'a'"),
+    (_set(('obstacles', 0), {'shape': 'segment', 'points': [[-1, 0], [1, 0]], 'thickness': 0.2}),
+     'w.yaml: start: expected a point outside every obstacle, got (0.0, 0.0), inside '
+     'obstacles[0]'),
+    (_set(('obstacles', 0, 'motion'), {'velocity': [1, 0], 'bounce': True}),
+     'w.yaml: obstacles[0].motion.bounce: expected world bounds to bounce in (the key bounds), '
+     'got no bounds'),
+    (_set(('obstacles', 0, 'motion'), {'velocity': [1, 0], 'speed': 1}),
+     "w.yaml: obstacles[0].motion.speed: expected one of the keys velocity, bounce, got the "
+     "unknown key 'speed'"),
+    (_set(('obstacles', 0, 'motion'), {'velocity': 1}),
+     'w.yaml: obstacles[0].motion.velocity: expected a point [x, y], got 1'),
+    (_set(('stop_on_collision',), 'no'),
+     "w.yaml: stop_on_collision: expected true or false, got 'no'"),
+    (_set(('bounds',), {'x_min': -1, 'x_max': 8, 'y_min': -1, 'y_max': 16, 'walls': 1}),
+     'w.yaml: bounds.walls: expected true or false, got 1'),
     (_set(('obstacles', 2, 'motion', 'speed'), 0), 'w.yaml: obstacles[2].motion.speed: expected '
      'a positive number, got 0'),
     (_set(('obstacles', 2, 'motion', 'loop'), 'yes'), "w.yaml: obstacles[2].motion.loop: "
