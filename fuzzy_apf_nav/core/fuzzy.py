@@ -28,6 +28,7 @@ wheel separation ``L`` (the differential drive of docs/architecture.md with the 
 from dataclasses import dataclass
 import math
 
+import networkx as nx
 import numpy as np
 import skfuzzy as fuzz
 from skfuzzy import control as ctrl
@@ -115,7 +116,11 @@ def build_control_system(params=None):
                       & variables['speed_demand'][row.speed])
         rules.append(ctrl.Rule(antecedent, (variables['wr'][row.wr], variables['wl'][row.wl]),
                                label=rule_label(index)))
-    return ctrl.ControlSystem(rules)
+    # Same as ctrl.ControlSystem(rules), whose addrule re-derives the rule order after every
+    # rule (quadratic: seconds for 72 rules); the labels are unique by construction.
+    system = ctrl.ControlSystem()
+    system.graph = nx.compose_all([rule.graph for rule in rules])
+    return system
 
 
 def rule_label(index):

@@ -335,6 +335,7 @@ class CompiledFuzzySystem:
         with max accumulation and centroid defuzzification, unimodal output terms.
         """
         from skfuzzy.control.antecedent_consequent import accumulation_max
+        from skfuzzy.control.rule import Rule
         from skfuzzy.control.term import Term, TermAggregate
 
         def and_terms(node):
@@ -344,8 +345,9 @@ class CompiledFuzzySystem:
                 return and_terms(node.term1) + and_terms(node.term2)
             raise NotImplementedError(f'only AND of terms is supported, got {node!r}')
 
+        # A Mamdani system without intermediate variables: the rule order does not matter.
         rules = []
-        for rule in ctrl_system.rules:
+        for rule in [node for node in ctrl_system.graph.nodes if isinstance(node, Rule)]:
             if rule.and_func not in (np.fmin, np.minimum):
                 raise NotImplementedError('only the min AND operator is supported')
             antecedent = [(t.parent.label, t.label) for t in and_terms(rule.antecedent)]
