@@ -1,18 +1,30 @@
 """The simulator node: steps ``sim_world.simulation.Simulation``, speaks its state as topics.
 
 One file, in the spirit of nav2_loopback_sim. The node owns the simulated clock: it publishes
-``/clock`` and every sensor at each control tick. In lockstep mode (the default) it advances to the
-next tick only when the wheel command stamped with the current tick's time has arrived; if that
-takes longer than ``step_timeout`` (wall seconds) it says so and publishes the tick again. In real
-time mode it advances on a wall timer at ``real_time_factor`` times real time, holding the last
-wheel command.
+``/clock``, ``/ground_truth/pose`` and every sensor at each control tick. In lockstep mode (the
+default) it advances to the next tick only when the wheel command stamped with the current tick's
+time has arrived; if that takes longer than ``step_timeout`` (wall seconds) it says so and
+publishes the tick again. In real time mode it advances on a wall timer at ``real_time_factor``
+times real time, holding the last wheel command; ticks that fall behind the wall clock are caught
+up (at most ``MAX_CATCH_UP`` per timer call), so the factor holds on average.
+
+Services (std_srvs/Trigger): ``/sim/pause``, ``/sim/resume`` (the first resume of a
+``start_paused`` node publishes tick 0) and ``/sim/reset`` (back to the world's start at time 0;
+the simulated clock jumps back, so the navigation nodes must be restarted or accept it).
+
+Every robot, motor and sensor constant is a parameter (``robot.*``, ``motor.*``,
+``sensors.<name>.*``); the table with defaults and ranges is in docs/worlds.md.
 """
 
 import math
 
+from dataclasses import replace
+
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, Range
@@ -26,6 +38,32 @@ from sim_world.simulation import Simulation
 from sim_world.world import load_world
 
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
+#: Real time: the most ticks one timer call may run to catch up with the wall clock.
+MAX_CATCH_UP = 10
+#: Robot and motor parameters: name -> (RobotParams field, description, low, high).
+ROBOT_PARAMETERS = {
+    'robot.radius': ('radius', 'radius of the robot disc (m)', 0.01, 5.0),
+    'robot.wheel_radius': ('wheel_radius', 'wheel radius (m)', 0.001, 1.0),
+    'robot.wheel_separation': ('wheel_separation', 'distance between the wheels (m)', 0.01, 5.0),
+    'robot.max_speed': ('max_speed', 'speed limit of the navigation (m/s), not enforced by '
+                        'the physics', 0.01, 10.0),
+    'motor.gain': ('motor_gain', 'motor gain K: steady wheel speed per volt (rad/s/V)',
+                   0.001, 1000.0),
+    'motor.time_constant': ('motor_time_constant', 'motor lag tau (s)', 1e-4, 10.0),
+    'motor.max_voltage': ('max_voltage', 'voltage saturation +- (V)', 0.01, 1000.0),
+    'motor.voltage_noise': ('voltage_noise', 'std of Gaussian noise added to each wheel voltage '
+                            'each physics step (V), 0 = none', 0.0, 100.0),
+}
+#: Sensor parameters: name -> (RangeSensorParams field, description, low, high).
+SENSOR_PARAMETERS = {
+    'mount_angle': ('mount_angle', 'direction of the cone in base_link (rad)', -math.pi, math.pi),
+    'fov': ('fov', 'width of the cone (rad)', 0.0, 2.0 * math.pi),
+    'min_range': ('min_range', 'below this the reading is -inf (m)', 0.0, 100.0),
+    'max_range': ('max_range', 'beyond this the reading is +inf (m)', 0.001, 100.0),
+    'rays': ('rays', 'rays cast across the cone', 1, 1000),
+    'noise': ('noise', 'std of Gaussian noise on a finite return (m), 0 = none', 0.0, 10.0),
+    'publish_every': ('publish_every', 'publish on every k-th tick', 1, 1000),
+}
 STATUS_LEVEL = {'running': DiagnosticStatus.OK, 'reached': DiagnosticStatus.OK,
                 'timeout': DiagnosticStatus.WARN, 'collided': DiagnosticStatus.ERROR}
 
@@ -67,9 +105,14 @@ class Simulator(Node):
                                          read_only=True)
         self.frame_base = params.declare('base_frame', 'base_link', 'robot body frame',
                                          read_only=True)
+        seed = params.declare('noise_seed', 0, 'seed of the motor and sensor noise',
+                              low=0, high=2**31 - 1, read_only=True)
         self.world = load_world(world_arg)
-        robot = RobotParams(physics_dt=physics_dt)
-        self.sensors = default_sensors()
+        robot = RobotParams(physics_dt=physics_dt, noise_seed=seed, **{
+            field: float(params.declare(name, float(getattr(RobotParams, field)), text,
+                                        low=low, high=high, read_only=True))
+            for name, (field, text, low, high) in ROBOT_PARAMETERS.items()})
+        self.sensors = tuple(self.declare_sensor(params, sensor) for sensor in default_sensors())
         self.sim = Simulation(self.world, robot=robot, sensors=self.sensors,
                               control_period=control_period)
         self.paused = paused
@@ -77,9 +120,12 @@ class Simulator(Node):
         self.waiting_since = None
         self.published = 0
         self.republished = 0
+        self.tick = 0
+        self.anchor = None
 
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', RELIABLE_QOS)
         self.pub_odom = self.create_publisher(Odometry, 'odom', RELIABLE_QOS)
+        self.pub_truth = self.create_publisher(PoseStamped, 'ground_truth/pose', RELIABLE_QOS)
         self.pub_joints = self.create_publisher(JointState, 'joint_states', RELIABLE_QOS)
         self.pub_status = self.create_publisher(DiagnosticArray, 'sim/status', RELIABLE_QOS)
         self.pub_ranges = {
@@ -89,15 +135,47 @@ class Simulator(Node):
                                  RELIABLE_QOS)
         self.create_service(Trigger, 'sim/pause', self.on_pause)
         self.create_service(Trigger, 'sim/resume', self.on_resume)
-        self.wall = wall = Clock(clock_type=ClockType.STEADY_TIME)
-        period = 0.01 if self.lockstep else control_period / self.real_time_factor
-        self.timer = self.create_timer(period, self.on_timer, clock=wall)
-        self.status_timer = self.create_timer(0.5, self.publish_status, clock=wall)
+        self.create_service(Trigger, 'sim/reset', self.on_reset)
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.timer = None
+        self.start_timer()
+        self.add_post_set_parameters_callback(self.on_parameters_set)
+        self.status_timer = self.create_timer(0.5, self.publish_status, clock=self.wall)
         self.get_logger().info(
             f"world '{self.world.name}', {'lockstep' if self.lockstep else 'real time'}, "
             f"{'paused' if paused else 'running'}")
         if not paused:
             self.publish_tick()
+
+    def declare_sensor(self, params, sensor):
+        """Declare ``sensors.<name>.*`` with the sensor's defaults; return the configured one."""
+        values = {}
+        for key, (field, text, low, high) in SENSOR_PARAMETERS.items():
+            default = getattr(sensor, field)
+            values[field] = params.declare(f'sensors.{sensor.name}.{key}',
+                                           default if isinstance(default, int) else
+                                           float(default), f'{sensor.name} range sensor: {text}',
+                                           low=low, high=high, read_only=True)
+        try:
+            return replace(sensor, **values)
+        except ValueError as error:
+            raise ParameterException(f'sensors.{sensor.name}: {error}',
+                                     [f'sensors.{sensor.name}']) from None
+
+    def start_timer(self):
+        """(Re)create the stepping timer: lockstep watchdog or the real-time period."""
+        if self.timer is not None:
+            self.destroy_timer(self.timer)
+        period = 0.01 if self.lockstep else self.sim.control_period / self.real_time_factor
+        self.timer = self.create_timer(period, self.on_timer, clock=self.wall)
+        self.anchor = None
+
+    def on_parameters_set(self, parameters):
+        """Apply a new ``real_time_factor`` at once."""
+        for parameter in parameters:
+            if parameter.name == 'real_time_factor':
+                self.real_time_factor = parameter.value
+                self.start_timer()
 
     @property
     def now_ns(self):
@@ -118,9 +196,24 @@ class Simulator(Node):
         """Advance time again; the first resume publishes tick 0."""
         was_paused = self.paused
         self.paused = False
+        self.anchor = None
         if was_paused and self.published == 0:
             self.publish_tick()
         response.success, response.message = True, 'running'
+        return response
+
+    def on_reset(self, request, response):
+        """Put the run back at the world's start, time 0; publish tick 0 unless paused."""
+        self.sim.reset()
+        self.command = (0.0, 0.0)
+        self.published = 0
+        self.republished = 0
+        self.tick = 0
+        self.anchor = None
+        self.get_logger().info('reset to the start')
+        if not self.paused:
+            self.publish_tick()
+        response.success, response.message = True, 'reset to t=0'
         return response
 
     def on_wheel_command(self, msg):
@@ -143,7 +236,7 @@ class Simulator(Node):
         if self.paused or self.published == 0 or self.sim.outcome != 'running':
             return
         if not self.lockstep:
-            self.advance()
+            self.advance_real_time()
             return
         wall = self.wall.now().nanoseconds
         if self.waiting_since is None:
@@ -155,11 +248,24 @@ class Simulator(Node):
                 f'{self.step_timeout} s; publishing the tick again ({self.republished})')
             self.publish_tick()
 
+    def advance_real_time(self):
+        """Run the ticks due by the wall clock since the anchor (at most ``MAX_CATCH_UP``)."""
+        wall = self.wall.now().nanoseconds * 1e-9
+        if self.anchor is None:
+            self.anchor = (wall, self.tick)
+        due = self.anchor[1] + int((wall - self.anchor[0]) * self.real_time_factor
+                                   / self.sim.control_period)
+        for _ in range(min(due - self.tick, MAX_CATCH_UP)):
+            self.advance()
+        if due - self.tick > 0:
+            self.anchor = (wall, self.tick)  # fell too far behind: do not burst, start anew
+
     def advance(self):
         """Step the physics one control period and publish the new tick."""
         if self.sim.outcome != 'running':
             return
         self.sim.step(*self.command)
+        self.tick += 1
         self.publish_tick()
         if self.sim.outcome != 'running':
             self.get_logger().info(f'outcome: {self.sim.outcome} at t={self.sim.time:.2f} s')
@@ -172,9 +278,13 @@ class Simulator(Node):
         clock.clock = stamp
         self.pub_clock.publish(clock)
         self.pub_joints.publish(self.joint_state(stamp))
+        ranges = self.sim.ranges()
         for sensor in self.sensors:
-            self.pub_ranges[sensor.name].publish(self.range_msg(sensor, stamp))
-        self.pub_odom.publish(self.odometry(stamp))
+            if self.tick % sensor.publish_every == 0:
+                self.pub_ranges[sensor.name].publish(self.range_msg(sensor, stamp, ranges))
+        odometry = self.odometry(stamp)
+        self.pub_odom.publish(odometry)
+        self.pub_truth.publish(PoseStamped(header=odometry.header, pose=odometry.pose.pose))
         self.published += 1
         self.publish_status()
 
@@ -188,8 +298,8 @@ class Simulator(Node):
         msg.velocity = [float(w) for w in self.sim.wheel_speeds()]
         return msg
 
-    def range_msg(self, sensor, stamp):
-        """One cone's reading as sensor_msgs/Range (REP 117 values)."""
+    def range_msg(self, sensor, stamp, ranges):
+        """One cone's reading from ``ranges`` as sensor_msgs/Range (REP 117 values)."""
         msg = Range()
         msg.header.stamp = stamp
         msg.header.frame_id = f'range_{sensor.name}'
@@ -197,7 +307,7 @@ class Simulator(Node):
         msg.field_of_view = float(sensor.fov)
         msg.min_range = float(sensor.min_range)
         msg.max_range = float(sensor.max_range)
-        msg.range = float(self.sim.ranges()[sensor.name])
+        msg.range = float(ranges[sensor.name])
         return msg
 
     def odometry(self, stamp):

@@ -1,0 +1,163 @@
+"""The simulator node as a real process: pause, resume, reset, ground truth, parameters, real time.
+
+Each test starts ``sim_world.simulator_node`` on a domain of its own and talks to it from a test
+node: services are called, wheel commands sent, published ticks collected.
+"""
+
+import time
+
+import pytest
+
+from ros_helpers import RosTestNode
+
+pytestmark = pytest.mark.ros
+
+SIM = 'sim_world.simulator_node'
+
+
+def stamp_s(header):
+    """Return a header's stamp in seconds."""
+    return header.stamp.sec + header.stamp.nanosec * 1e-9
+
+
+class SimulatorProbe:
+    """Subscriptions to the simulator's ticks, a wheel command publisher and service clients."""
+
+    def __init__(self, ros):
+        """Subscribe to the tick topics on ``ros`` (a RosTestNode) and create the clients."""
+        from geometry_msgs.msg import PoseStamped
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState, Range
+        from std_srvs.srv import Trigger
+
+        from fuzzy_apf_nav.nodes.common import RELIABLE_QOS, SENSOR_QOS
+
+        self.ros = ros
+        self.odom, self.truth, self.clock = [], [], []
+        self.ranges = {'front': [], 'left': [], 'right': []}
+        node = ros.node
+        node.create_subscription(Odometry, '/odom', self.odom.append, RELIABLE_QOS)
+        node.create_subscription(PoseStamped, '/ground_truth/pose', self.truth.append,
+                                 RELIABLE_QOS)
+        node.create_subscription(Clock, '/clock', self.clock.append, RELIABLE_QOS)
+        for name, store in self.ranges.items():
+            node.create_subscription(Range, f'/range/{name}', store.append, SENSOR_QOS)
+        self.command = node.create_publisher(JointState, '/wheel_command', RELIABLE_QOS)
+        self.clients = {name: node.create_client(Trigger, f'/sim/{name}')
+                        for name in ('pause', 'resume', 'reset')}
+        self.trigger = Trigger
+
+    def ready(self, timeout=20.0):
+        """Wait until the services and the wheel command subscription are matched."""
+        return self.ros.spin_until(
+            lambda: all(c.service_is_ready() for c in self.clients.values())
+            and self.command.get_subscription_count() > 0
+            and self.ros.node.count_publishers('/odom') > 0, timeout)
+
+    def call(self, name):
+        """Call ``/sim/<name>`` and return the response."""
+        future = self.clients[name].call_async(self.trigger.Request())
+        assert self.ros.spin_until(future.done, 10.0), f'/sim/{name} did not answer'
+        return future.result()
+
+    def send(self, t, u_left, u_right):
+        """Publish a wheel command stamped ``t`` seconds."""
+        from sensor_msgs.msg import JointState
+        msg = JointState()
+        msg.header.stamp.sec, nanosec = divmod(int(round(t * 1e9)), 1_000_000_000)
+        msg.header.stamp.nanosec = nanosec
+        msg.name = ['left_wheel_joint', 'right_wheel_joint']
+        msg.effort = [float(u_left), float(u_right)]
+        self.command.publish(msg)
+
+    def wait_odom(self, count, timeout=10.0):
+        """Spin until ``count`` odometry messages have arrived."""
+        return self.ros.spin_until(lambda: len(self.odom) >= count, timeout)
+
+
+def test_pause_resume_reset_and_ground_truth(ros_processes):
+    """Paused: no tick. Resume: tick 0. A command advances; paused it does not. Reset: t=0."""
+    process = ros_processes(SIM, params={'world': 'paper_static', 'start_paused': True})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        probe = SimulatorProbe(ros)
+        assert probe.ready(), process.output()
+        ros.spin_for(0.5)
+        assert probe.odom == [] and probe.clock == []
+        assert probe.call('resume').success
+        assert probe.wait_odom(1)
+        first = probe.odom[0]
+        assert stamp_s(first.header) == 0.0
+        assert (first.pose.pose.position.x, first.pose.pose.position.y) == (0.0, 0.0)
+        probe.send(0.0, 6.0, 6.0)
+        assert probe.wait_odom(2)
+        assert stamp_s(probe.odom[1].header) == pytest.approx(0.05, abs=1e-9)
+        assert probe.odom[1].pose.pose.position.x > 0.0
+        assert probe.call('pause').success
+        probe.send(0.05, 6.0, 6.0)
+        ros.spin_for(0.5)
+        assert len(probe.odom) == 2, 'advanced while paused'
+        assert probe.call('resume').success
+        probe.send(0.05, 6.0, 6.0)
+        assert probe.wait_odom(3)
+        assert stamp_s(probe.odom[2].header) == pytest.approx(0.10, abs=1e-9)
+        assert probe.call('reset').success
+        assert probe.wait_odom(4)
+        again = probe.odom[3]
+        assert stamp_s(again.header) == 0.0
+        assert (again.pose.pose.position.x, again.pose.pose.position.y) == (0.0, 0.0)
+        assert ros.spin_until(lambda: len(probe.truth) >= 4, 5.0)
+        for odom, truth in zip(probe.odom, probe.truth):
+            assert truth.header.frame_id == 'odom'
+            assert stamp_s(truth.header) == stamp_s(odom.header)
+            assert truth.pose == odom.pose.pose
+
+
+def test_sensor_parameters_reach_the_messages(ros_processes):
+    """``sensors.*`` parameters: the front cone's limits on the wire, left every 2nd tick."""
+    params = {'world': 'paper_static', 'sensors.front.max_range': 1.5,
+              'sensors.front.fov': 0.5, 'sensors.left.publish_every': 2}
+    process = ros_processes(SIM, params=params)
+    with RosTestNode(ros_processes.domain_id) as ros:
+        probe = SimulatorProbe(ros)
+        assert probe.ready(), process.output()
+        assert probe.wait_odom(1), process.output()
+        for k in range(4):
+            probe.send(stamp_s(probe.odom[-1].header), 0.0, 0.0)
+            assert probe.wait_odom(k + 2)
+        ros.spin_for(0.3)
+        front = probe.ranges['front'][-1]
+        assert (front.max_range, front.field_of_view) == (1.5, pytest.approx(0.5))
+        ticks = {round(stamp_s(m.header) / 0.05) for m in probe.ranges['left']}
+        assert ticks and all(k % 2 == 0 for k in ticks), ticks
+        assert len({round(stamp_s(m.header) / 0.05) for m in probe.ranges['right']}) >= 4
+
+
+def test_out_of_range_parameter_is_refused(ros_processes):
+    """A motor constant outside its range ends the node with exit code 2 and the reason."""
+    process = ros_processes(SIM, params={'motor.max_voltage': -1.0})
+    assert process.wait(30.0) == 2
+    assert 'motor.max_voltage' in process.output()
+
+
+def test_real_time_mode_never_runs_ahead_of_the_factor(ros_processes):
+    """Real time at factor 4 with no wheel commands: the clock runs, never faster than 4x.
+
+    The upper bound is exact (ticks are due by the wall clock); the lower bound is loose since
+    a loaded machine may fall behind.
+    """
+    factor = 4.0
+    process = ros_processes(SIM, params={'world': 'paper_static', 'lockstep': False,
+                                         'real_time_factor': factor, 'start_paused': True})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        probe = SimulatorProbe(ros)
+        assert probe.ready(), process.output()
+        started = time.monotonic()
+        assert probe.call('resume').success
+        ros.spin_for(2.0)
+        probe.call('pause')
+        wall = time.monotonic() - started
+        ros.spin_for(0.2)
+        simulated = max(stamp_s(m.header) for m in probe.odom)
+        assert simulated <= factor * wall + 0.05
+        assert simulated >= 0.25 * factor * 2.0
