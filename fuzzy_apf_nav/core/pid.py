@@ -130,7 +130,7 @@ class PID:
     def integration_direction(self):
         """Return the sign (+1, -1, 0) in which the last update's increment moved the output."""
         step = self.ki * (self.integral - self._previous_integral)
-        return (step > 0.0) - (step < 0.0)
+        return int(step > 0.0) - int(step < 0.0)
 
     def discard_last_integration(self):
         """Undo the last update's integral increment (external anti-windup); return new output.
@@ -206,8 +206,8 @@ class WheelVelocityController:
         raw_left = ff_left + u_v - u_omega
         raw_right = ff_right + u_v + u_omega
         limit = self.max_voltage
-        sat_left = (raw_left > limit) - (raw_left < -limit)
-        sat_right = (raw_right > limit) - (raw_right < -limit)
+        sat_left = int(raw_left > limit) - int(raw_left < -limit)
+        sat_right = int(raw_right > limit) - int(raw_right < -limit)
         if sat_left or sat_right:
             push_v = self.velocity_pid.integration_direction()
             if push_v and (push_v == sat_left or push_v == sat_right):
