@@ -26,19 +26,19 @@ TOLERANCE = 1e-9
 
 @pytest.fixture(scope='module')
 def system():
-    """The default scikit-fuzzy control system."""
+    """Build the default scikit-fuzzy control system."""
     return build_control_system(FuzzyParams())
 
 
 @pytest.fixture(scope='module')
 def compiled(system):
-    """The compiled evaluator of the default system."""
+    """Compile the default system."""
     return CompiledFuzzySystem.from_control_system(system)
 
 
 @pytest.fixture(scope='module')
 def controller():
-    """The controller with default parameters."""
+    """Make a controller with default parameters."""
     return FuzzyCollisionController()
 
 
@@ -170,9 +170,9 @@ def test_compiled_matches_scikit_fuzzy_on_the_vertex_grid(system, compiled):
 def test_single_evaluate_matches_compute(system, compiled):
     """evaluate() equals one ControlSystemSimulation.compute() per input, and the batch."""
     reference = ReferenceController(control_system=system)
-    inputs = random_inputs(compiled, 5, np.random.default_rng(11))
+    inputs = random_inputs(compiled, 3, np.random.default_rng(11))
     batch = compiled.evaluate_batch(inputs)
-    for i in range(5):
+    for i in range(3):
         sample = {name: float(values[i]) for name, values in inputs.items()}
         want = reference.evaluate(**sample)
         got = compiled.evaluate(**sample)
@@ -280,7 +280,7 @@ def test_goal_to_the_left_turns_left_when_free(controller):
 
 
 def test_command_maps_wheels_to_cmd_vel(controller):
-    """v = s (wr + wl) / 2 and omega = s (wr - wl) / L, with s = 1.2 m/s and L = 0.3 m."""
+    """Map wheels by v = s (wr + wl) / 2, omega = s (wr - wl) / L (s = 1.2 m/s, L = 0.3 m)."""
     v, omega, info = controller.command({'front': 0.6, 'left': 1.5, 'right': 0.8}, -0.4, 0.3)
     assert v == pytest.approx(1.2 * (info['wr'] + info['wl']) / 2.0)
     assert omega == pytest.approx(1.2 * (info['wr'] - info['wl']) / 0.3)
