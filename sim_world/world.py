@@ -456,3 +456,20 @@ def load_world(path_or_name):
     except yaml.YAMLError as error:
         raise WorldError(path_or_name, 'file', 'valid YAML', str(error).replace('\n', ' '))
     return world_from_dict(document, path=str(path_or_name))
+
+
+def segment_outline(segment, arc_points=8):
+    """Return the vertices of a segment's capsule outline (for drawing).
+
+    Half circles of ``arc_points`` vertices about each end; a zero thickness gives the two ends.
+    """
+    (x0, y0), (x1, y1) = segment.start, segment.end
+    h = 0.5 * segment.thickness
+    if h == 0.0:
+        return [(x0, y0), (x1, y1)]
+    heading = math.atan2(y1 - y0, x1 - x0)
+    arc = np.linspace(-0.5 * math.pi, 0.5 * math.pi, arc_points)
+    ahead = [(x1 + h * math.cos(heading + a), y1 + h * math.sin(heading + a)) for a in arc]
+    behind = [(x0 + h * math.cos(heading + math.pi + a), y0 + h * math.sin(heading + math.pi + a))
+              for a in arc]
+    return ahead + behind
