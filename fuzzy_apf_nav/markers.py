@@ -11,7 +11,8 @@ Namespaces and ids:
 =================  =====================================================  ===================
 namespace          what                                                   ids
 =================  =====================================================  ===================
-``obstacles``      circles as cylinders, polygons as closed line strips   obstacle index
+``obstacles``      circles as cylinders, polygons as closed line strips,  obstacle index
+                   walls (segments) as boxes
 ``obstacle_fill``  polygons' interiors as triangle lists                  obstacle index
 ``goal``           goal point (sphere) and tolerance disc (cylinder)      0, 1
 ``robot``          footprint (cylinder) and heading (arrow)               0, 1
@@ -133,12 +134,27 @@ def triangulate(points) -> list:
     return triangles
 
 
+def _wall_marker(index: int, wall, stamp_ns: int, frame: str, shade) -> Marker:
+    """Return a wall (``Segment``) as a box from end to end, ``thickness`` wide (caps included)."""
+    (x0, y0), (x1, y1) = wall.start, wall.end
+    thickness = max(float(wall.thickness), 0.02)
+    box = make_marker('obstacles', index, Marker.CUBE, stamp_ns, frame)
+    box.pose.position = point(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * OBSTACLE_HEIGHT)
+    _set_yaw(box, math.atan2(y1 - y0, x1 - x0))
+    box.scale.x = math.hypot(x1 - x0, y1 - y0) + float(wall.thickness)
+    box.scale.y = thickness
+    box.scale.z = OBSTACLE_HEIGHT
+    box.color = shade
+    return box
+
+
 def obstacle_markers(obstacles, stamp_ns: int, frame: str = FRAME, moving=None) -> list:
-    """Return markers of ``obstacles`` (world ``Circle``/``Polygon``, already moved to now).
+    """Return markers of ``obstacles`` (world ``Circle``/``Polygon``/``Segment``, moved to now).
 
     ``moving`` is an optional parallel sequence of booleans that picks the moving colour. A
-    circle gives one cylinder in ``obstacles``; a polygon a closed line strip in ``obstacles``
-    and a triangle list in ``obstacle_fill``, both with the obstacle's index as id.
+    circle gives one cylinder and a wall one box in ``obstacles``; a polygon a closed line
+    strip in ``obstacles`` and a triangle list in ``obstacle_fill``; the obstacle's index is
+    the id.
     """
     markers = []
     for index, obstacle in enumerate(obstacles):
@@ -151,6 +167,9 @@ def obstacle_markers(obstacles, stamp_ns: int, frame: str = FRAME, moving=None) 
             marker.scale.z = OBSTACLE_HEIGHT
             marker.color = shade
             markers.append(marker)
+            continue
+        if hasattr(obstacle, 'thickness'):  # a wall: a box along the segment
+            markers.append(_wall_marker(index, obstacle, stamp_ns, frame, shade))
             continue
         corners = [(float(x), float(y)) for x, y in obstacle.points]
         outline = make_marker('obstacles', index, Marker.LINE_STRIP, stamp_ns, frame)

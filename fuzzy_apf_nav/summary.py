@@ -21,13 +21,22 @@ def parse_value(text):
     return text
 
 
-def odometry_path(bag_dir):
-    """(xs, ys) of the robot from the bag's ``/odom``."""
-    from fuzzy_apf_nav.bag import read_bag_rosbags
-    messages = read_bag_rosbags(bag_dir).get('/odom', [])
-    xs = [m.pose.pose.position.x for _, m in messages]
-    ys = [m.pose.pose.position.y for _, m in messages]
+def path_from_odometry(odometry):
+    """Return ``(xs, ys)`` of the robot from decoded ``/odom`` entries ``[(t_ns, msg), ...]``."""
+    xs = [m.pose.pose.position.x for _, m in odometry]
+    ys = [m.pose.pose.position.y for _, m in odometry]
     return xs, ys
+
+
+def odometry_path(bag_dir):
+    """Return ``(xs, ys)`` of the robot from the bag's ``/odom``."""
+    from fuzzy_apf_nav.bag import read_bag_rosbags
+    return path_from_odometry(read_bag_rosbags(bag_dir).get('/odom', []))
+
+
+def write_trajectory(world, xs, ys, outcome, path):
+    """Save ``trajectory.png``: the one figure a run and its report both draw, the same way."""
+    plot_trajectory(world, xs, ys, path, title=f'{world.name}: {outcome}')
 
 
 def run_summary(world, run_dir, status, failure, wall_time, controller, domain_id=None):
@@ -62,8 +71,7 @@ def run_summary(world, run_dir, status, failure, wall_time, controller, domain_i
         from fuzzy_apf_nav.bag import message_counts
         counts = message_counts(bag_dir)
         xs, ys = odometry_path(bag_dir)
-        plot_trajectory(world, xs, ys, run_dir / 'trajectory.png',
-                        title=f'{world.name}: {outcome}')
+        write_trajectory(world, xs, ys, outcome, run_dir / 'trajectory.png')
     summary['message_counts'] = counts
     (run_dir / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     return summary

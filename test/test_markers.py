@@ -177,8 +177,24 @@ def test_marker_array_round_trips_and_delete_all():
     _check_common(view.markers)
     data = serialize_message(view)
     back = deserialize_message(data, MarkerArray)
-    assert serialize_message(back) == data  # colours are float32 on the wire, so compare bytes
+    # colours are float32 on the wire: once through, the message is a fixed point
+    assert deserialize_message(serialize_message(back), MarkerArray) == back
+    assert all(math.isclose(a.color.r, b.color.r, rel_tol=1e-6)
+               for a, b in zip(back.markers, view.markers))
     assert [(m.ns, m.id, len(m.points)) for m in back.markers] == [
         (m.ns, m.id, len(m.points)) for m in view.markers]
     [clear] = delete_all().markers
     assert clear.action == Marker.DELETEALL
+
+
+def test_a_wall_is_a_box_along_its_segment():
+    """A Segment obstacle: a box centred between its ends, turned along it, caps included."""
+    from sim_world.world import Segment
+
+    wall = Segment(start=(0.0, 0.0), end=(0.0, 4.0), thickness=0.2)
+    [box] = obstacle_markers([wall], STAMP)
+    _check_common([box])
+    assert box.type == Marker.CUBE and (box.ns, box.id) == ('obstacles', 0)
+    assert (box.pose.position.x, box.pose.position.y) == (0.0, 2.0)
+    assert box.pose.orientation.z == pytest.approx(math.sqrt(0.5))
+    assert (box.scale.x, box.scale.y) == pytest.approx((4.2, 0.2))

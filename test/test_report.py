@@ -1,0 +1,151 @@
+"""``fuzzy-apf-nav report``: a run's summary and figures rebuilt from its bag alone.
+
+One live run of paper_static (the launcher, every node its own process) is made once for the
+module; the report is then made from the bag and compared with the run's own summary.json. The
+simulator measures path and clearance at every physics step and the bag holds one pose per
+control tick, so those two agree to the sampling (tolerances below); outcome, collisions and
+times agree exactly.
+"""
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from fuzzy_apf_nav.bag import message_counts, read_bag_mcap, read_bag_rosbags
+from fuzzy_apf_nav.report import (
+    locate_bag, main, make_report, min_clearance, obstacle_points, path_length, ReportError,
+    time_to_goal)
+from ros_helpers import release_domain_id, reserve_domain_id, ros_env
+from sim_world.world import Circle, load_world, Polygon
+
+FIGURES = ('trajectory.png', 'speeds.png', 'ranges.png', 'potential_field.png')
+
+
+@pytest.fixture(scope='module')
+def live_run(tmp_path_factory):
+    """Run paper_static once through the graph; return (run folder, its summary)."""
+    runs = tmp_path_factory.mktemp('report_runs')
+    domain_id = reserve_domain_id()
+    try:
+        result = subprocess.run(
+            [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', 'paper_static',
+             '--runs-dir', str(runs), '--wall-timeout', '300'],
+            env=ros_env(runs, domain_id), capture_output=True, text=True, timeout=420)
+    finally:
+        release_domain_id(domain_id)
+    folders = sorted(p for p in runs.iterdir() if p.name.startswith('paper_static-'))
+    assert result.returncode == 0 and len(folders) == 1, result.stdout + result.stderr
+    return folders[0], json.loads((folders[0] / 'summary.json').read_text())
+
+
+@pytest.fixture(scope='module')
+def report(live_run):
+    """Make the report of the live run into its default folder; return it and the folder."""
+    run_dir, _ = live_run
+    assert main([str(run_dir)]) == 0
+    out = run_dir / 'report'
+    return json.loads((out / 'summary.json').read_text()), out
+
+
+@pytest.mark.ros
+def test_report_metrics_equal_the_live_summary(live_run, report):
+    """Outcome, collisions, times exact; path and clearance to the tick sampling."""
+    _, live = live_run
+    summary, _ = report
+    assert summary['outcome'] == live['outcome'] == 'reached'
+    assert summary['world'] == live['world'] and summary['controller'] == live['controller']
+    assert summary['collisions'] == live['collisions'] == 0
+    assert summary['time_to_goal_s'] == pytest.approx(live['time_to_goal_s'], abs=1e-6)
+    assert summary['sim_time_s'] == pytest.approx(live['sim_time_s'], abs=1e-6)
+    assert summary['path_length_m'] == pytest.approx(live['path_length_m'], rel=1e-3)
+    assert summary['path_length_m'] <= live['path_length_m']  # a chord never exceeds its arc
+    assert summary['min_clearance_m'] == pytest.approx(live['min_clearance_m'], abs=0.01)
+    assert summary['min_clearance_m'] >= live['min_clearance_m'] - 1e-9  # fewer samples
+    for key in ('outcome', 'time_to_goal_s', 'path_length_m', 'min_clearance_m', 'collisions',
+                'sim_time_s'):
+        assert summary['status'][key] == live[key], key  # the last /sim/status, verbatim
+    assert summary['message_counts'] == live['message_counts']
+
+
+@pytest.mark.ros
+def test_report_figures_and_the_same_trajectory(live_run, report):
+    """Every figure is written; trajectory.png of the run and of the report are identical."""
+    run_dir, _ = live_run
+    summary, out = report
+    assert summary['figures'] == list(FIGURES)
+    for name in FIGURES:
+        assert (out / name).stat().st_size > 10_000, name
+    assert (out / 'trajectory.png').read_bytes() == (run_dir / 'trajectory.png').read_bytes()
+
+
+@pytest.mark.ros
+def test_the_run_bag_reads_the_same_with_both_readers(live_run):
+    """rosbags and mcap decode the same number of messages per topic as metadata.yaml says."""
+    run_dir, live = live_run
+    counts = message_counts(run_dir / 'bag')
+    for reader in (read_bag_rosbags, read_bag_mcap):
+        decoded = reader(run_dir / 'bag')
+        assert {topic: len(entries) for topic, entries in decoded.items()} == counts
+    assert counts['/odom'] == live['ticks']
+
+
+@pytest.mark.ros
+def test_a_bare_bag_names_its_world_and_bad_worlds_are_refused(live_run, tmp_path, capsys):
+    """Without summary.json the world comes from /sim/status; a wrong --world exits 2."""
+    run_dir, live = live_run
+    bag = tmp_path / 'copied_bag'
+    shutil.copytree(run_dir / 'bag', bag)
+    summary = make_report(bag, tmp_path / 'out')
+    assert summary['world'] == 'paper_static' and summary['controller'] is None
+    assert summary['path_length_m'] == pytest.approx(live['path_length_m'], rel=1e-3)
+    assert main([str(bag), '--out', str(tmp_path / 'x'), '--world', 'no_such_world']) == 2
+    assert 'no_such_world' in capsys.readouterr().err
+    assert main([str(tmp_path)]) == 2
+
+
+def test_metric_helpers_on_known_geometry():
+    """Path length, clearance and time to goal on hand-checked numbers."""
+    world = load_world('paper_static')
+    assert path_length([0, 3, 3], [0, 4, 0]) == pytest.approx(9.0)
+    assert path_length([1.0], [1.0]) == 0.0
+    first = world.obstacles[0]  # disc at (2, 5), radius 0.8
+    x = first.center[0] - first.radius - 0.2 - 0.5  # robot rim 0.5 m left of the disc
+    assert min_clearance(world, [0.0], [x], [first.center[1]], 0.2) == pytest.approx(0.5)
+    goal = world.goal
+    times = [1.0, 2.0, 3.0]
+    assert time_to_goal(world, times, [0.0, goal.x + 0.25, goal.x],
+                        [0.0, goal.y, goal.y]) == 2.0
+    assert time_to_goal(world, times, [0.0] * 3, [0.0] * 3) is None
+
+
+def test_obstacle_points_lie_on_the_boundaries():
+    """Sampled points are on the circle or the polygon's edges, about 0.1 m apart."""
+    circle = Circle(center=(1.0, 2.0), radius=0.5)
+    square = Polygon(points=((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)))
+    ring = obstacle_points([circle])
+    assert len(ring) == math.ceil(2 * math.pi * 0.5 / 0.1)
+    assert all(math.hypot(x - 1.0, y - 2.0) == pytest.approx(0.5) for x, y in ring)
+    edge = obstacle_points([square])
+    assert len(edge) == 40
+    assert all(min(x, y, 1 - x, 1 - y) == pytest.approx(0.0, abs=1e-12) for x, y in edge)
+
+
+def test_locate_bag_refuses_other_folders(tmp_path):
+    """A folder without a bag is refused with the reason."""
+    with pytest.raises(ReportError, match='neither a rosbag2 folder'):
+        locate_bag(tmp_path)
+
+
+def test_obstacle_points_of_walls():
+    """A thick wall is sampled on its capsule outline, a thin one along its centre line."""
+    from sim_world.world import Segment
+
+    thin = obstacle_points([Segment(start=(0.0, 0.0), end=(1.0, 0.0))])
+    assert len(thin) == 11 and all(y == 0.0 for _, y in thin)
+    thick = obstacle_points([Segment(start=(0.0, 0.0), end=(1.0, 0.0), thickness=0.4)])
+    assert all(-0.2 - 1e-9 <= y <= 0.2 + 1e-9 for _, y in thick)
+    assert max(y for _, y in thick) == pytest.approx(0.2)
