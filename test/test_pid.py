@@ -194,3 +194,18 @@ def test_paper_table2_gains_ring_on_this_motor():
     assert sign_changes > 10
     assert DEFAULT_VELOCITY_GAINS != PAPER_TABLE2_GAINS.velocity
     assert DEFAULT_ANGLE_GAINS != PAPER_TABLE2_GAINS.angle
+
+
+def test_set_gains_is_bumpless_for_the_integral_term():
+    """Changing ki keeps ki * I; the new gains act from the next update on."""
+    pid = PID(1.0, 2.0, 0.0, 0.1)
+    for _ in range(5):
+        pid.update(1.0, 0.5)                                # I = 0.25, ki I = 0.5
+    pid.set_gains(3.0, 4.0, 0.0)
+    assert pid.ki * pid.integral == pytest.approx(0.5)
+    # next: e 0.5 -> P 1.5, I 0.125 + 0.05 -> ki I 0.7
+    assert pid.update(1.0, 0.5) == pytest.approx(1.5 + 0.7)
+    pid.set_gains(3.0, 0.0, 0.0)                            # integral off: no division
+    assert pid.update(1.0, 0.5) == pytest.approx(1.5)
+    pid.set_gains(3.0, 1.0, 0.0)                            # back on: the term restarts at 0
+    assert pid.update(1.0, 0.5) == pytest.approx(1.5 + 0.05)

@@ -86,6 +86,19 @@ class PID:
         self._derivative = 0.0
         self._error = 0.0
 
+    def set_gains(self, kp, ki, kd):
+        """Change the gains while running, bumpless: the integral term ``ki I`` is kept.
+
+        The stored integral is rescaled by ``ki_old / ki_new`` (when both are non-zero), and
+        restarts from 0 when the integral action is switched on (its term was 0), so the
+        output does not jump when only ``ki`` changes.
+        """
+        kp, ki, kd = float(kp), float(ki), float(kd)
+        scale = 0.0 if self.ki == 0.0 else (self.ki / ki if ki != 0.0 else 1.0)
+        self.integral *= scale
+        self._previous_integral *= scale
+        self.kp, self.ki, self.kd = kp, ki, kd
+
     def _clip(self, u):
         """Return ``u`` clipped to the output limits."""
         low, high = self.output_limits
@@ -185,6 +198,17 @@ class WheelVelocityController:
         limits = (-self.max_voltage, self.max_voltage)
         self.velocity_pid = PID(*gains_velocity, dt, limits, derivative_filter_tau)
         self.angle_pid = PID(*gains_angle, dt, limits, derivative_filter_tau)
+
+    def set_gains(self, velocity=None, angle=None):
+        """Change the ``(kp, ki, kd)`` of either loop while running (bumpless, see PID)."""
+        if velocity is not None:
+            self.velocity_pid.set_gains(*velocity)
+        if angle is not None:
+            self.angle_pid.set_gains(*angle)
+
+    def gains(self):
+        """Return the current :class:`LoopGains`."""
+        return LoopGains(*((p.kp, p.ki, p.kd) for p in (self.velocity_pid, self.angle_pid)))
 
     def reset(self):
         """Reset both loops."""
