@@ -298,12 +298,31 @@ class APFPlanner:
         """Create a planner with ``params`` (an :class:`APFParams`, defaults if None)."""
         self.params = params if params is not None else APFParams()
 
+    def speed(self, pose, goal, obstacle_points):
+        """Return the desired speed of the class docstring for ``pose`` and ``goal (x, y, tol)``.
+
+        ``obstacle_points`` must be finite (N, 2) rows in odom.
+        """
+        p = self.params
+        q = np.array([pose[0], pose[1]], dtype=float)
+        rho = float(np.hypot(goal[0] - q[0], goal[1] - q[1]))
+        tolerance = float(goal[2])
+        if rho <= tolerance:
+            return 0.0
+        v_goal = p.max_speed * min(1.0, (rho - tolerance) / p.slow_radius)
+        points = _as_points(obstacle_points)
+        if len(points):
+            d_min = float(np.min(np.hypot(*(points - q).T)))
+            v_obs = p.max_speed * min(1.0, d_min / p.d0)
+        else:
+            v_obs = p.max_speed
+        return max(p.min_speed, min(v_goal, v_obs))
+
     def plan(self, pose, goal, obstacle_points):
         """Return the :class:`Setpoint` for ``pose (x, y, yaw)`` and ``goal (x, y, tol)``."""
         p = self.params
         q = np.array([pose[0], pose[1]], dtype=float)
         goal_xy = np.array([goal[0], goal[1]], dtype=float)
-        tolerance = float(goal[2])
         points = _as_points(obstacle_points)
         points = points[np.all(np.isfinite(points), axis=1)]
 
@@ -314,16 +333,6 @@ class APFPlanner:
         else:
             heading = wrap_angle(float(pose[2]))
 
-        rho = float(np.hypot(*(goal_xy - q)))
-        if rho <= tolerance:
-            speed = 0.0
-        else:
-            v_goal = p.max_speed * min(1.0, (rho - tolerance) / p.slow_radius)
-            if len(points):
-                d_min = float(np.min(np.hypot(*(points - q).T)))
-                v_obs = p.max_speed * min(1.0, d_min / p.d0)
-            else:
-                v_obs = p.max_speed
-            speed = max(p.min_speed, min(v_goal, v_obs))
+        speed = self.speed(pose, goal, points)
         return Setpoint(heading=heading, speed=speed, force=force,
                         attractive=f_att, repulsive=f_rep)

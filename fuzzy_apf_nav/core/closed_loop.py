@@ -10,11 +10,12 @@ messages carry, tick by tick as the lockstep graph does:
 Used for fast batch runs, tuning and tests; the ROS graph is the product.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
+from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw, yaw_from_quaternion
-from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, PlannerStep, RobotGeometry,
-                                           WheelControlStep)
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, CONTROLLERS, PlannerConfig,
+                                           PlannerStep, RobotGeometry, WheelControlStep)
 from sim_world.robot import RobotParams
 from sim_world.simulation import Simulation
 
@@ -26,6 +27,7 @@ class LoopRecord:
     metrics: dict
     poses: list = field(default_factory=list)
     commands: list = field(default_factory=list)
+    modes: list = field(default_factory=list)
 
 
 def wire_yaw(yaw):
@@ -33,16 +35,32 @@ def wire_yaw(yaw):
     return yaw_from_quaternion(*quaternion_from_yaw(yaw))
 
 
+def tick_time(sim):
+    """Return the tick's time (s) as the nodes read it from a stamp (integer nanoseconds)."""
+    return int(round(sim.time * 1e9)) * 1e-9
+
+
 def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
-              robot=None, max_ticks=None):
-    """Run ``world`` to its outcome in-process; return a :class:`LoopRecord`."""
+              robot=None, max_ticks=None, controller='fuzzy_apf', planner_config=None):
+    """Run ``world`` to its outcome in-process; return a :class:`LoopRecord`.
+
+    ``controller`` is one of ``CONTROLLERS`` (``apf``, ``modified_apf``, ``fuzzy_apf``): it
+    sets the APF variant, the collision-avoidance mode and whether the escape behaviour runs,
+    as ``fuzzy-apf-nav run --controller`` does through the graph. ``planner_config`` (a
+    ``PlannerConfig``) overrides the map and escape settings (its ``escape.enabled`` is set
+    by the controller).
+    """
+    variant, mode, escape = CONTROLLERS[controller]
+    apf_params = replace(apf_params or APFParams(), variant=variant)
+    config = planner_config or PlannerConfig()
+    config = replace(config, escape=replace(config.escape, enabled=escape))
     robot = robot or RobotParams()
     geometry = RobotGeometry(radius=robot.radius, wheel_radius=robot.wheel_radius,
                              wheel_separation=robot.wheel_separation,
                              max_speed=robot.max_speed)
     sim = Simulation(world, robot=robot, control_period=control_period)
-    planner = PlannerStep(apf_params, geometry)
-    avoidance = CollisionAvoidanceStep(fuzzy_params, geometry)
+    planner = PlannerStep(apf_params, geometry, config, world=world)
+    avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode)
     wheels = WheelControlStep(control_period, geometry=geometry,
                               max_voltage=robot.max_voltage, motor_gain=robot.motor_gain)
     goal = (world.goal.x, world.goal.y, world.goal.tolerance)
@@ -52,11 +70,12 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
         x, y, yaw, _, _ = sim.odometry()
         pose = (x, y, wire_yaw(yaw))
         ranges = sim.ranges()
-        desired = planner(pose, ranges, goal)
+        desired = planner(pose, ranges, goal, tick_time(sim))
         cmd = avoidance(desired, pose[2], ranges)
         voltages = wheels(cmd, sim.wheel_speeds())
         record.poses.append((sim.time, x, y, yaw))
         record.commands.append(cmd)
+        record.modes.append(planner.escape.state)
         sim.step(*voltages)
         ticks += 1
     record.poses.append((sim.time,) + tuple(sim.pose()))

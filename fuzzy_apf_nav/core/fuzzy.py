@@ -26,6 +26,7 @@ wheel separation ``L`` (the differential drive of docs/architecture.md with the 
 """
 
 from dataclasses import dataclass
+import functools
 import math
 
 import networkx as nx
@@ -45,9 +46,12 @@ OUTPUT_NAMES = ('wr', 'wl')
 WHEEL_PEAKS = {'BN': -1.0, 'SN': -0.5, 'Z': 0.0, 'SP': 0.5, 'BP': 1.0}
 
 
-@dataclass
+@dataclass(frozen=True)
 class FuzzyParams:
-    """Membership function parameters (distances in m from the rim, angles in rad)."""
+    """Membership function parameters (distances in m from the rim, angles in rad).
+
+    Frozen (hashable): the compiled system is cached per parameter set (:func:`compiled_system`).
+    """
 
     max_range: float = 3.0
     possible_full: float = 0.35
@@ -123,6 +127,16 @@ def build_control_system(params=None):
     return system
 
 
+@functools.lru_cache(maxsize=8)
+def compiled_system(params):
+    """Return ``(control_system, CompiledFuzzySystem)`` for ``params``, built once per set.
+
+    A run, a benchmark or a node start pays the build (about a second) once per parameter set.
+    """
+    control_system = build_control_system(params)
+    return control_system, CompiledFuzzySystem.from_control_system(control_system)
+
+
 def rule_label(index):
     """Label of rule ``index`` of ``RULES`` in the control system."""
     return f'rule_{index:02d}'
@@ -172,8 +186,7 @@ class FuzzyCollisionController:
         self.wheel_separation = float(wheel_separation)
         self.max_omega = (2.0 * self.max_wheel_speed / self.wheel_separation
                           if max_omega is None else float(max_omega))
-        self.control_system = build_control_system(self.params)
-        self.system = CompiledFuzzySystem.from_control_system(self.control_system)
+        self.control_system, self.system = compiled_system(self.params)
 
     def _inputs(self, front, left, right, angle_error, speed_demand):
         """Sanitise the crisp inputs: REP 117 ranges, wrapped angle, clipped demand.

@@ -4,8 +4,12 @@ The nodes and the in-process closed loop call exactly these steps, so both produ
 trajectory. Each step takes and returns the values its topics carry (a yaw recovered from a
 quaternion, the setpoint as a velocity vector), so that no rounding differs between the two.
 
-- ``PlannerStep``: odometry and ranges -> desired velocity vector (heading and speed, eq. 1-12).
-- ``CollisionAvoidanceStep``: desired velocity, odometry and ranges -> ``cmd_vel`` (section VII).
+- ``PlannerStep``: odometry and ranges -> desired velocity vector (heading and speed, eq. 1-12),
+  through the sensed obstacle map (``core/obstacle_map.py``) and the local-minimum escape
+  (``core/escape.py``).
+- ``CollisionAvoidanceStep``: desired velocity, odometry and ranges -> ``cmd_vel``: the fuzzy
+  collision controller of section VII (mode ``fuzzy``) or a plain heading/speed tracker (mode
+  ``follow``, for the APF baselines).
 - ``WheelControlStep``: ``cmd_vel`` and wheel speeds -> wheel voltages (section V, eq. 13).
 """
 
@@ -15,12 +19,22 @@ import math
 import numpy as np
 
 from fuzzy_apf_nav.core.apf import APFParams, APFPlanner
+from fuzzy_apf_nav.core.escape import Escape, EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyCollisionController, FuzzyParams
 from fuzzy_apf_nav.core.kinematics import range_to_point, wheels_to_body, wrap_angle
+from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
 from fuzzy_apf_nav.core.pid import (DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS,
                                     WheelVelocityController)
 
 SENSOR_NAMES = ('front', 'left', 'right')
+#: ``--controller`` names -> (planner variant, collision-avoidance mode, escape on).
+CONTROLLERS = {
+    'apf': ('apf', 'follow', False),
+    'modified_apf': ('modified_apf', 'follow', False),
+    'fuzzy_apf': ('modified_apf', 'fuzzy', True),
+}
+OBSTACLE_SOURCES = ('sensed', 'map')
+MODES = ('follow', 'fuzzy')
 #: Mount angles of the three cones in base_link (rad), as the simulator's defaults.
 DEFAULT_MOUNTS = {'front': 0.0, 'left': math.pi / 3, 'right': -math.pi / 3}
 
@@ -34,56 +48,139 @@ class RobotGeometry:
     wheel_separation: float = 0.3
     max_speed: float = 1.0
     max_range: float = 3.0
+    fov: float = math.pi / 3
     mounts: dict = field(default_factory=lambda: dict(DEFAULT_MOUNTS))
 
 
-def sensed_points(pose, ranges, geometry):
-    """Obstacle points (N, 2) in odom from the finite range returns of this tick.
+@dataclass(frozen=True)
+class PlannerConfig:
+    """How the planner sees obstacles and escapes local minima.
 
-    A return of -inf (closer than min range) is placed on the rim; +inf and NaN give no point.
+    ``obstacle_source``: ``sensed`` (the obstacle map built from the range returns, the
+    default) or ``map`` (the world's true obstacles, for comparison only; needs the world).
+    ``sectors``: the sensed points within ``d0`` are reduced to the nearest one in each of
+    ``sectors`` equal angular sectors around the robot, so that the repulsion of a wall does
+    not grow with the number of returns it gave (each sector acts as one obstacle of eq. 3).
     """
-    points = []
-    for name in SENSOR_NAMES:
-        distance = ranges[name]
-        if math.isnan(distance) or distance == math.inf:
-            continue
-        distance = max(0.0, min(distance, geometry.max_range))
-        points.append(range_to_point(pose, geometry.mounts[name], geometry.radius, distance))
+
+    obstacle_source: str = 'sensed'
+    sectors: int = 16
+    map: MapParams = field(default_factory=MapParams)
+    escape: EscapeParams = field(default_factory=EscapeParams)
+
+    def __post_init__(self):
+        """Refuse unknown sources and sector counts below 1."""
+        if self.obstacle_source not in OBSTACLE_SOURCES:
+            raise ValueError(f'obstacle_source must be one of {OBSTACLE_SOURCES}, '
+                             f'got {self.obstacle_source!r}')
+        if int(self.sectors) < 1:
+            raise ValueError(f'sectors must be >= 1, got {self.sectors!r}')
+
+
+def nearest_per_sector(position, points, radius, sectors):
+    """Return the nearest point of ``points`` within ``radius`` in each angular sector."""
+    if not len(points):
+        return points
+    offsets = points - np.asarray(position, dtype=float)
+    distances = np.hypot(offsets[:, 0], offsets[:, 1])
+    inside = distances < radius
+    if not np.any(inside):
+        return points[:0]
+    offsets, distances, candidates = offsets[inside], distances[inside], points[inside]
+    sector = np.floor((np.arctan2(offsets[:, 1], offsets[:, 0]) + math.pi)
+                      / (2.0 * math.pi) * sectors).astype(int) % sectors
+    order = np.lexsort((distances, sector))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = sector[order][1:] != sector[order][:-1]
+    return candidates[order[first]]
+
+
+def true_obstacle_points(world, position, t):
+    """Return the closest point of each of the world's obstacles (and walls) at time ``t``."""
+    from sim_world import geometry
+    from sim_world.world import bounds_walls, obstacles_at
+    obstacles = list(obstacles_at(world.obstacles, t))
+    if world.bounds and world.bounds.get('walls'):
+        obstacles += list(bounds_walls(world.bounds))
+    points = [geometry.closest_point(tuple(position), o) for o in obstacles]
     return np.array(points, dtype=float).reshape(-1, 2)
 
 
 class PlannerStep:
-    """The APF planner of one tick: a desired velocity vector toward the goal."""
+    """The APF planner of one tick: map update, escape target, then a desired velocity vector.
 
-    def __init__(self, apf_params=None, geometry=None):
-        """Set up with APF parameters (``APFParams``) and the robot geometry."""
+    ``__call__(pose, ranges, goal, t)``: the sensed map takes this tick's ranges (``t`` the tick
+    time, s), the escape behaviour picks the point the attraction pulls to (the goal, or a
+    sub-goal while escaping a local minimum), and ``APFPlanner.plan`` (eq. 1-12) gives heading
+    and speed. The speed law always uses the true goal, so the robot slows and stops there.
+    """
+
+    def __init__(self, apf_params=None, geometry=None, config=None, world=None):
+        """Set up with APF parameters, robot geometry, a :class:`PlannerConfig` (and a world).
+
+        ``world`` is used, and required, only with ``obstacle_source: map``.
+        """
         self.geometry = geometry or RobotGeometry()
         self.planner = APFPlanner(apf_params or APFParams())
+        self.config = config or PlannerConfig()
+        if self.config.obstacle_source == 'map' and world is None:
+            raise ValueError("obstacle_source 'map' needs the world")
+        self.world = world
+        self.map = ObstacleMap(self.config.map)
+        self.escape = Escape(self.config.escape)
         self.last = None
+        self.obstacles = np.zeros((0, 2))
+        self.target = None
 
-    def __call__(self, pose, ranges, goal):
+    def __call__(self, pose, ranges, goal, t=0.0):
         """Return the desired velocity (vx, vy) in odom; zero without a goal.
 
-        ``pose`` is (x, y, yaw), ``goal`` (x, y, tolerance) or None.
+        ``pose`` is (x, y, yaw), ``goal`` (x, y, tolerance) or None, ``t`` the tick time (s).
         """
+        g = self.geometry
+        readings = [(g.mounts[name], ranges[name]) for name in SENSOR_NAMES]
+        self.map.update(pose, readings, t, g.radius, g.fov, g.max_range)
         if goal is None:
             self.last = None
+            self.escape.reset()
             return 0.0, 0.0
-        points = sensed_points(pose, ranges, self.geometry)
-        self.last = self.planner.plan(pose, goal, points)
-        speed, heading = self.last.speed, self.last.heading
-        return speed * math.cos(heading), speed * math.sin(heading)
+        position = (pose[0], pose[1])
+        if self.config.obstacle_source == 'map':
+            points = true_obstacle_points(self.world, position, t)
+        else:
+            points = nearest_per_sector(position, self.map.points(), self.planner.params.d0,
+                                        self.config.sectors)
+        self.obstacles = points
+        self.target = self.escape.target(position, (goal[0], goal[1]), self.map.points(), t)
+        plan = self.planner.plan(pose, (self.target[0], self.target[1], goal[2]), points)
+        if self.escape.state == 'escape':
+            speed = self.planner.speed(pose, goal, points)
+            plan = type(plan)(plan.heading, speed, plan.force, plan.attractive, plan.repulsive)
+        self.last = plan
+        return plan.speed * math.cos(plan.heading), plan.speed * math.sin(plan.heading)
 
 
 class CollisionAvoidanceStep:
-    """The fuzzy collision controller of one tick: follow the setpoint unless a collision looms."""
+    """One tick of ``cmd_vel`` from the setpoint: fuzzy control (section VII) or a tracker.
 
-    def __init__(self, fuzzy_params=None, geometry=None):
-        """Set up with membership parameters (``FuzzyParams``) and the robot geometry."""
+    Mode ``fuzzy``: the fuzzy collision controller (72 rules) on the ranges, the angle error
+    and the speed demand. Mode ``follow`` (the APF baselines): no collision override,
+    ``omega = clip(heading_gain * angle_error, +-max_omega)``,
+    ``v = speed * max(0, cos(angle_error))`` (turn first when the setpoint is behind).
+    """
+
+    def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=3.0,
+                 max_omega=4.0):
+        """Set up with membership parameters (``FuzzyParams``), the geometry and the mode."""
+        if mode not in MODES:
+            raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
         self.geometry = geometry or RobotGeometry()
+        self.mode = mode
+        self.heading_gain = float(heading_gain)
+        self.max_omega = float(max_omega)
         self.controller = FuzzyCollisionController(
             fuzzy_params or FuzzyParams(), max_speed=self.geometry.max_speed,
-            wheel_separation=self.geometry.wheel_separation)
+            wheel_separation=self.geometry.wheel_separation) if mode == 'fuzzy' else None
         self.info = None
 
     def __call__(self, desired, yaw, ranges):
@@ -93,6 +190,9 @@ class CollisionAvoidanceStep:
             self.info = None
             return 0.0, 0.0
         angle_error = wrap_angle(math.atan2(desired[1], desired[0]) - yaw)
+        if self.mode == 'follow':
+            omega = min(max(self.heading_gain * angle_error, -self.max_omega), self.max_omega)
+            return speed * max(0.0, math.cos(angle_error)), omega
         demand = min(1.0, speed / self.geometry.max_speed)
         v, omega, self.info = self.controller.command(ranges, angle_error, demand)
         return float(v), float(omega)
