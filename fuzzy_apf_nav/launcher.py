@@ -26,6 +26,10 @@ NODES = {
     'pid_controller': ('fuzzy_apf_nav.nodes.pid_controller', True),
     'recorder': ('fuzzy_apf_nav.nodes.recorder', True),
 }
+#: Node -> a second params file layered over its own when present (a later file wins).
+PARAMS_OVERLAYS = {'pid_controller': 'pid_gains'}
+#: Wall seconds for every node to start and discover the others (slow on a loaded machine).
+GRAPH_UP_TIMEOUT = 120.0
 #: --controller -> (planner variant, fuzzy_controller mode)
 CONTROLLERS = {
     'apf': ('apf', 'follow'),                   # classic APF, eq. 1-8, heading follower
@@ -87,6 +91,11 @@ class Graph:
         cmd = [sys.executable, '-m', module, '--ros-args',
                '--params-file', str(config_file(name)),
                '-p', f'use_sim_time:={str(sim_time).lower()}']
+        if name in PARAMS_OVERLAYS:             # e.g. the tuned gains of tune-pid, when present
+            try:
+                cmd += ['--params-file', str(config_file(PARAMS_OVERLAYS[name]))]
+            except FileNotFoundError:
+                pass
         for key, value in extra_params.items():
             cmd += ['-p', f'{key}:={value}']
         out = open(self.log_dir / f'{name}.log', 'wb')
@@ -223,11 +232,11 @@ class RunSession:
                     lacking.append('/sim/resume service')
                 return lacking
 
-            ready = wait(lambda: not missing(), 60.0)
+            ready = wait(lambda: not missing(), GRAPH_UP_TIMEOUT)
             failure = self.check(graph)
             if failure or not ready:
-                return failure or 'the graph did not come up within 60 s: missing ' + \
-                    ', '.join(missing())
+                return failure or (f'the graph did not come up within {GRAPH_UP_TIMEOUT} s: '
+                                   'missing ' + ', '.join(missing()))
             goal = PoseStamped()
             goal.header.frame_id = 'odom'
             goal.pose.position.x = float(self.world.goal.x)

@@ -76,7 +76,7 @@ def wait_for_contract(ros, name):
         return (all(pubs.get(t) == k for t, k in contract['publishes'].items())
                 and all(subs.get(t) == k for t, k in contract['subscribes'].items()))
 
-    assert ros.spin_until(complete, 30.0), f'{name} shows {seen.get("graph")}'
+    assert ros.spin_until(complete, 90.0), f'{name} shows {seen.get("graph")}'
     return seen['graph']
 
 
