@@ -81,21 +81,25 @@ def sensor_origin(sensor, robot_pose, robot_radius):
     return np.array([x + robot_radius * math.cos(heading), y + robot_radius * math.sin(heading)])
 
 
-def nearest_return(sensor, robot_pose, robot_radius, obstacles_now):
+def nearest_return(sensor, robot_pose, robot_radius, obstacles_now, bounds=None):
     """Return the raw nearest ray distance (m, ``inf`` when every ray misses).
 
     Obstacles whose bounding circle lies farther from the sensor than ``max_range`` cannot give
     a reading and are not ray cast (a return beyond ``max_range`` reads ``+inf`` either way).
+    ``bounds`` = arrays ``(x, y, r)`` of those circles, when the caller holds them already.
     """
     origin = sensor_origin(sensor, robot_pose, robot_radius)
     angles = ray_angles(sensor, robot_pose[2])
     directions = np.column_stack([np.cos(angles), np.sin(angles)])
+    if bounds is None:
+        bounds = np.array([geometry.bounding_circle(o) for o in obstacles_now],
+                          dtype=float).reshape(-1, 3).T
+    bx, by, b_radius = bounds
+    near = np.hypot(origin[0] - bx, origin[1] - by) - b_radius <= sensor.max_range
     nearest = math.inf
-    for obstacle in obstacles_now:
-        bx, by, b_radius = geometry.bounding_circle(obstacle)
-        if math.hypot(origin[0] - bx, origin[1] - by) - b_radius > sensor.max_range:
-            continue
-        nearest = min(nearest, float(np.min(geometry.ray_distances(origin, directions, obstacle))))
+    for index in np.flatnonzero(near).tolist():
+        distances = geometry.ray_distances(origin, directions, obstacles_now[index])
+        nearest = min(nearest, float(np.min(distances)))
     return nearest
 
 
@@ -115,12 +119,13 @@ def noisy(distance, sensor, seed_sequence):
     return distance + float(np.random.default_rng(seed_sequence).normal(0.0, sensor.noise))
 
 
-def read_range(sensor, robot_pose, robot_radius, obstacles_now, seed_sequence=None):
+def read_range(sensor, robot_pose, robot_radius, obstacles_now, seed_sequence=None, bounds=None):
     """Return the sensor's reading for the robot at ``robot_pose`` among ``obstacles_now``.
 
-    ``seed_sequence`` (e.g. ``(seed, step, index)``) seeds the noise of a noisy sensor.
+    ``seed_sequence`` (e.g. ``(seed, step, index)``) seeds the noise of a noisy sensor;
+    ``bounds`` are the obstacles' bounding circles (see :func:`nearest_return`).
     """
-    distance = nearest_return(sensor, robot_pose, robot_radius, obstacles_now)
+    distance = nearest_return(sensor, robot_pose, robot_radius, obstacles_now, bounds)
     if seed_sequence is not None:
         distance = noisy(distance, sensor, seed_sequence)
     return to_rep117(distance, sensor)

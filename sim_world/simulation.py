@@ -19,9 +19,12 @@ optional motor and sensor noise come from seeded generators (``RobotParams.noise
 ``reset()`` puts the run back to its start, noise generators included.
 
 Broad phase: each obstacle's bounding circle (moved with the obstacle) gives a lower bound of its
-distance; one numpy expression per physics step bounds all of them, and only the obstacles whose
-bound could touch the robot or lower ``min_clearance`` are checked exactly, so the result is the
-same as checking every one.
+distance (for segments the exact capsule distance, vectorised); a static obstacle measured exactly
+at clearance ``c`` when the robot's odometer read ``s0`` is also at least ``c - (s - s0)`` away
+now (the clearance is 1-Lipschitz in the centre and the centre moved at most ``s - s0``). One
+numpy expression per physics step bounds all obstacles, and only those whose bound could touch
+the robot or lower ``min_clearance`` are checked exactly, so the result is the same as checking
+every one.
 """
 
 import math
@@ -62,7 +65,17 @@ class Simulation:
         bounds = np.array([geometry.bounding_circle(o) for o in world.obstacles],
                           dtype=float).reshape(-1, 3)
         self._bound_x, self._bound_y, self._bound_r = bounds.T.copy()
+        # segments (long walls have useless bounding circles): exact capsule distances instead
+        self._segments = np.array([i for i, o in enumerate(world.obstacles)
+                                   if geometry.is_segment(o)], dtype=int)
+        ends = np.array([(o.start, o.end) for o in world.obstacles if geometry.is_segment(o)],
+                        dtype=float).reshape(-1, 2, 2)
+        self._seg_start = ends[:, 0, :]
+        self._seg_edge = ends[:, 1, :] - ends[:, 0, :]
+        self._seg_length_sq = np.maximum(np.sum(self._seg_edge ** 2, axis=1), 1e-300)
+        self._seg_half = np.array([0.5 * world.obstacles[i].thickness for i in self._segments])
         self._moving = [i for i, o in enumerate(world.obstacles) if o.motion is not None]
+        self._static = np.array([o.motion is None for o in world.obstacles], dtype=bool)
         self.reset()
 
     def reset(self):
@@ -80,6 +93,8 @@ class Simulation:
         self._offset_y = np.zeros(len(world.obstacles))
         self._snapshot = None
         self._ranges = None
+        # exact clearance + odometer at the last exact check (static obstacles), -inf unknown
+        self._measured = np.full(len(world.obstacles), -np.inf)
         self._move_obstacles()
         self._check_events()
         self.trajectory = [(self.time,) + self.robot.pose()]
@@ -128,11 +143,24 @@ class Simulation:
         local_x = x - self._offset_x
         local_y = y - self._offset_y
         lower = np.hypot(local_x - self._bound_x, local_y - self._bound_y) - self._bound_r - radius
+        if len(self._segments):
+            index = self._segments
+            wx = local_x[index] - self._seg_start[:, 0]
+            wy = local_y[index] - self._seg_start[:, 1]
+            ex, ey = self._seg_edge[:, 0], self._seg_edge[:, 1]
+            along = np.clip((wx * ex + wy * ey) / self._seg_length_sq, 0.0, 1.0)
+            # a hair below the exact clearance, so rounding can never skip a needed check
+            lower[index] = (np.hypot(wx - along * ex, wy - along * ey) - self._seg_half
+                            - radius - 1e-9)
+        odometer = self.robot.distance_travelled
+        lower = np.maximum(lower, self._measured - odometer - 1e-9)
         touching = None
         for index in np.flatnonzero((lower < 0.0) | (lower < self.min_clearance)).tolist():
             obstacle = self.world.obstacles[index]
             local = (float(local_x[index]), float(local_y[index]))
             clearance = geometry.signed_distance(local, obstacle) - radius
+            if self._static[index]:
+                self._measured[index] = clearance + odometer
             if clearance < self.min_clearance:
                 self.min_clearance = clearance
             if clearance < 0.0 and touching is None:
@@ -178,6 +206,10 @@ class Simulation:
                 for o, dx, dy in zip(self.world.obstacles, self._offset_x, self._offset_y))
         return self._snapshot
 
+    def bounding_circles_now(self):
+        """Return the obstacles' bounding circles ``(x, y, r)`` arrays at the current time."""
+        return (self._bound_x + self._offset_x, self._bound_y + self._offset_y, self._bound_r)
+
     def ranges(self):
         """Return the current REP 117 readings ``{sensor name: range}`` (front, left, right).
 
@@ -190,7 +222,8 @@ class Simulation:
             seed = self.params.noise_seed
             self._ranges = {
                 sensor.name: read_range(sensor, pose, self.params.radius, obstacles,
-                                        (seed, self.physics_steps, index))
+                                        (seed, self.physics_steps, index),
+                                        bounds=self.bounding_circles_now())
                 for index, sensor in enumerate(self.sensors)}
         return dict(self._ranges)
 

@@ -285,6 +285,8 @@ class Simulator(Node):
         odometry = self.odometry(stamp)
         self.pub_odom.publish(odometry)
         self.pub_truth.publish(PoseStamped(header=odometry.header, pose=odometry.pose.pose))
+        if self.published == 0:
+            self.get_logger().info('first tick published')
         self.published += 1
         self.publish_status()
 
