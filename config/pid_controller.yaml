@@ -1,4 +1,6 @@
 # PID wheel control defaults (fuzzy_apf_nav/nodes/pid_controller.py): eq. 13, hand-set gains.
+# The launcher layers config/pid_gains.yaml (written by `fuzzy-apf-nav tune-pid`) over this file
+# when it exists; see docs/pid_tuning.md.
 pid_controller:
   ros__parameters:
     control_period: 0.05

@@ -9,12 +9,12 @@ bag, ``summary.json`` and ``trajectory.png``. Exit status 0 only when the goal w
 import argparse
 import os
 from pathlib import Path
-import random
 import signal
 import subprocess
 import sys
 import time
 
+from fuzzy_apf_nav.domain import release_domain_id, reserve_domain_id
 from fuzzy_apf_nav.resources import config_file
 from sim_world.world import load_world, WorldError
 
@@ -42,13 +42,6 @@ READY_SUBSCRIBERS = {
     '/apf/desired_velocity': 2, '/cmd_vel': 2, '/joint_states': 2, '/wheel_command': 2,
     '/goal_pose': 2, '/clock': 4,
 }
-
-
-def pick_domain_id():
-    """Pick a ROS domain for this run: ROS_DOMAIN_ID when set, else a random one in 1..101."""
-    if os.environ.get('ROS_DOMAIN_ID'):
-        return int(os.environ['ROS_DOMAIN_ID'])
-    return random.SystemRandom().randint(1, 101)
 
 
 def run_environment(domain_id, log_dir):
@@ -163,7 +156,7 @@ class RunSession:
         run_dir = make_run_dir(self.args.runs_dir, self.world.name)
         log_dir = run_dir / 'logs'
         log_dir.mkdir()
-        domain = pick_domain_id()
+        domain = self.args.domain_id or reserve_domain_id()
         env = run_environment(domain, log_dir)
         graph = Graph(env, log_dir)
         previous = {s: signal.signal(s, self.on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -175,6 +168,7 @@ class RunSession:
             graph.stop(['recorder'], timeout=15.0)
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
+            release_domain_id(domain)
         summary = self.summarise(run_dir, failure, time.monotonic() - started, domain)
         print(f"{summary['world']}: {summary['outcome']} in {summary['sim_time_s']} s simulated "
               f"({summary['wall_time_s']:.1f} s wall), path {summary['path_length_m']} m, "
@@ -282,6 +276,8 @@ def parse_args(argv=None):
     parser.add_argument('--runs-dir', default='runs', help='where run folders go (default runs)')
     parser.add_argument('--realtime', nargs='?', const=1.0, type=float, metavar='FACTOR',
                         help='real-time mode at FACTOR (default 1.0) instead of lockstep')
+    parser.add_argument('--domain-id', type=int, choices=range(1, 102), metavar='1..101',
+                        help='ROS domain of the run (default: one no other run here holds)')
     parser.add_argument('--wall-timeout', type=float, default=600.0,
                         help='give up after this many wall seconds (default 600)')
     return parser.parse_args(argv)

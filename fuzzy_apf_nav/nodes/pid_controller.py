@@ -46,6 +46,7 @@ class PidController(Node):
         self.step = WheelControlStep(period, gains['velocity'], gains['angle'],
                                      max_voltage=max_voltage)
         self.add_post_set_parameters_callback(self.on_parameters_set)
+        self.get_logger().info(f"gains velocity {gains['velocity']}, angle {gains['angle']}")
         self.cmd = None
         self.joints = None
         self.answered = -1
