@@ -4,7 +4,8 @@
 
 - ``physics_steps_per_s``: ``Simulation.step`` on a 200-obstacle cluttered world (generated,
   seed 0, in a walled 20 m x 20 m square) with constant wheel voltages (2 V, 4 V: a 0.45 m
-  circle at 0.3 m/s inside the clear zone round the start, so no contact); no sensor reads. ``ticks_with_ranges_per_s`` adds the three range reads per
+  circle at 0.3 m/s inside the clear zone round the start, so no contact); no sensor reads.
+  ``ticks_with_ranges_per_s`` adds the three range reads per
   control tick, as the simulator node does.
 - ``graph_rtf``: one lockstep run of ``paper_static`` through the whole graph with the launcher
   (every node its own process): simulated seconds over the wall seconds between the simulator's

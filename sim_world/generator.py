@@ -5,7 +5,8 @@ rectangular area between a start at its lower-left and a goal at its upper-right
 same seed gives the same world. The result always has a free path: after placing the obstacles,
 a grid search (:func:`free_path`) looks for a path of the robot's centre that keeps the whole
 disc (plus a margin) clear; while none exists, the obstacle nearest the straight start-goal line
-is removed and the search runs again. Suites of seeded worlds (``generate_suite``) feed the benchmarks.
+is removed and the search runs again. Suites of seeded worlds (``generate_suite``) feed the
+benchmarks.
 
 :func:`free_path` works on any world: a 4-connected grid of cells of ``cell`` metres over the
 bounds, a cell free when the signed distance of its centre to every obstacle (at time ``t``)
@@ -178,7 +179,8 @@ def generate_world(seed, density=0.15, size_range=(0.2, 0.6), area=(10.0, 10.0),
             return replace(world, obstacles=tuple(world.obstacles[i] for i in kept))
         removable = [i for i in kept if i < len(obstacles)]
         if not removable:
-            raise RuntimeError(f'generate_world: no free path even without obstacles (seed {seed})')
+            raise RuntimeError('generate_world: no free path even without obstacles '
+                               f'(seed {seed})')
         kept.remove(removable[_blocking_index([world.obstacles[i] for i in removable],
                                               start, goal)])
 
@@ -190,7 +192,8 @@ def generate_suite(count=100, first_seed=0, **options):
 
 def world_to_dict(world):
     """Return the YAML document of ``world`` (static shapes; bounds walls folded back)."""
-    walls = set(bounds_walls(world.bounds)) if world.bounds and world.bounds.get('walls') else set()
+    walled = world.bounds and world.bounds.get('walls')
+    walls = set(bounds_walls(world.bounds)) if walled else set()
     obstacles = []
     for obstacle in world.obstacles:
         if obstacle in walls:

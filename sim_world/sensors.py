@@ -10,8 +10,8 @@ return is the reading, measured from the rim. REP 117: ``+inf`` when nothing lie
 float32, the wire type of ``sensor_msgs/Range``.
 
 Noise (optional, ``noise`` > 0): a Gaussian draw of standard deviation ``noise`` (m) is added to
-a finite return before the REP 117 limits apply. The draw of sensor ``i`` at physics step ``k`` comes
-from a generator seeded with ``(seed, k, i)``, so it does not depend on how often or in what
+a finite return before the REP 117 limits apply. The draw of sensor ``i`` at physics step ``k``
+comes from a generator seeded with ``(seed, k, i)``, so it does not depend on how often or in what
 order readings are asked for. ``publish_every`` = k makes the simulator node publish the sensor
 on every k-th control tick only (the readings themselves exist at every tick).
 """
@@ -51,7 +51,8 @@ class RangeSensorParams:
                 raise ValueError(f'RangeSensorParams.{name}: expected an integer >= 1, got '
                                  f'{value!r}')
         if not (math.isfinite(self.noise) and self.noise >= 0.0):
-            raise ValueError(f'RangeSensorParams.noise: expected a number >= 0, got {self.noise!r}')
+            raise ValueError('RangeSensorParams.noise: expected a number >= 0, got '
+                             f'{self.noise!r}')
 
 
 def default_sensors():

@@ -146,7 +146,7 @@ def _motion_path(motion):
 
 
 def _fold(value, low, high):
-    """Fold ``value`` into ``[low, high]`` as a point bouncing between both ends (period 2 span)."""
+    """Fold ``value`` into ``[low, high]`` like a point bouncing between both ends."""
     span = high - low
     if span <= 0.0:
         return low
@@ -156,7 +156,7 @@ def _fold(value, low, high):
 
 
 def motion_offset(motion, t):
-    """Return the translation ``(dx, dy)`` of a moving shape at time ``t`` from where it is written.
+    """Return the translation ``(dx, dy)`` at time ``t`` of a moving shape from its written place.
 
     Waypoints: ``p(t) - waypoints[0]``. Velocity: ``velocity * t``, each axis folded into its
     limits when bouncing.
@@ -298,7 +298,7 @@ class _Checker:
         return value
 
     def motion(self, key, value, shape, bounds):
-        """Check a ``motion`` mapping (waypoints or velocity form); return a ``Motion``/``Drift``."""
+        """Check a ``motion`` mapping (waypoints or velocity); return a ``Motion`` or ``Drift``."""
         if isinstance(value, dict) and 'velocity' in value:
             return self.drift(key, value, shape, bounds)
         self.mapping(key, value, ('waypoints', 'speed'), ('loop',))

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from sim_world import geometry
+from sim_world.generator import free_path
 from sim_world.world import (Circle, load_world, motion_position, Motion, obstacle_at, Polygon,
                              world_from_dict, world_names, world_path, WorldError)
 
@@ -276,36 +277,10 @@ def test_paper_static_matches_the_paper():
         assert gap < obstacle.radius, 'the straight line from start to goal must hit it'
 
 
-def _free_path_exists(world, robot_radius, t=0.0, cell=0.1):
-    """Flood-fill the grid of robot-centre positions clear of every obstacle, start to goal."""
-    b = world.bounds
-    xs = np.arange(b['x_min'], b['x_max'] + 1e-9, cell)
-    ys = np.arange(b['y_min'], b['y_max'] + 1e-9, cell)
-    obstacles = [obstacle_at(o, t) for o in world.obstacles]
-    free = np.array([[all(geometry.signed_distance((x, y), o) > robot_radius + cell
-                          for o in obstacles) for x in xs] for y in ys])
-    start = (int(round((world.start.y - b['y_min']) / cell)),
-             int(round((world.start.x - b['x_min']) / cell)))
-    goal = (int(round((world.goal.y - b['y_min']) / cell)),
-            int(round((world.goal.x - b['x_min']) / cell)))
-    seen = {start}
-    frontier = [start]
-    while frontier:
-        i, j = frontier.pop()
-        if (i, j) == goal:
-            return True
-        for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            n = (i + di, j + dj)
-            if 0 <= n[0] < len(ys) and 0 <= n[1] < len(xs) and n not in seen and free[n]:
-                seen.add(n)
-                frontier.append(n)
-    return False
-
-
-@pytest.mark.parametrize('name', ['paper_static', 'paper_dynamic'])
+@pytest.mark.parametrize('name', ['paper_static', 'paper_dynamic', 'corridor', 'clutter_field'])
 def test_shipped_worlds_have_a_free_path(name):
     """A 0.2 m disc can get from start to goal (with margin) in the obstacles of time 0."""
-    assert _free_path_exists(load_world(name), robot_radius=0.2)
+    assert free_path(load_world(name), robot_radius=0.2) is not None
 
 
 def test_paper_dynamic_moving_obstacles_cross_the_path_but_spare_start_and_goal():
