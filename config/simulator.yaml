@@ -1,8 +1,21 @@
-# Simulator defaults (sim_world/simulator_node.py). Units SI.
+# Simulator defaults (sim_world/simulator_node.py; table with ranges in docs/worlds.md). Units SI.
 simulator:
   ros__parameters:
-    lockstep: true
-    real_time_factor: 1.0
-    control_period: 0.05
-    physics_dt: 0.005
-    step_timeout: 2.0
+    lockstep: true             # advance only on the wheel command of the current tick
+    real_time_factor: 1.0      # real-time mode only: simulated s per wall s
+    control_period: 0.05       # s between ticks (20 Hz)
+    physics_dt: 0.005          # s, fixed integration step (10 per tick)
+    step_timeout: 2.0          # lockstep: wall s before the tick is published again (reported)
+    start_paused: false
+    noise_seed: 0              # seed of the motor and sensor noise
+    robot.radius: 0.2
+    robot.wheel_radius: 0.05
+    robot.wheel_separation: 0.3
+    robot.max_speed: 1.0
+    motor.gain: 2.0            # rad/s per V
+    motor.time_constant: 0.1   # s
+    motor.max_voltage: 12.0    # V, saturation
+    motor.voltage_noise: 0.0   # V std per physics step, 0 = noiseless
+    sensors.front.mount_angle: 0.0
+    sensors.left.mount_angle: 1.0471975511965976    # +pi/3
+    sensors.right.mount_angle: -1.0471975511965976  # -pi/3
