@@ -1,3 +1,14 @@
-# Fuzzy collision controller (fuzzy_apf_nav/nodes/fuzzy_controller.py): defaults of FuzzyParams.
+# Fuzzy collision controller (fuzzy_apf_nav/nodes/fuzzy_controller.py; docs/fuzzy_rules.md).
+# mode: fuzzy (section VII) or follow (plain heading/speed tracker for the APF baselines).
+# The membership functions, as FuzzyParams: distances in m from the robot's rim, angles in rad.
 fuzzy_controller:
-  ros__parameters: {}
+  ros__parameters:
+    mode: fuzzy
+    max_range: 3.0
+    possible_full: 0.35
+    possible_zero: 1.0
+    angle_zero_width: 0.7853981633974483
+    distance_step: 0.01
+    angle_step: 0.017453292519943295
+    speed_step: 0.01
+    output_step: 0.01

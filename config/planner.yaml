@@ -1,4 +1,6 @@
-# APF planner defaults (fuzzy_apf_nav/nodes/planner.py): eq. 1-12 of the paper.
+# APF planner (fuzzy_apf_nav/nodes/planner.py): eq. 1-12 of the paper, the sensed obstacle map and
+# the local-minimum escape (docs/navigation.md). The launcher sets variant and escape from
+# --controller (apf, modified_apf: escape false; fuzzy_apf: modified_apf with escape true).
 planner:
   ros__parameters:
     variant: modified_apf
@@ -10,3 +12,14 @@ planner:
     min_speed: 0.1
     slow_radius: 1.0
     goal_tolerance: 0.3
+    obstacle_source: sensed     # 'map' reads the world file's true obstacles (needs 'world')
+    sectors: 16
+    map_cell: 0.1
+    map_ttl: 60.0
+    map_max_points: 4000
+    map_clear_margin: 0.1
+    escape: true
+    escape_stall_time: 3.0
+    escape_progress: 0.25
+    escape_exit_gain: 0.3
+    escape_lookahead: 1.0

@@ -60,7 +60,8 @@ class PlannerConfig:
     default) or ``map`` (the world's true obstacles, for comparison only; needs the world).
     ``sectors``: the sensed points within ``d0`` are reduced to the nearest one in each of
     ``sectors`` equal angular sectors around the robot, so that the repulsion of a wall does
-    not grow with the number of returns it gave (each sector acts as one obstacle of eq. 3).
+    not grow with the number of returns it gave (each sector acts as one obstacle of eq. 3);
+    points behind the robot's way to its target (more than 90 degrees off) are left out.
     """
 
     obstacle_source: str = 'sensed'
@@ -77,13 +78,19 @@ class PlannerConfig:
             raise ValueError(f'sectors must be >= 1, got {self.sectors!r}')
 
 
-def nearest_per_sector(position, points, radius, sectors):
-    """Return the nearest point of ``points`` within ``radius`` in each angular sector."""
+def nearest_per_sector(position, points, radius, sectors, ahead=None):
+    """Return the nearest point of ``points`` within ``radius`` in each angular sector.
+
+    With ``ahead`` (a direction (x, y)), only points less than 90 degrees off it count: an
+    obstacle already passed (behind the robot's way to its target) no longer repels.
+    """
     if not len(points):
         return points
     offsets = points - np.asarray(position, dtype=float)
     distances = np.hypot(offsets[:, 0], offsets[:, 1])
     inside = distances < radius
+    if ahead is not None:
+        inside &= offsets @ np.asarray(ahead, dtype=float) > 0.0
     if not np.any(inside):
         return points[:0]
     offsets, distances, candidates = offsets[inside], distances[inside], points[inside]
@@ -145,13 +152,14 @@ class PlannerStep:
             self.escape.reset()
             return 0.0, 0.0
         position = (pose[0], pose[1])
+        self.target = self.escape.target(position, (goal[0], goal[1]), self.map.points(), t)
         if self.config.obstacle_source == 'map':
             points = true_obstacle_points(self.world, position, t)
         else:
+            ahead = (self.target[0] - position[0], self.target[1] - position[1])
             points = nearest_per_sector(position, self.map.points(), self.planner.params.d0,
-                                        self.config.sectors)
+                                        self.config.sectors, ahead)
         self.obstacles = points
-        self.target = self.escape.target(position, (goal[0], goal[1]), self.map.points(), t)
         plan = self.planner.plan(pose, (self.target[0], self.target[1], goal[2]), points)
         if self.escape.state == 'escape':
             speed = self.planner.speed(pose, goal, points)
@@ -163,10 +171,14 @@ class PlannerStep:
 class CollisionAvoidanceStep:
     """One tick of ``cmd_vel`` from the setpoint: fuzzy control (section VII) or a tracker.
 
-    Mode ``fuzzy``: the fuzzy collision controller (72 rules) on the ranges, the angle error
-    and the speed demand. Mode ``follow`` (the APF baselines): no collision override,
-    ``omega = clip(heading_gain * angle_error, +-max_omega)``,
+    The tracker: ``omega = clip(heading_gain * angle_error, +-max_omega)``,
     ``v = speed * max(0, cos(angle_error))`` (turn first when the setpoint is behind).
+    Mode ``follow`` (the APF baselines) is the tracker alone. Mode ``fuzzy`` (section VII:
+    the fuzzy controller takes over when the sensors report a collision possibility and hands
+    back to the APF path when they no longer do): with ``c`` the collision possibility (the
+    largest ``possible`` degree of the three sensors, in [0, 1]) and ``(v_f, omega_f)`` the
+    fuzzy command (72 rules on the ranges, the angle error and the speed demand),
+    ``cmd = (1 - c) tracker + c (v_f, omega_f)``: a continuous hand-over, no switching.
     """
 
     def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=3.0,
@@ -190,12 +202,15 @@ class CollisionAvoidanceStep:
             self.info = None
             return 0.0, 0.0
         angle_error = wrap_angle(math.atan2(desired[1], desired[0]) - yaw)
+        omega = min(max(self.heading_gain * angle_error, -self.max_omega), self.max_omega)
+        v = speed * max(0.0, math.cos(angle_error))
         if self.mode == 'follow':
-            omega = min(max(self.heading_gain * angle_error, -self.max_omega), self.max_omega)
-            return speed * max(0.0, math.cos(angle_error)), omega
+            return v, omega
         demand = min(1.0, speed / self.geometry.max_speed)
-        v, omega, self.info = self.controller.command(ranges, angle_error, demand)
-        return float(v), float(omega)
+        v_fuzzy, omega_fuzzy, self.info = self.controller.command(ranges, angle_error, demand)
+        weight = self.info['collision_possibility']
+        return (float((1.0 - weight) * v + weight * v_fuzzy),
+                float((1.0 - weight) * omega + weight * omega_fuzzy))
 
 
 class WheelControlStep:

@@ -10,7 +10,7 @@ Two users:
 Method: an occupancy grid ``free[j, i]`` (cell centre farther than the robot radius plus a
 margin from every obstacle), A* over the 8-connected grid (octile costs, octile heuristic), then
 string pulling: from each kept vertex jump to the farthest later vertex in straight-line sight
-through free cells (sampled at a quarter cell). The smoothed path is never longer than the grid
+through free cells (sampled at a quarter cell), extended vertex by vertex. The smoothed path is never longer than the grid
 path and, on a fine grid, is within a few per cent of the true shortest path (the visibility
 graph of the inflated obstacles); it errs long, never short, so a ratio against it is
 conservative up to the grid's resolution.
@@ -105,17 +105,19 @@ def astar(grid, start_xy, goal_xy):
 
 
 def smooth(grid, path):
-    """Return ``path`` string-pulled: each vertex joined to the farthest one in free sight."""
+    """Return ``path`` string-pulled: from each kept vertex, on to the last one in free sight.
+
+    Greedy forward (the sight line is extended vertex by vertex until it is blocked), so the
+    cost is linear in the path's length times the sight checks.
+    """
     if path is None or len(path) < 3:
         return path
     out = [path[0]]
     k = 0
     while k < len(path) - 1:
         far = k + 1
-        for m in range(len(path) - 1, k + 1, -1):
-            if grid.segment_free(path[k], path[m]):
-                far = m
-                break
+        while far + 1 < len(path) and grid.segment_free(path[k], path[far + 1]):
+            far += 1
         out.append(path[far])
         k = far
     return out

@@ -9,11 +9,28 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Range
 
+from rclpy.exceptions import ParameterException
+
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, SENSOR_NAMES
+from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, MODES, SENSOR_NAMES
 from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
 from fuzzy_apf_nav.nodes.common import StampedInputs
 from fuzzy_apf_nav.nodes.planner import pose_from_odometry
+
+
+#: Every FuzzyParams field: (description, low, high).
+FUZZY_PARAMETERS = {
+    'max_range': ('upper end of the distance universe, the sensors\' max range (m)', 0.1, 20.0),
+    'possible_full': ('distance from the rim below which a collision is fully possible (m)',
+                      0.01, 10.0),
+    'possible_zero': ('distance from the rim above which a collision is not possible (m)',
+                      0.02, 20.0),
+    'angle_zero_width': ('half width of the angle error term Z (rad)', 0.01, 3.1),
+    'distance_step': ('distance universe resolution (m)', 0.001, 0.25),
+    'angle_step': ('angle universe resolution (rad)', 0.001, 0.25),
+    'speed_step': ('speed-demand universe resolution', 0.001, 0.25),
+    'output_step': ('wheel-output universe resolution', 0.001, 0.25),
+}
 
 
 class FuzzyController(Node):
@@ -23,13 +40,16 @@ class FuzzyController(Node):
         """Declare the membership parameters and wire the topics."""
         super().__init__('fuzzy_controller')
         params = ParameterSet(self)
-        defaults = FuzzyParams()
-        values = {}
-        for name, value in vars(defaults).items():
-            if isinstance(value, float):
-                values[name] = params.declare(name, value, f'fuzzy set parameter {name}',
-                                              low=-10.0, high=10.0)
-        self.step = CollisionAvoidanceStep(FuzzyParams(**values))
+        mode = params.declare('mode', 'fuzzy', 'fuzzy: the 72-rule collision controller of '
+                              'section VII; follow: a plain heading/speed tracker (baselines)',
+                              choices=MODES)
+        values = {name: params.declare(name, getattr(FuzzyParams, name), text, low=low, high=high)
+                  for name, (text, low, high) in FUZZY_PARAMETERS.items()}
+        try:
+            fuzzy = FuzzyParams(**values)
+        except ValueError as error:
+            raise ParameterException(str(error), list(values)) from error
+        self.step = CollisionAvoidanceStep(fuzzy, mode=mode)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES)
         self.pub = self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
         self.create_subscription(Vector3Stamped, 'apf/desired_velocity',

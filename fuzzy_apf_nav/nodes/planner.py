@@ -3,6 +3,7 @@
 Subscribes ``odom``, ``range/{front,left,right}`` and ``goal_pose``; publishes
 ``apf/desired_velocity`` (geometry_msgs/Vector3Stamped in ``odom``: its direction is the desired
 heading, its norm the desired speed) once per tick, stamped with the tick it was computed from.
+The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.core.navigation.PlannerStep``.
 """
 
 import math
@@ -13,8 +14,11 @@ from rclpy.node import Node
 from sensor_msgs.msg import Range
 
 from fuzzy_apf_nav.core.apf import APFParams
+from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.kinematics import yaw_from_quaternion
-from fuzzy_apf_nav.core.navigation import PlannerStep, SENSOR_NAMES
+from fuzzy_apf_nav.core.navigation import (OBSTACLE_SOURCES, PlannerConfig, PlannerStep,
+                                           SENSOR_NAMES)
+from fuzzy_apf_nav.core.obstacle_map import MapParams
 from fuzzy_apf_nav.nodes.common import (LATCHED_QOS, ParameterSet, RELIABLE_QOS, run,
                                         SENSOR_QOS, stamp_ns, StampedInputs)
 
@@ -58,7 +62,47 @@ class Planner(Node):
                                         low=0.01, high=10.0)
         self.frame = params.declare('odom_frame', 'odom', 'frame of goals and setpoints',
                                     read_only=True)
-        self.step = PlannerStep(apf)
+        source = params.declare('obstacle_source', 'sensed',
+                                'obstacles the APF sees: sensed (the map of range returns) or '
+                                'map (the world file\'s true obstacles, comparison only)',
+                                choices=OBSTACLE_SOURCES)
+        world_file = params.declare('world', '', 'world name or YAML file; used and required '
+                                    'only with obstacle_source map')
+        map_params = MapParams(
+            cell=params.declare('map_cell', MapParams.cell, 'obstacle map cell size (m)',
+                                low=0.01, high=1.0),
+            ttl=params.declare('map_ttl', MapParams.ttl,
+                               'seconds an unseen map point is kept (s)', low=0.1, high=3600.0),
+            max_points=params.declare('map_max_points', MapParams.max_points,
+                                      'most points kept in the obstacle map', low=1,
+                                      high=100000),
+            clear_margin=params.declare('map_clear_margin', MapParams.clear_margin,
+                                        'points this much short of a reading are kept (m)',
+                                        low=0.0, high=1.0))
+        escape = EscapeParams(
+            enabled=params.declare('escape', True, 'local-minimum escape (docs/navigation.md)'),
+            stall_time=params.declare('escape_stall_time', EscapeParams.stall_time,
+                                      'seconds without progress before escaping (s)',
+                                      low=0.1, high=600.0),
+            progress=params.declare('escape_progress', EscapeParams.progress,
+                                    'goal-distance decrease that counts as progress (m)',
+                                    low=0.01, high=10.0),
+            exit_gain=params.declare('escape_exit_gain', EscapeParams.exit_gain,
+                                     'how much closer than at entry before leaving (m)',
+                                     low=0.01, high=10.0),
+            lookahead=params.declare('escape_lookahead', EscapeParams.lookahead,
+                                     'distance of the sub-goal along the escape path (m)',
+                                     low=0.1, high=10.0))
+        config = PlannerConfig(
+            obstacle_source=source, map=map_params, escape=escape,
+            sectors=params.declare('sectors', PlannerConfig.sectors,
+                                   'angular sectors for the nearest map points', low=1,
+                                   high=360))
+        world = None
+        if source == 'map':
+            from sim_world.world import load_world
+            world = load_world(world_file)
+        self.step = PlannerStep(apf, config=config, world=world)
         self.goal = None
         self.inputs = StampedInputs(('odom',) + SENSOR_NAMES)
         self.pub = self.create_publisher(Vector3Stamped, 'apf/desired_velocity', RELIABLE_QOS)
@@ -91,9 +135,9 @@ class Planner(Node):
         ready = self.inputs.take()
         if ready is None:
             return
-        _, latest = ready
+        stamp, latest = ready
         ranges = {n: latest[n].range for n in SENSOR_NAMES}
-        vx, vy = self.step(pose_from_odometry(latest['odom']), ranges, self.goal)
+        vx, vy = self.step(pose_from_odometry(latest['odom']), ranges, self.goal, stamp * 1e-9)
         out = Vector3Stamped()
         out.header.stamp = latest['odom'].header.stamp
         out.header.frame_id = self.frame
