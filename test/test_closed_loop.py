@@ -1,0 +1,42 @@
+"""Closed loop in-process: fuzzy_apf reaches the paper's worlds and the three traps, no collision.
+
+Also pins what the baselines do on the traps (the reason the escape behaviour exists): classic
+APF stops short of the goal in GNRON, both APF baselines stay in the U.
+"""
+
+import pytest
+
+from fuzzy_apf_nav.core.closed_loop import run_world
+from sim_world.world import load_world
+
+WORLDS = ('paper_static', 'paper_dynamic', 'trap_collinear', 'trap_gnron', 'trap_u')
+
+
+@pytest.mark.parametrize('name', WORLDS)
+def test_fuzzy_apf_reaches_without_collision(name):
+    world = load_world(name)
+    record = run_world(world, controller='fuzzy_apf')
+    m = record.metrics
+    assert m['outcome'] == 'reached', m
+    assert m['collisions'] == 0 and m['min_clearance_m'] > 0.0
+    x, y = record.poses[-1][1:3]
+    assert (x - world.goal.x) ** 2 + (y - world.goal.y) ** 2 <= world.goal.tolerance ** 2
+
+
+@pytest.mark.parametrize('name,controller', [('trap_gnron', 'apf'), ('trap_u', 'apf'),
+                                             ('trap_u', 'modified_apf')])
+def test_baselines_are_trapped(name, controller):
+    m = run_world(load_world(name), controller=controller).metrics
+    assert m['outcome'] == 'timeout', m
+
+
+def test_escape_engages_in_the_u_and_ends():
+    record = run_world(load_world('trap_u'), controller='fuzzy_apf')
+    entries = sum(1 for a, b in zip(record.modes, record.modes[1:]) if (a, b) == ('apf', 'escape'))
+    assert 1 <= entries <= 2                # engaged, and no chattering between the modes
+    assert record.modes[-1] == 'apf'
+
+
+def test_unknown_controller_is_refused():
+    with pytest.raises(KeyError):
+        run_world(load_world('trap_gnron'), controller='dwa', max_ticks=1)
