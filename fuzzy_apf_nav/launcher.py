@@ -185,15 +185,19 @@ class RunSession:
         from std_srvs.srv import Trigger
         from fuzzy_apf_nav.nodes.common import LATCHED_QOS, RELIABLE_QOS
 
-        world_file = str(self.world.path) if getattr(self.world, 'path', None) else self.args.world
-        graph.start('recorder', {'output': str(run_dir / 'bag')})
+        world_file = self.args.world
+        if Path(world_file).is_file():
+            world_file = str(Path(world_file).resolve())
+        graph.start('recorder', {
+            'output': str(run_dir / 'bag'),
+            'custom_data': f"['world={world_file}', 'controller={self.args.controller}']"})
         sim_params = {'world': world_file, 'start_paused': 'true'}
         if self.args.realtime is not None:
             sim_params.update(lockstep='false', real_time_factor=self.args.realtime)
         graph.start('simulator', sim_params)
         variant, mode = CONTROLLERS[self.args.controller]
         graph.start('planner', {'goal_tolerance': self.world.goal.tolerance,
-                                'variant': variant})
+                                'variant': variant, 'escape': str(mode == 'fuzzy').lower()})
         graph.start('fuzzy_controller', {'mode': mode})
         graph.start('pid_controller', {})
 
