@@ -32,7 +32,7 @@ demo: setup
 	$(VENV)/bin/fuzzy-apf-nav run paper_static
 
 bench: setup
-	$(PY) -m fuzzy_apf_nav.bench
+	$(PY) -m fuzzy_apf_nav.speed_bench
 
 lint: setup
 	$(PY) -m flake8 fuzzy_apf_nav sim_world test setup.py

@@ -4,7 +4,7 @@
     fuzzy-apf-nav world check|show  validate or draw a world file
     fuzzy-apf-nav tune-pid          tune the PID gains with particle swarm optimisation
     fuzzy-apf-nav report RUN        rebuild a run's summary and plots from its bag
-    fuzzy-apf-nav bench             benchmarks
+    fuzzy-apf-nav bench             navigation benchmarks (suites of worlds x controllers)
 """
 
 import importlib
@@ -16,7 +16,7 @@ VERBS = {
     'world': ('sim_world.world_cli', 'check or show a world file'),
     'tune-pid': ('fuzzy_apf_nav.tune_pid', 'tune the PID gains with PSO (paper section VI)'),
     'report': ('fuzzy_apf_nav.report', "rebuild a run's summary and plots from its bag"),
-    'bench': ('fuzzy_apf_nav.bench', 'benchmarks'),
+    'bench': ('fuzzy_apf_nav.bench', 'navigation benchmarks: worlds x controllers, tables'),
 }
 
 

@@ -1,4 +1,4 @@
-"""``make bench`` / ``fuzzy-apf-nav bench``: every speed figure of the project from one run here.
+"""``make bench``: every speed figure of the project from one run on this machine.
 
 Each part keeps its own ``benchmark()`` (returning a dict of figures); this module runs them in
 turn, prints each as it comes, and can write them all as JSON. Figures, not pass/fail: speed
@@ -15,10 +15,9 @@ import time
 #: (label, module, function) of each benchmark, in the order they run.
 BENCHMARKS = [
     ('fuzzy evaluator vs scikit-fuzzy', 'fuzzy_apf_nav.core.fuzzy_fast', 'benchmark'),
-    ('bare simulator', 'sim_world.bench', 'benchmark'),
-    ('in-process closed loop', 'fuzzy_apf_nav.bench', 'closed_loop_benchmark'),
+    ('simulator: bare physics and the full graph in lockstep', 'sim_world.bench', 'benchmark'),
+    ('in-process closed loop', 'fuzzy_apf_nav.speed_bench', 'closed_loop_benchmark'),
     ('PSO tuning (Table 1)', 'fuzzy_apf_nav.tune_pid', 'benchmark'),
-    ('full graph in lockstep', 'sim_world.bench', 'graph_benchmark'),
 ]
 
 
@@ -41,7 +40,7 @@ def closed_loop_benchmark(world='paper_static'):
 
 def main(argv=None):
     """Run the benchmarks (all, or those whose label contains --only); print and save them."""
-    parser = argparse.ArgumentParser(prog='fuzzy-apf-nav bench', description=__doc__)
+    parser = argparse.ArgumentParser(prog='make bench', description=__doc__)
     parser.add_argument('--only', help='run only benchmarks whose label contains this text')
     parser.add_argument('--json', help='write every figure to this JSON file')
     args = parser.parse_args(argv)
