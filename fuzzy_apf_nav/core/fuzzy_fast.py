@@ -531,7 +531,8 @@ def benchmark(n=10000, seed=0, single_reference_runs=20, single_runs=2000):
         compiled_times.append(time.perf_counter() - t0)
     reference_seconds = float(np.median(reference_times))
     compiled_seconds = float(np.median(compiled_times))
-    print(f'  {n} inputs: max |diff| {max_diff:.2e}; one inference {compiled_seconds * 1e6:.0f} us '
+    print(f'  {n} inputs: max |diff| {max_diff:.2e}; '
+          f'one inference {compiled_seconds * 1e6:.0f} us '
           f'vs scikit-fuzzy {reference_seconds * 1e3:.0f} ms -> '
           f'{reference_seconds / compiled_seconds:.0f}x; batch {batch_seconds * 1e6:.1f} us/input')
     return {'n': n, 'max_diff': max_diff, 'speedup': reference_seconds / compiled_seconds,

@@ -21,7 +21,7 @@ import numpy as np
 from fuzzy_apf_nav.core.apf import APFParams, APFPlanner
 from fuzzy_apf_nav.core.escape import Escape, EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyCollisionController, FuzzyParams
-from fuzzy_apf_nav.core.kinematics import range_to_point, wheels_to_body, wrap_angle
+from fuzzy_apf_nav.core.kinematics import wheels_to_body, wrap_angle
 from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
 from fuzzy_apf_nav.core.pid import (DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS,
                                     WheelVelocityController)

@@ -9,11 +9,11 @@ Two users:
 
 Method: an occupancy grid ``free[j, i]`` (cell centre farther than the robot radius plus a
 margin from every obstacle), A* over the 8-connected grid (octile costs, octile heuristic), then
-string pulling: from each kept vertex jump to the farthest later vertex in straight-line sight
-through free cells (sampled at a quarter cell), extended vertex by vertex. The smoothed path is never longer than the grid
-path and, on a fine grid, is within a few per cent of the true shortest path (the visibility
-graph of the inflated obstacles); it errs long, never short, so a ratio against it is
-conservative up to the grid's resolution.
+string pulling: from each kept vertex on to the last later vertex in straight-line sight through
+free cells (sampled at a quarter cell), the sight line extended vertex by vertex. The smoothed
+path is never longer than the grid path and, on a fine grid, is within a few per cent of the
+true shortest path (the visibility graph of the inflated obstacles); it errs long, never
+short, so a ratio against it is conservative up to the grid's resolution.
 """
 
 import argparse
