@@ -1,10 +1,8 @@
 """The umbrella command ``fuzzy-apf-nav``: one verb per task, each its own module's ``main``.
 
-    fuzzy-apf-nav run WORLD         one world through the whole ROS graph (the launcher)
-    fuzzy-apf-nav world check|show  validate or draw a world file
-    fuzzy-apf-nav tune-pid          tune the PID gains with particle swarm optimisation
-    fuzzy-apf-nav report RUN        rebuild a run's summary and plots from its bag
-    fuzzy-apf-nav bench             navigation benchmarks (suites of worlds x controllers)
+Verbs: ``run WORLD`` (one world through the whole ROS graph), ``world check|show`` (validate or
+draw a world file), ``tune-pid`` (PSO tuning of the PID gains), ``report RUN`` (a run's summary
+and plots rebuilt from its bag) and ``bench`` (navigation benchmarks).
 """
 
 import importlib
