@@ -15,6 +15,8 @@ import yaml
 from fuzzy_apf_nav.bag import read_bag_rosbags
 from fuzzy_apf_nav.core.closed_loop import run_world
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
+from fuzzy_apf_nav.resources import config_file
+from fuzzy_apf_nav.tune_pid import load_gains
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env
 from sim_world.world import load_world
 
@@ -74,7 +76,7 @@ def test_two_graph_runs_give_identical_odometry(graph_runs):
 def test_in_process_loop_gives_the_graph_trajectory(graph_runs):
     """run_world's per-tick poses are the graph's /odom: x, y bit for bit, yaw as quaternion."""
     world_file, (graph, _) = graph_runs
-    record = run_world(load_world(world_file))
+    record = run_world(load_world(world_file), wheel_gains=load_gains(config_file('pid_gains')))
     assert record.metrics['outcome'] == 'reached'
     assert len(record.poses) == len(graph)
     for (t, x, y, yaw), row in zip(record.poses, graph):

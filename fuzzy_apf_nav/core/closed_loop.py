@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 
 from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw, yaw_from_quaternion
+from fuzzy_apf_nav.core.pid import DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS
 from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, CONTROLLERS, PlannerConfig,
                                            PlannerStep, RobotGeometry, WheelControlStep)
 from sim_world.robot import RobotParams
@@ -41,14 +42,18 @@ def tick_time(sim):
 
 
 def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
-              robot=None, max_ticks=None, controller='fuzzy_apf', planner_config=None):
+              robot=None, max_ticks=None, controller='fuzzy_apf', planner_config=None,
+              wheel_gains=None):
     """Run ``world`` to its outcome in-process; return a :class:`LoopRecord`.
 
     ``controller`` is one of ``CONTROLLERS`` (``apf``, ``modified_apf``, ``fuzzy_apf``): it
     sets the APF variant, the collision-avoidance mode and whether the escape behaviour runs,
     as ``fuzzy-apf-nav run --controller`` does through the graph. ``planner_config`` (a
     ``PlannerConfig``) overrides the map and escape settings (its ``escape.enabled`` is set
-    by the controller).
+    by the controller). ``wheel_gains`` (velocity kp, ki, kd, angle kp, ki, kd) are the PID
+    gains; the graph's pid_controller loads config/pid_gains.yaml over its defaults, so pass
+    ``fuzzy_apf_nav.tune_pid.load_gains(...)`` of that file to run as the graph does (None: the
+    ``core.pid`` defaults).
     """
     variant, mode, escape = CONTROLLERS[controller]
     apf_params = replace(apf_params or APFParams(), variant=variant)
@@ -61,7 +66,9 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     sim = Simulation(world, robot=robot, control_period=control_period)
     planner = PlannerStep(apf_params, geometry, config, world=world)
     avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode)
-    wheels = WheelControlStep(control_period, geometry=geometry,
+    gains = tuple(wheel_gains) if wheel_gains is not None else (
+        DEFAULT_VELOCITY_GAINS + DEFAULT_ANGLE_GAINS)
+    wheels = WheelControlStep(control_period, gains[:3], gains[3:], geometry=geometry,
                               max_voltage=robot.max_voltage, motor_gain=robot.motor_gain)
     goal = (world.goal.x, world.goal.y, world.goal.tolerance)
     record = LoopRecord(metrics={})
