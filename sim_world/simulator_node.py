@@ -6,7 +6,10 @@ default) it advances to the next tick only when the wheel command stamped with t
 time has arrived; if that takes longer than ``step_timeout`` (wall seconds) it says so and
 publishes the tick again. In real time mode it advances on a wall timer at ``real_time_factor``
 times real time, holding the last wheel command; ticks that fall behind the wall clock are caught
-up (at most ``MAX_CATCH_UP`` per timer call), so the factor holds on average.
+up (at most ``MAX_CATCH_UP`` per timer call), so the factor holds on average. There, a wheel
+command older than ``command_timeout`` simulated seconds (the pid controller hung or died) is
+replaced by zero volts, logged once when it starts and once when commands return, so a lost
+controller never leaves the robot driving. A non-finite wheel command counts as zero volts.
 
 Services (std_srvs/Trigger): ``/sim/pause``, ``/sim/resume`` (the first resume of a
 ``start_paused`` node publishes tick 0) and ``/sim/reset`` (back to the world's start at time 0;
@@ -31,7 +34,8 @@ from sensor_msgs.msg import JointState, Range
 from std_srvs.srv import Trigger
 
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
-from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
+from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, ParameterSet, RELIABLE_QOS,
+                                        run, SENSOR_QOS, stamp_ns)
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors
 from sim_world.simulation import Simulation
@@ -99,6 +103,9 @@ class Simulator(Node):
         self.step_timeout = params.declare(
             'step_timeout', 2.0, 'lockstep: wall seconds to wait for a wheel command',
             low=0.01, high=600.0)
+        self.command_timeout_ns = int(1e9 * params.declare(
+            'command_timeout', INPUT_TIMEOUT, 'real time: a wheel command older than this '
+            '(simulated s) is replaced by zero volts', low=0.01, high=600.0))
         paused = params.declare('start_paused', False,
                                 'wait for the resume service before the first tick')
         self.frame_odom = params.declare('odom_frame', 'odom', 'world-fixed frame',
@@ -117,6 +124,8 @@ class Simulator(Node):
                               control_period=control_period)
         self.paused = paused
         self.command = (0.0, 0.0)
+        self.command_time = 0
+        self.faults = EpisodeLog(self.get_logger())
         self.waiting_since = None
         self.published = 0
         self.republished = 0
@@ -206,6 +215,7 @@ class Simulator(Node):
         """Put the run back at the world's start, time 0; publish tick 0 unless paused."""
         self.sim.reset()
         self.command = (0.0, 0.0)
+        self.command_time = 0
         self.published = 0
         self.republished = 0
         self.tick = 0
@@ -228,6 +238,8 @@ class Simulator(Node):
             self.get_logger().warn('non-finite wheel command: ignored, wheels held at zero')
             command = (0.0, 0.0)
         self.command = command
+        self.command_time = self.now_ns
+        self.faults.clear('wheel_command')
         if self.lockstep and not self.paused and stamp_ns(msg.header) == self.now_ns:
             self.advance()
 
@@ -264,6 +276,10 @@ class Simulator(Node):
         """Step the physics one control period and publish the new tick."""
         if self.sim.outcome != 'running':
             return
+        if not self.lockstep and self.now_ns - self.command_time > self.command_timeout_ns:
+            self.faults.report('wheel_command', f'no wheel command for more than '
+                               f'{self.command_timeout_ns * 1e-9:.2f} s simulated, zero volts')
+            self.command = (0.0, 0.0)
         self.sim.step(*self.command)
         self.tick += 1
         self.publish_tick()

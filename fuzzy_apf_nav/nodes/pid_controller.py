@@ -10,7 +10,20 @@ config/pid_gains.yaml`` at start, as written by ``fuzzy-apf-nav tune-pid``). A v
 its range is refused with the reason; an accepted one takes effect from the next command on
 (bumpless for the integral term, ``core.pid.PID.set_gains``). Parameter callbacks run on the
 node's executor between messages, so the one-command-per-tick lockstep is unchanged.
+
+Fail safe (README, "Safety and failure behaviour"): every tick is answered, so a lockstep
+simulator never waits on this node for a reason other than a missing ``cmd_vel``.
+
+- ``cmd_vel`` older than ``input_timeout`` simulated seconds (a command takes the simulated time
+  it arrived at): the tick is answered with the command (0, 0) through the loops, an active
+  stop of the wheels; the node resumes with the next command. Logged once per episode.
+- A non-finite ``cmd_vel`` counts as (0, 0); ``joint_states`` without both finite wheel speeds,
+  or loops that give a non-finite voltage, answer the tick with zero volts and reset the loops.
+- ``emergency_stop`` (std_msgs/Bool, latched) True: zero volts on every tick, commands are
+  dropped and the loops reset, until False; the wheels then coast down through the motor lag.
 """
+
+import math
 
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
@@ -18,7 +31,9 @@ from sensor_msgs.msg import JointState
 
 from fuzzy_apf_nav.core.navigation import WheelControlStep
 from fuzzy_apf_nav.core.pid import DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS
-from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, stamp_ns
+from fuzzy_apf_nav.nodes.common import (EmergencyStop, EpisodeLog, finite, INPUT_TIMEOUT,
+                                        InputWatchdog, ParameterSet, RELIABLE_QOS, run,
+                                        stamp_ns)
 
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
 LOOPS = ('velocity', 'angle')
@@ -47,10 +62,17 @@ class PidController(Node):
                                      max_voltage=max_voltage)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.get_logger().info(f"gains velocity {gains['velocity']}, angle {gains['angle']}")
+        timeout = params.declare('input_timeout', INPUT_TIMEOUT,
+                                 'cmd_vel older than this (simulated s) stops the wheels',
+                                 low=0.01, high=60.0)
         self.cmd = None
         self.joints = None
         self.answered = -1
+        self.last_sent = None
+        self.watchdog = InputWatchdog(('cmd_vel',), timeout)
+        self.faults = EpisodeLog(self.get_logger())
         self.pub = self.create_publisher(JointState, 'wheel_command', RELIABLE_QOS)
+        self.estop = EmergencyStop(self, on_change=self.on_emergency_stop)
         self.create_subscription(Twist, 'cmd_vel', self.on_cmd, RELIABLE_QOS)
         self.create_subscription(JointState, 'joint_states', self.on_joints, RELIABLE_QOS)
 
@@ -68,37 +90,100 @@ class PidController(Node):
             self.get_logger().info('gains now ' + ', '.join(
                 f'{loop} {changed.get(loop, current[loop])}' for loop in LOOPS))
 
+    def on_emergency_stop(self, engaged):
+        """Cut the voltage at once on an emergency stop (real-time mode acts on it directly)."""
+        self.step.controller.reset()
+        self.cmd = None
+        if engaged and self.joints is not None:
+            self.send(self.joints.header.stamp, (0.0, 0.0))
+
+    def now_ns(self):
+        """Return the simulated time reached: the node's clock or the newest wheel speeds."""
+        joints = -1 if self.joints is None else stamp_ns(self.joints.header)
+        return max(self.get_clock().now().nanoseconds, joints)
+
     def on_cmd(self, msg):
         """Take a velocity command; answer it with the current tick's wheel speeds."""
-        self.cmd = (msg.linear.x, msg.angular.z)
+        if self.estop.engaged:
+            return
+        cmd = (msg.linear.x, msg.angular.z)
+        if finite(*cmd):
+            self.faults.clear('cmd_vel')
+        else:
+            self.faults.report('cmd_vel', 'cmd_vel refused: not finite, taken as (0, 0)')
+            cmd = (0.0, 0.0)
+        self.cmd = cmd
+        self.watchdog.seen('cmd_vel', self.now_ns())
         self.answer()
 
     def on_joints(self, msg):
-        """Take the wheel speeds of a tick."""
+        """Take the wheel speeds of a tick; a tick published again gets its answer again."""
         self.joints = msg
+        if stamp_ns(msg.header) == self.answered and self.last_sent is not None:
+            self.pub.publish(self.last_sent)
+            return
         self.answer()
 
     def answer(self):
-        """Publish one wheel command per tick, once both a command and new wheel speeds are in."""
-        if self.cmd is None or self.joints is None:
+        """Publish one wheel command per tick, once both a command and new wheel speeds are in.
+
+        Without a command, the tick is answered only when ``cmd_vel`` is stale or the emergency
+        stop is engaged (see the module text).
+        """
+        if self.joints is None:
             return
         stamp = stamp_ns(self.joints.header)
         if stamp <= self.answered:
             return
-        speeds = dict(zip(self.joints.name, self.joints.velocity))
-        try:
-            wheel_speeds = (speeds[WHEEL_JOINTS[0]], speeds[WHEEL_JOINTS[1]])
-        except KeyError:
-            self.get_logger().warn('joint_states without both wheels: ignored')
+        self.watchdog.tick(stamp)
+        if self.estop.engaged:
+            self.send(self.joints.header.stamp, (0.0, 0.0))
             return
-        u_left, u_right = self.step(self.cmd, wheel_speeds)
-        out = JointState()
-        out.header.stamp = self.joints.header.stamp
-        out.name = list(WHEEL_JOINTS)
-        out.effort = [u_left, u_right]
-        self.pub.publish(out)
-        self.answered = stamp
+        wheel_speeds = self.wheel_speeds(self.joints)
+        if wheel_speeds is None:
+            self.step.controller.reset()
+            self.send(self.joints.header.stamp, (0.0, 0.0))
+            return
+        cmd = self.cmd
+        if cmd is None:
+            stale = self.watchdog.stale(stamp)
+            if not stale:
+                return
+            self.faults.report('stale', f"cmd_vel {stale['cmd_vel']:.2f} s old (simulated)")
+            cmd = (0.0, 0.0)
+        else:
+            self.faults.clear('stale')
+        voltages = self.step(cmd, wheel_speeds)
+        if finite(*voltages):
+            self.faults.clear('voltage')
+        else:
+            self.faults.report('voltage', 'non-finite wheel voltage from the loops: zero volts')
+            self.step.controller.reset()
+            voltages = (0.0, 0.0)
+        self.send(self.joints.header.stamp, voltages)
         self.cmd = None
+
+    def wheel_speeds(self, msg):
+        """Return (left, right) wheel speeds of a joint state, or None (logged) when unusable."""
+        if len(msg.velocity) == len(msg.name):
+            speeds = dict(zip(msg.name, msg.velocity))
+            pair = tuple(speeds.get(joint, math.nan) for joint in WHEEL_JOINTS)
+            if finite(*pair):
+                self.faults.clear('joint_states')
+                return pair
+        self.faults.report('joint_states', 'joint_states without both finite wheel speeds: '
+                           'zero volts')
+        return None
+
+    def send(self, stamp, voltages):
+        """Publish wheel voltages stamped ``stamp`` (the tick they answer)."""
+        out = JointState()
+        out.header.stamp = stamp
+        out.name = list(WHEEL_JOINTS)
+        out.effort = [float(voltages[0]), float(voltages[1])]
+        self.pub.publish(out)
+        self.last_sent = out
+        self.answered = max(self.answered, stamp_ns(out.header))
 
 
 def main(args=None):
