@@ -2,6 +2,10 @@
 
 Subscribes ``apf/desired_velocity``, ``odom`` and ``range/{front,left,right}``; publishes
 ``cmd_vel`` (geometry_msgs/Twist) once per tick, from inputs all stamped with that tick.
+
+Fail safe (``nodes.common.CommandGuard``): zero ``cmd_vel`` for a tick when an input is older
+than ``input_timeout`` simulated seconds, a setpoint or odometry is not finite, or
+``emergency_stop`` is engaged; ranges are read per REP 117 (``nodes.common.rep117_range``).
 """
 
 from geometry_msgs.msg import Twist, Vector3Stamped
@@ -14,7 +18,8 @@ from rclpy.exceptions import ParameterException
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
 from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, MODES, SENSOR_NAMES
 from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
-from fuzzy_apf_nav.nodes.common import StampedInputs
+from fuzzy_apf_nav.nodes.common import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
+                                        RepeatablePublisher, StampedInputs)
 from fuzzy_apf_nav.nodes.planner import pose_from_odometry
 
 
@@ -50,8 +55,14 @@ class FuzzyController(Node):
         except ValueError as error:
             raise ParameterException(str(error), list(values)) from error
         self.step = CollisionAvoidanceStep(fuzzy, mode=mode)
-        self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES)
-        self.pub = self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+        self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
+                                    on_repeat=lambda stamp: self.pub.repeat())
+        self.pub = RepeatablePublisher(
+            self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS))
+        timeout = params.declare('input_timeout', INPUT_TIMEOUT, 'an input older than this '
+                                 '(simulated s) stops the robot', low=0.01, high=60.0)
+        self.guard = CommandGuard(self, ('desired', 'odom') + SENSOR_NAMES,
+                                  lambda: self.pub.publish(Twist()), timeout, timer_period=0.1)
         self.create_subscription(Vector3Stamped, 'apf/desired_velocity',
                                  lambda msg: self.on_input('desired', msg), RELIABLE_QOS)
         self.create_subscription(Odometry, 'odom',
@@ -62,15 +73,21 @@ class FuzzyController(Node):
 
     def on_input(self, name, msg):
         """Store one input; command when setpoint, odometry and ranges of one tick are in."""
-        self.inputs.put(name, msg, stamp_ns(msg.header))
+        if self.guard.hold(name, msg, stamp_ns(msg.header), self.inputs):
+            return
         ready = self.inputs.take()
         if ready is None:
             return
         _, latest = ready
-        ranges = {n: latest[n].range for n in SENSOR_NAMES}
+        ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES}
         desired = (latest['desired'].vector.x, latest['desired'].vector.y)
         yaw = pose_from_odometry(latest['odom'])[2]
         v, omega = self.step(desired, yaw, ranges)
+        if not finite(v, omega):
+            self.guard.log.report('output', f'non-finite command ({v}, {omega})')
+            v, omega = 0.0, 0.0
+        else:
+            self.guard.log.clear('output')
         cmd = Twist()
         cmd.linear.x, cmd.angular.z = v, omega
         self.pub.publish(cmd)

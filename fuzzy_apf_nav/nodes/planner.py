@@ -4,6 +4,10 @@ Subscribes ``odom``, ``range/{front,left,right}`` and ``goal_pose``; publishes
 ``apf/desired_velocity`` (geometry_msgs/Vector3Stamped in ``odom``: its direction is the desired
 heading, its norm the desired speed) once per tick, stamped with the tick it was computed from.
 The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.core.navigation.PlannerStep``.
+
+Fail safe: goals refused by ``nodes.common.goal_refusal`` (non-finite, another frame, within the
+robot radius of a sensed obstacle) are logged and dropped; a tick with non-finite odometry or a
+non-finite result gives a zero setpoint; ranges are read per REP 117.
 """
 
 import math
@@ -19,8 +23,10 @@ from fuzzy_apf_nav.core.kinematics import yaw_from_quaternion
 from fuzzy_apf_nav.core.navigation import (OBSTACLE_SOURCES, PlannerConfig, PlannerStep,
                                            SENSOR_NAMES)
 from fuzzy_apf_nav.core.obstacle_map import MapParams
-from fuzzy_apf_nav.nodes.common import (LATCHED_QOS, ParameterSet, RELIABLE_QOS, run,
-                                        SENSOR_QOS, stamp_ns, StampedInputs)
+from fuzzy_apf_nav.nodes.common import (EpisodeLog, finite, goal_refusal, LATCHED_QOS,
+                                        odometry_fault, ParameterSet, RELIABLE_QOS,
+                                        rep117_range, RepeatablePublisher, run, SENSOR_QOS,
+                                        stamp_ns, StampedInputs)
 
 
 def pose_from_odometry(msg):
@@ -104,8 +110,11 @@ class Planner(Node):
             world = load_world(world_file)
         self.step = PlannerStep(apf, config=config, world=world)
         self.goal = None
-        self.inputs = StampedInputs(('odom',) + SENSOR_NAMES)
-        self.pub = self.create_publisher(Vector3Stamped, 'apf/desired_velocity', RELIABLE_QOS)
+        self.faults = EpisodeLog(self.get_logger())
+        self.inputs = StampedInputs(('odom',) + SENSOR_NAMES,
+                                    on_repeat=lambda stamp: self.pub.repeat())
+        self.pub = RepeatablePublisher(self.create_publisher(
+            Vector3Stamped, 'apf/desired_velocity', RELIABLE_QOS))
         self.create_subscription(Odometry, 'odom', self.on_odom, RELIABLE_QOS)
         for name in SENSOR_NAMES:
             self.create_subscription(Range, f'range/{name}',
@@ -115,12 +124,10 @@ class Planner(Node):
     def on_goal(self, msg):
         """Take a new goal; refuse non-finite ones and ones in a frame other than odom."""
         x, y = msg.pose.position.x, msg.pose.position.y
-        if not (math.isfinite(x) and math.isfinite(y)):
-            self.get_logger().error('goal refused: non-finite position')
-            return
-        if msg.header.frame_id not in ('', self.frame):
-            self.get_logger().error(
-                f"goal refused: frame '{msg.header.frame_id}', expected '{self.frame}'")
+        reason = goal_refusal(x, y, msg.header.frame_id, self.frame, self.step.map.points(),
+                              self.step.geometry.radius)
+        if reason:
+            self.get_logger().error(f'goal refused: {reason}')
             return
         self.goal = (x, y, self.tolerance)
         self.get_logger().info(f'goal ({x:.2f}, {y:.2f})')
@@ -136,8 +143,15 @@ class Planner(Node):
         if ready is None:
             return
         stamp, latest = ready
-        ranges = {n: latest[n].range for n in SENSOR_NAMES}
-        vx, vy = self.step(pose_from_odometry(latest['odom']), ranges, self.goal, stamp * 1e-9)
+        ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES}
+        fault = odometry_fault(latest['odom'])
+        vx, vy = (math.nan, math.nan) if fault else self.step(
+            pose_from_odometry(latest['odom']), ranges, self.goal, stamp * 1e-9)
+        if fault or not finite(vx, vy):
+            self.faults.report('setpoint', f"zero setpoint: {fault or 'non-finite result'}")
+            vx, vy = 0.0, 0.0
+        else:
+            self.faults.clear('setpoint')
         out = Vector3Stamped()
         out.header.stamp = latest['odom'].header.stamp
         out.header.frame_id = self.frame
