@@ -11,7 +11,7 @@ ifeq ($(PYTHON312),)
 PYTHON312 := $(lastword $(sort $(wildcard $(PYENV_ROOT)/versions/3.12*/bin/python3.12)))
 endif
 
-.PHONY: setup test demo bench lint clean
+.PHONY: setup test demo bench soak lint clean
 
 setup: $(STAMP)
 
@@ -33,6 +33,12 @@ demo: setup
 
 bench: setup
 	$(PY) -m fuzzy_apf_nav.speed_bench
+
+# 50 consecutive lockstep runs through the graph: leaked processes, memory, bag validity.
+# Not part of `make test` (about a minute per run). SOAK_RUNS=10 make soak for a shorter one.
+SOAK_RUNS ?= 50
+soak: setup
+	$(PY) -m fuzzy_apf_nav.soak --runs $(SOAK_RUNS) --world paper_dynamic
 
 lint: setup
 	$(PY) -m flake8 fuzzy_apf_nav sim_world test setup.py

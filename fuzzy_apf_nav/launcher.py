@@ -4,9 +4,20 @@ Each node runs as its own process on a domain of its own with localhost-only dis
 launcher sends the world's goal, resumes the simulator, waits for the outcome (reached, collided,
 timeout) or a node's death, stops every process, and leaves ``runs/<world>-<stamp>/`` with the
 bag, ``summary.json`` and ``trajectory.png``. Exit status 0 only when the goal was reached.
+
+Failures (README, "Safety and failure behaviour"): a node that exits is noticed within 0.05 s,
+the others are stopped (SIGINT, then SIGTERM, then SIGKILL) and reaped, the recorder last so the
+bag is finalized, and the summary says ``failed`` with ``failed_node`` and ``exit_code``; exit 1.
+SIGINT or SIGTERM to the launcher ends the run the same way with outcome ``interrupted`` (exit
+128 + signal). Each child gets SIGTERM if the launcher itself dies (``PR_SET_PDEATHSIG``). The
+run folder holds ``pids.json`` (every process id) and a lock: a second launcher on the same
+folder is refused, and a folder that holds a run is never written again.
 """
 
 import argparse
+import ctypes
+import fcntl
+import json
 import os
 from pathlib import Path
 import signal
@@ -56,6 +67,44 @@ def run_environment(domain_id, log_dir):
     return env
 
 
+#: The lock file a launcher holds in its run folder for as long as it runs.
+RUN_LOCK = '.launcher.lock'
+
+
+class RunDirError(RuntimeError):
+    """A run folder that cannot be used: held by another launcher, or holding a run."""
+
+
+def lock_run_dir(path):
+    """Create (if needed) and lock run folder ``path``; return the open lock file.
+
+    Refused (:class:`RunDirError`) when another launcher holds the folder or it already holds
+    anything but the lock: a run folder is never overwritten.
+    """
+    path = Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    lock = open(path / RUN_LOCK, 'a')
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        lock.close()
+        raise RunDirError(f'{path}: another launcher is running in this folder') from None
+    others = sorted(p.name for p in path.iterdir() if p.name != RUN_LOCK)
+    if others:
+        lock.close()
+        raise RunDirError(f'{path}: holds a run already ({", ".join(others[:3])}); '
+                          'a run folder is never overwritten')
+    return lock
+
+
+def die_with_parent():
+    """Ask the kernel to SIGTERM this (child) process when its parent dies (Linux)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def make_run_dir(runs_dir, world_name):
     """Create a new ``<runs_dir>/<world>-<stamp>`` folder; never reuse an existing one."""
     stamp = time.strftime('%Y%m%d-%H%M%S')
@@ -93,7 +142,12 @@ class Graph:
             cmd += ['-p', f'{key}:={value}']
         out = open(self.log_dir / f'{name}.log', 'wb')
         self.procs[name] = (subprocess.Popen(cmd, env=self.env, stdout=out,
-                                             stderr=subprocess.STDOUT), out)
+                                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                             preexec_fn=die_with_parent), out)
+
+    def pids(self):
+        """Process id of every node."""
+        return {name: proc.pid for name, (proc, _) in self.procs.items()}
 
     def dead(self):
         """(name, exit code) of the first process that ended, else None."""
@@ -138,6 +192,7 @@ class RunSession:
         self.args = args
         self.status = {}
         self.interrupted = None
+        self.dead_node = None
 
     def on_signal(self, signum, frame):
         """Ctrl-C or SIGTERM: end the run cleanly, keep the bag."""
@@ -153,7 +208,23 @@ class RunSession:
     def execute(self):
         """Run the world; return the process exit code."""
         started = time.monotonic()
-        run_dir = make_run_dir(self.args.runs_dir, self.world.name)
+        try:
+            if self.args.run_dir:
+                run_dir = Path(self.args.run_dir)
+                lock = lock_run_dir(run_dir)
+            else:
+                run_dir = make_run_dir(self.args.runs_dir, self.world.name)
+                lock = lock_run_dir(run_dir)
+        except RunDirError as error:
+            print(f'error: {error}', file=sys.stderr)
+            return 2
+        try:
+            return self.execute_in(run_dir, started)
+        finally:
+            lock.close()
+
+    def execute_in(self, run_dir, started):
+        """Run the world in the locked, empty ``run_dir``; return the process exit code."""
         log_dir = run_dir / 'logs'
         log_dir.mkdir()
         domain = self.args.domain_id or reserve_domain_id()
@@ -174,6 +245,10 @@ class RunSession:
               f"({summary['wall_time_s']:.1f} s wall), path {summary['path_length_m']} m, "
               f"min clearance {summary['min_clearance_m']} m, "
               f"{summary['collisions']} collisions -> {run_dir}")
+        if failure:
+            print(f'failure: {failure}', file=sys.stderr)
+        if summary['outcome'] == 'interrupted':
+            return 128 + signal.Signals[self.interrupted].value
         return 0 if summary['outcome'] == 'reached' else 1
 
     def drive(self, graph, env, domain, run_dir):
@@ -200,6 +275,8 @@ class RunSession:
                                 'variant': variant, 'escape': str(mode == 'fuzzy').lower()})
         graph.start('fuzzy_controller', {'mode': mode})
         graph.start('pid_controller', {})
+        (run_dir / 'pids.json').write_text(
+            json.dumps({'launcher': os.getpid(), **graph.pids()}, indent=2) + '\n')
 
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
         context = rclpy.Context()
@@ -261,14 +338,18 @@ class RunSession:
             return f'interrupted by {self.interrupted}'
         dead = graph.dead()
         if dead:
+            self.dead_node = dead
             return f'node {dead[0]} exited with code {dead[1]}'
         return None
 
     def summarise(self, run_dir, failure, wall_time, domain):
         """Write ``summary.json`` and ``trajectory.png``; return the summary."""
         from fuzzy_apf_nav.summary import run_summary
+        extra = {'failed_node': None, 'exit_code': None}
+        if self.dead_node and not self.interrupted:
+            extra = {'failed_node': self.dead_node[0], 'exit_code': self.dead_node[1]}
         return run_summary(self.world, run_dir, self.status, failure, wall_time,
-                           controller=self.args.controller, domain_id=domain)
+                           controller=self.args.controller, domain_id=domain, extra=extra)
 
 
 def parse_args(argv=None):
@@ -278,6 +359,8 @@ def parse_args(argv=None):
     parser.add_argument('--controller', default='fuzzy_apf', choices=sorted(CONTROLLERS),
                         help='navigation method (default fuzzy_apf, the paper\'s)')
     parser.add_argument('--runs-dir', default='runs', help='where run folders go (default runs)')
+    parser.add_argument('--run-dir', metavar='DIR',
+                        help='the run folder itself (created; refused when it holds anything)')
     parser.add_argument('--realtime', nargs='?', const=1.0, type=float, metavar='FACTOR',
                         help='real-time mode at FACTOR (default 1.0) instead of lockstep')
     parser.add_argument('--domain-id', type=int, choices=range(1, 102), metavar='1..101',

@@ -39,8 +39,12 @@ def write_trajectory(world, xs, ys, outcome, path):
     plot_trajectory(world, xs, ys, path, title=f'{world.name}: {outcome}')
 
 
-def run_summary(world, run_dir, status, failure, wall_time, controller, domain_id=None):
-    """Write the run's summary and trajectory figure; return the summary dict."""
+def run_summary(world, run_dir, status, failure, wall_time, controller, domain_id=None,
+                extra=None):
+    """Write the run's summary and trajectory figure; return the summary dict.
+
+    ``extra`` (a dict) is merged into the summary, e.g. ``failed_node`` and ``exit_code``.
+    """
     run_dir = Path(run_dir)
     values = {k: parse_value(v) if isinstance(v, str) else v for k, v in status.items()}
     if failure and failure.startswith('interrupted'):
@@ -64,6 +68,7 @@ def run_summary(world, run_dir, status, failure, wall_time, controller, domain_i
         'ticks_republished': values.get('ticks_republished'),
         'domain_id': domain_id,
         'bag': 'bag',
+        **(extra or {}),
     }
     bag_dir = run_dir / 'bag'
     counts = {}
