@@ -455,6 +455,8 @@ def load_world(path_or_name):
             document = yaml.safe_load(stream)
     except yaml.YAMLError as error:
         raise WorldError(path_or_name, 'file', 'valid YAML', str(error).replace('\n', ' '))
+    except (UnicodeDecodeError, OSError) as error:
+        raise WorldError(path_or_name, 'file', 'a readable UTF-8 YAML file', str(error))
     return world_from_dict(document, path=str(path_or_name))
 
 
