@@ -338,6 +338,9 @@ class RunSession:
             return f'interrupted by {self.interrupted}'
         dead = graph.dead()
         if dead:
+            if self.dead_node is None:
+                print(f'node {dead[0]} exited with code {dead[1]}: stopping the run',
+                      file=sys.stderr, flush=True)
             self.dead_node = dead
             return f'node {dead[0]} exited with code {dead[1]}'
         return None
