@@ -1,7 +1,8 @@
 """Closed loop in-process: fuzzy_apf reaches the paper's worlds and the three traps, no collision.
 
-Also pins what the baselines do on the traps (the reason the escape behaviour exists): classic
-APF stops short of the goal in GNRON, both APF baselines stay in the U.
+Also pins what the baselines do on the traps (the reason the escape behaviour exists): both APF
+baselines stop in front of the collinear obstacle, classic APF stops short of the goal in GNRON,
+both APF baselines stay in the U.
 """
 
 import pytest
@@ -23,7 +24,9 @@ def test_fuzzy_apf_reaches_without_collision(name):
     assert (x - world.goal.x) ** 2 + (y - world.goal.y) ** 2 <= world.goal.tolerance ** 2
 
 
-@pytest.mark.parametrize('name,controller', [('trap_gnron', 'apf'), ('trap_u', 'apf'),
+@pytest.mark.parametrize('name,controller', [('trap_collinear', 'apf'),
+                                             ('trap_collinear', 'modified_apf'),
+                                             ('trap_gnron', 'apf'), ('trap_u', 'apf'),
                                              ('trap_u', 'modified_apf')])
 def test_baselines_are_trapped(name, controller):
     m = run_world(load_world(name), controller=controller).metrics
