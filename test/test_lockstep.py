@@ -1,16 +1,18 @@
-"""Lockstep determinism: the same world twice through the ROS graph, and once in-process.
+"""Lockstep parity: a world through the ROS graph gives the in-process loop's trajectory.
 
-A short world (3 m, one disc beside the line, so the range sensors matter) runs twice with the
-launcher, every node its own process; the two bags' ``/odom`` must be identical to the bit. The
-in-process loop ``fuzzy_apf_nav.core.closed_loop.run_world`` on the same world must give the same
-trajectory: positions bit for bit, the yaw as the odometry quaternion carries it.
+``paper_static`` runs once with the launcher, every node its own process. The in-process loop
+``fuzzy_apf_nav.core.closed_loop.run_world`` on the same world, with the PID gains the graph's
+pid_controller loads (config/pid_gains.yaml), must give the same trajectory: positions bit for
+bit, the yaw as the odometry quaternion carries it. The in-process loop is a pure function of
+the world, so equality also shows the graph deterministic. ``test_navigation_graph.py`` checks
+the same on ``trap_u`` and ``paper_dynamic`` with the helpers here.
 """
 
+import json
 import subprocess
 import sys
 
 import pytest
-import yaml
 
 from fuzzy_apf_nav.bag import read_bag_rosbags
 from fuzzy_apf_nav.core.closed_loop import run_world
@@ -21,15 +23,6 @@ from ros_helpers import release_domain_id, reserve_domain_id, ros_env
 from sim_world.world import load_world
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]
-
-SHORT_WORLD = {
-    'name': 'lockstep_short',
-    'description': 'three metres past one disc beside the straight line',
-    'start': {'x': 0.0, 'y': 0.0, 'yaw': 0.3},
-    'goal': {'x': 3.0, 'y': 0.4, 'tolerance': 0.3},
-    'time_limit': 30.0,
-    'obstacles': [{'shape': 'circle', 'center': [1.6, -0.35], 'radius': 0.3}],
-}
 
 
 def odom_rows(bag_dir):
@@ -43,42 +36,49 @@ def odom_rows(bag_dir):
     return rows
 
 
-@pytest.fixture(scope='module')
-def graph_runs(tmp_path_factory):
-    """Run the short world twice through the graph; return (world file, [odom rows, ...])."""
-    folder = tmp_path_factory.mktemp('lockstep')
-    world_file = folder / 'lockstep_short.yaml'
-    world_file.write_text(yaml.safe_dump(SHORT_WORLD))
-    runs = []
-    for attempt in range(2):
-        runs_dir = folder / f'runs{attempt}'
-        domain_id = reserve_domain_id()
-        try:
-            result = subprocess.run(
-                [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', str(world_file),
-                 '--runs-dir', str(runs_dir), '--wall-timeout', '120'],
-                env=ros_env(runs_dir, domain_id), capture_output=True, text=True, timeout=240)
-        finally:
-            release_domain_id(domain_id)
-        assert result.returncode == 0, result.stdout + result.stderr
-        (run_dir,) = runs_dir.glob('lockstep_short-*')
-        runs.append(odom_rows(run_dir / 'bag'))
-    return world_file, runs
+def one_row_per_tick(rows):
+    """Return ``rows`` with a tick the simulator published again (lockstep timeout) once.
+
+    The simulator re-publishes a tick whose wheel command did not come in time (a loaded
+    machine); the copies must be identical, and count once.
+    """
+    ticks = {}
+    for row in rows:
+        assert ticks.setdefault(row[0], row) == row, f'two different /odom at stamp {row[0]}'
+    return list(ticks.values())
 
 
-def test_two_graph_runs_give_identical_odometry(graph_runs):
-    """Every /odom of run 1 equals run 2's, stamps and floats alike."""
-    _, (first, second) = graph_runs
-    assert len(first) > 20
-    assert first == second
+def graph_run(world, runs_dir, controller='fuzzy_apf'):
+    """Run ``world`` with ``fuzzy-apf-nav run``; return (summary dict, /odom rows)."""
+    domain_id = reserve_domain_id()
+    try:
+        result = subprocess.run(
+            [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', str(world),
+             '--controller', controller, '--runs-dir', str(runs_dir), '--wall-timeout', '240'],
+            env=ros_env(runs_dir, domain_id), capture_output=True, text=True, timeout=400)
+    finally:
+        release_domain_id(domain_id)
+    (run_dir,) = [p for p in runs_dir.iterdir() if (p / 'summary.json').is_file()]
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert result.returncode in (0, 1), result.stdout + result.stderr
+    return summary, odom_rows(run_dir / 'bag')
 
 
-def test_in_process_loop_gives_the_graph_trajectory(graph_runs):
-    """run_world's per-tick poses are the graph's /odom: x, y bit for bit, yaw as quaternion."""
-    world_file, (graph, _) = graph_runs
-    record = run_world(load_world(world_file), wheel_gains=load_gains(config_file('pid_gains')))
-    assert record.metrics['outcome'] == 'reached'
-    assert len(record.poses) == len(graph)
-    for (t, x, y, yaw), row in zip(record.poses, graph):
+def assert_in_process_equals(world_name, graph_rows, controller='fuzzy_apf'):
+    """Assert run_world's per-tick poses are ``graph_rows``: x, y bit for bit, yaw as quaternion."""
+    record = run_world(load_world(world_name), controller=controller,
+                       wheel_gains=load_gains(config_file('pid_gains')))
+    graph_rows = one_row_per_tick(graph_rows)
+    assert len(record.poses) == len(graph_rows)
+    for (t, x, y, yaw), row in zip(record.poses, graph_rows):
         qz, qw = quaternion_from_yaw(yaw)[2:]
         assert (round(t * 1e9), x, y, qz, qw) == row[:5]
+    return record
+
+
+def test_paper_static_graph_equals_in_process(tmp_path):
+    """The graph reaches paper_static on exactly the in-process trajectory."""
+    summary, rows = graph_run('paper_static', tmp_path)
+    assert summary['outcome'] == 'reached' and summary['collisions'] == 0, summary
+    assert len(rows) > 100
+    assert_in_process_equals('paper_static', rows)

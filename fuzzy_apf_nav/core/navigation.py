@@ -196,8 +196,11 @@ class CollisionAvoidanceStep:
         self.info = None
 
     def __call__(self, desired, yaw, ranges):
-        """Return ``cmd_vel`` (v, omega) from the desired velocity vector and the robot's yaw."""
-        speed = math.hypot(desired[0], desired[1])
+        """Return ``cmd_vel`` (v, omega) from the desired velocity vector and the robot's yaw.
+
+        The setpoint's speed is capped at the robot's ``max_speed``.
+        """
+        speed = min(math.hypot(desired[0], desired[1]), self.geometry.max_speed)
         if speed <= 0.0:
             self.info = None
             return 0.0, 0.0

@@ -1,0 +1,103 @@
+"""Property tests (hypothesis) of the navigation steps the nodes and the in-process loop share.
+
+The potentials and forces themselves are tested in ``test_apf.py`` (finite everywhere, away from
+the obstacle inside ``d0``, zero beyond, the goal the global minimum of eq. 9) and the rule table
+in ``test_fuzzy.py``; here: the compiled fuzzy evaluator equals scikit-fuzzy on any inputs, the
+commands and setpoints are finite and within the robot's limits for any inputs, and the sensed
+repulsion takes the nearest point per sector, in front of the robot's way only.
+"""
+
+import math
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+
+from fuzzy_apf_nav.core.apf import APFParams
+from fuzzy_apf_nav.core.fuzzy import build_control_system, FuzzyParams
+from fuzzy_apf_nav.core.fuzzy_fast import CompiledFuzzySystem, max_difference, reference_batch
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, nearest_per_sector,
+                                           PlannerStep, RobotGeometry)
+
+# scikit-fuzzy 0.5.0 calls np.maximum with a positional output array (deprecated in numpy 2).
+pytestmark = pytest.mark.filterwarnings('ignore:Passing more than 2 positional arguments')
+
+SYSTEM = build_control_system(FuzzyParams())
+COMPILED = CompiledFuzzySystem.from_control_system(SYSTEM)
+coordinate = st.floats(-20.0, 20.0, allow_nan=False)
+reading = st.one_of(st.floats(0.0, 3.0), st.just(math.inf), st.just(-math.inf),
+                    st.floats(3.0, 100.0))
+RANGE_SETS = st.fixed_dictionaries({'front': reading, 'left': reading, 'right': reading})
+
+
+def input_column(index):
+    """Values for one fuzzy input: inside its universe, at its ends, or beyond them."""
+    low, high = float(COMPILED.low[index]), float(COMPILED.high[index])
+    return st.one_of(st.floats(low, high), st.sampled_from([low, high]),
+                     st.floats(high, high + 10.0), st.floats(low - 10.0, low))
+
+
+@settings(max_examples=8, deadline=None)        # each example builds a skfuzzy simulation
+@given(st.lists(st.tuples(*[input_column(a) for a in range(len(COMPILED.input_names))]),
+                min_size=1, max_size=60))
+def test_compiled_fuzzy_equals_scikit_fuzzy_and_is_bounded(rows):
+    """Any batch of inputs: compiled == scikit-fuzzy (to 1e-9), outputs finite in [-1, 1]."""
+    inputs = {name: np.array([row[a] for row in rows])
+              for a, name in enumerate(COMPILED.input_names)}
+    got = COMPILED.evaluate_batch(inputs)
+    assert max_difference(reference_batch(SYSTEM, inputs), got) < 1e-9
+    for values in got.values():
+        assert np.all(np.isfinite(values)) and np.all(np.abs(values) <= 1.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(mode=st.sampled_from(['fuzzy', 'follow']), vx=coordinate, vy=coordinate,
+       yaw=st.floats(-10.0, 10.0), ranges=RANGE_SETS)
+def test_collision_avoidance_command_is_finite_and_within_limits(mode, vx, vy, yaw, ranges):
+    """cmd_vel: finite, |v| <= the setpoint's speed capped at max_speed, omega bounded."""
+    geometry = RobotGeometry()
+    step = CollisionAvoidanceStep(geometry=geometry, mode=mode)
+    v, omega = step((vx, vy), yaw, ranges)
+    assert math.isfinite(v) and math.isfinite(omega)
+    assert abs(v) <= geometry.max_speed + 1e-12
+    if mode == 'follow':
+        assert 0.0 <= v <= math.hypot(vx, vy) + 1e-12
+    assert abs(omega) <= max(step.max_omega, 2.0 * geometry.max_speed
+                             / geometry.wheel_separation) + 1e-12
+
+
+@settings(max_examples=60, deadline=None)
+@given(position=st.tuples(coordinate, coordinate),
+       points=st.lists(st.tuples(coordinate, coordinate), max_size=40),
+       radius=st.floats(0.1, 5.0), sectors=st.integers(1, 32),
+       ahead=st.one_of(st.none(), st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0))))
+def test_nearest_per_sector_keeps_one_nearest_point_per_sector_in_front(position, points,
+                                                                       radius, sectors, ahead):
+    """Kept points: from the input, inside radius, ahead, at most one per sector, the nearest."""
+    cloud = np.array(points, dtype=float).reshape(-1, 2)
+    kept = nearest_per_sector(position, cloud, radius, sectors, ahead)
+    assert len(kept) <= sectors
+    offsets = kept - np.asarray(position)
+    distances = np.hypot(offsets[:, 0], offsets[:, 1])
+    assert np.all(distances < radius)
+    if ahead is not None:
+        assert np.all(offsets @ np.asarray(ahead) > 0.0)
+    candidates = nearest_per_sector(position, cloud, radius, 1, ahead)
+    if len(cloud) and len(candidates):
+        nearest = np.min(np.hypot(*(candidates - np.asarray(position)).T))
+        assert np.min(distances) == nearest          # the overall nearest point always stays
+    for point in kept:
+        assert any(np.array_equal(point, c) for c in cloud)
+
+
+@settings(max_examples=40, deadline=None)
+@given(x=coordinate, y=coordinate, yaw=st.floats(-4.0, 4.0), ranges=RANGE_SETS,
+       goal=st.tuples(coordinate, coordinate), variant=st.sampled_from(['apf', 'modified_apf']))
+def test_planner_setpoint_is_finite_bounded_and_zero_at_the_goal(x, y, yaw, ranges, goal,
+                                                                 variant):
+    """Setpoint: finite, speed <= max_speed; exactly zero inside the goal tolerance."""
+    step = PlannerStep(APFParams(variant=variant))
+    vx, vy = step((x, y, yaw), ranges, goal + (0.3,), 0.0)
+    assert math.isfinite(vx) and math.isfinite(vy)
+    assert math.hypot(vx, vy) <= APFParams().max_speed + 1e-9
+    assert step((goal[0], goal[1], yaw), ranges, goal + (0.3,), 0.05) == (0.0, 0.0)
