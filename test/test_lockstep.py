@@ -65,7 +65,7 @@ def graph_run(world, runs_dir, controller='fuzzy_apf'):
 
 
 def assert_in_process_equals(world_name, graph_rows, controller='fuzzy_apf'):
-    """Assert run_world's per-tick poses are ``graph_rows``: x, y bit for bit, yaw as quaternion."""
+    """Assert run_world's poses are ``graph_rows``: x, y bit for bit, yaw as its quaternion."""
     record = run_world(load_world(world_name), controller=controller,
                        wheel_gains=load_gains(config_file('pid_gains')))
     graph_rows = one_row_per_tick(graph_rows)

@@ -71,8 +71,8 @@ def test_collision_avoidance_command_is_finite_and_within_limits(mode, vx, vy, y
        points=st.lists(st.tuples(coordinate, coordinate), max_size=40),
        radius=st.floats(0.1, 5.0), sectors=st.integers(1, 32),
        ahead=st.one_of(st.none(), st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0))))
-def test_nearest_per_sector_keeps_one_nearest_point_per_sector_in_front(position, points,
-                                                                       radius, sectors, ahead):
+def test_nearest_per_sector_keeps_one_nearest_point_per_sector_ahead(
+        position, points, radius, sectors, ahead):
     """Kept points: from the input, inside radius, ahead, at most one per sector, the nearest."""
     cloud = np.array(points, dtype=float).reshape(-1, 2)
     kept = nearest_per_sector(position, cloud, radius, sectors, ahead)
