@@ -5,3 +5,4 @@ pid_controller:
   ros__parameters:
     control_period: 0.05
     max_voltage: 12.0
+    input_timeout: 0.5          # cmd_vel older than this (simulated s) brakes the wheels
