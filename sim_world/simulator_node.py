@@ -32,7 +32,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, Range
 from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
 
+from fuzzy_apf_nav import markers
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
 from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, ParameterSet, RELIABLE_QOS,
                                         run, SENSOR_QOS, stamp_ns)
@@ -135,6 +137,10 @@ class Simulator(Node):
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', RELIABLE_QOS)
         self.pub_odom = self.create_publisher(Odometry, 'odom', RELIABLE_QOS)
         self.pub_truth = self.create_publisher(PoseStamped, 'ground_truth/pose', RELIABLE_QOS)
+        self.pub_markers = self.create_publisher(MarkerArray, 'markers', RELIABLE_QOS)
+        self.marker_every = params.declare(
+            'marker_every', 2, 'publish /markers on every k-th tick (0: never)', low=0, high=1000)
+        self.trail = markers.PathTrail(min_spacing=0.05)
         self.pub_joints = self.create_publisher(JointState, 'joint_states', RELIABLE_QOS)
         self.pub_status = self.create_publisher(DiagnosticArray, 'sim/status', RELIABLE_QOS)
         self.pub_ranges = {
@@ -301,10 +307,29 @@ class Simulator(Node):
         odometry = self.odometry(stamp)
         self.pub_odom.publish(odometry)
         self.pub_truth.publish(PoseStamped(header=odometry.header, pose=odometry.pose.pose))
+        if self.marker_every and self.tick % self.marker_every == 0:
+            self.publish_markers(odometry, ranges)
         if self.published == 0:
             self.get_logger().info('first tick published')
         self.published += 1
         self.publish_status()
+
+    def publish_markers(self, odometry, ranges):
+        """Publish the Foxglove/RViz view: obstacles now, goal, robot, sensor cones, path."""
+        x, y, yaw = self.sim.pose()
+        self.trail.add(x, y)
+        stamp_ns = self.now_ns
+        goal = self.world.goal
+        moving = [o.motion is not None for o in self.world.obstacles]
+        self.pub_markers.publish(markers.marker_array(
+            markers.obstacle_markers(self.sim.obstacles_now(), stamp_ns, self.frame_odom,
+                                     moving=moving),
+            markers.goal_markers(goal.x, goal.y, goal.tolerance, stamp_ns, self.frame_odom),
+            markers.robot_markers(x, y, yaw, self.sim.params.radius, stamp_ns,
+                                  self.frame_odom),
+            markers.sensor_markers(x, y, yaw, self.sim.params.radius, self.sensors, ranges,
+                                   stamp_ns, self.frame_odom),
+            self.trail.marker(stamp_ns, self.frame_odom)))
 
     def joint_state(self, stamp):
         """Wheel angles and speeds as sensor_msgs/JointState."""

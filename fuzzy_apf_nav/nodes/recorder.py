@@ -63,9 +63,11 @@ DEFAULT_TOPIC_TYPES = {
     '/wheel_command': 'sensor_msgs/msg/JointState',
     '/markers': 'visualization_msgs/msg/MarkerArray',
     '/sim/status': 'diagnostic_msgs/msg/DiagnosticArray',
+    '/ground_truth/pose': 'geometry_msgs/msg/PoseStamped',
+    '/emergency_stop': 'std_msgs/msg/Bool',
 }
 DEFAULT_BEST_EFFORT_TOPICS = ['/range/front', '/range/left', '/range/right']
-DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/goal_pose']
+DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/goal_pose', '/emergency_stop']
 DEFAULT_QUEUE_DEPTH = 1000
 
 #: Wall-clock period of the QoS watch and the flush of held-back messages.
