@@ -62,10 +62,17 @@ class PlannerConfig:
     ``sectors`` equal angular sectors around the robot, so that the repulsion of a wall does
     not grow with the number of returns it gave (each sector acts as one obstacle of eq. 3);
     points behind the robot's way to its target (more than 90 degrees off) are left out.
+    ``tangential``: gain ``k`` of a component ``k R F_rep`` added to the force, ``R`` the
+    rotation by 90 degrees toward the attraction's side (left when exactly opposed): near an
+    obstacle the robot is steered around it instead of straight at it and back (0: off).
+    Applied only with ``escape.enabled`` (``fuzzy_apf``); the baselines keep the paper's field.
+    Off by default: gain 3 shortens ``paper_static`` (1.117 x shortest, no escape) but steers
+    into a moving obstacle in ``paper_dynamic`` (docs/navigation.md).
     """
 
     obstacle_source: str = 'sensed'
     sectors: int = 16
+    tangential: float = 0.0
     map: MapParams = field(default_factory=MapParams)
     escape: EscapeParams = field(default_factory=EscapeParams)
 
@@ -76,6 +83,8 @@ class PlannerConfig:
                              f'got {self.obstacle_source!r}')
         if int(self.sectors) < 1:
             raise ValueError(f'sectors must be >= 1, got {self.sectors!r}')
+        if not (math.isfinite(self.tangential) and self.tangential >= 0.0):
+            raise ValueError(f'tangential must be finite and >= 0, got {self.tangential!r}')
 
 
 def nearest_per_sector(position, points, radius, sectors, ahead=None):
@@ -111,6 +120,19 @@ def true_obstacle_points(world, position, t):
         obstacles += list(bounds_walls(world.bounds))
     points = [geometry.closest_point(tuple(position), o) for o in obstacles]
     return np.array(points, dtype=float).reshape(-1, 2)
+
+
+def with_tangential(plan, gain):
+    """Return ``plan`` with ``gain R F_rep`` added to its force and heading (PlannerConfig)."""
+    rep, att = plan.repulsive, plan.attractive
+    turn = np.array([-rep[1], rep[0]])
+    if float(turn @ att) < 0.0:
+        turn = -turn
+    force = plan.force + gain * turn
+    if not np.any(force):
+        return plan
+    heading = math.atan2(force[1], force[0])
+    return type(plan)(heading, plan.speed, force, plan.attractive, plan.repulsive)
 
 
 class PlannerStep:
@@ -161,6 +183,8 @@ class PlannerStep:
                                         self.config.sectors, ahead)
         self.obstacles = points
         plan = self.planner.plan(pose, (self.target[0], self.target[1], goal[2]), points)
+        if self.config.tangential > 0.0 and self.config.escape.enabled and len(points):
+            plan = with_tangential(plan, self.config.tangential)
         if self.escape.state == 'escape':
             speed = self.planner.speed(pose, goal, points)
             plan = type(plan)(plan.heading, speed, plan.force, plan.attractive, plan.repulsive)
