@@ -1,0 +1,398 @@
+"""``fuzzy-apf-nav bench``: run suites of worlds against controllers, tabulate, publish.
+
+    fuzzy-apf-nav bench [--suite NAME | --worlds GLOB] [--seeds S] [--controllers a,b]
+                        [--jobs N] [--backend inprocess|ros] [--json FILE] [--docs FILE]
+
+Worlds come from a suite (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, all), a glob
+of world YAML files, or a generated family with ``--seeds`` (``--suite clutter --seeds 0-9``).
+Controllers: ``apf``, ``modified_apf``, ``fuzzy_apf`` (``core.closed_loop.run_world``) and the
+reference baseline ``dwa`` (``core.dwa.run_dwa_world``). Backend ``inprocess`` (default) runs the
+closed loop in worker processes, one task per (world, controller) over ``--jobs`` processes (all
+cores by default); ``ros`` runs each world through the launcher (``fuzzy-apf-nav run``, a full
+ROS graph per run, each reserving its own domain), ``dwa`` excepted (it has no node).
+
+Each world also gets one reference task: the length of its shortest collision-free path for the
+robot's disc (``core.shortest_path``, static obstacles at t = 0). A run's ``path_ratio`` is its
+path length over that length minus the goal tolerance (the run stops at the tolerance circle),
+for reached runs only.
+
+Output: a progress bar on stderr, the aggregate table on stdout, ``--json`` with one record per
+run and the aggregates, ``--docs`` the benchmark page with its figures (``bench_report``).
+"""
+
+import argparse
+from functools import lru_cache
+import json
+import math
+import multiprocessing
+import os
+from pathlib import Path
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+from fuzzy_apf_nav import suites
+from fuzzy_apf_nav.summary import SUMMARY_KEYS
+
+CONTROLLERS = ('apf', 'modified_apf', 'fuzzy_apf', 'dwa')
+BACKENDS = ('inprocess', 'ros')
+#: Families whose runs keep their trajectories (for the paper-like figures).
+TRACED_FAMILIES = ('paper', 'traps')
+#: Keep every n-th pose of a traced run.
+TRACE_STRIDE = 2
+RECORD_KEYS = SUMMARY_KEYS + ('family', 'seed', 'backend', 'shortest_path_m', 'path_ratio')
+
+
+class Progress:
+    """A one-line progress bar on a stream: count, bar, elapsed and remaining time."""
+
+    def __init__(self, total, label='bench', stream=None, width=30):
+        """Start at 0 of ``total``."""
+        self.total, self.label, self.width = max(int(total), 1), label, width
+        self.stream = stream or sys.stderr
+        self.done = 0
+        self.started = time.monotonic()
+
+    def render(self):
+        """Return the bar's text for the current count."""
+        fraction = min(self.done / self.total, 1.0)
+        filled = int(round(fraction * self.width))
+        elapsed = time.monotonic() - self.started
+        remaining = elapsed / self.done * (self.total - self.done) if self.done else math.nan
+        eta = f'{remaining:5.0f} s left' if math.isfinite(remaining) else '    ? s left'
+        return (f'{self.label} [{"#" * filled}{"." * (self.width - filled)}] '
+                f'{self.done}/{self.total} {elapsed:5.0f} s, {eta}')
+
+    def update(self, count=1):
+        """Advance by ``count`` and redraw."""
+        self.done += count
+        self.stream.write('\r' + self.render())
+        if self.done >= self.total:
+            self.stream.write('\n')
+        self.stream.flush()
+
+
+def parse_seeds(text):
+    """Return the seeds of ``text``: comma-separated seeds (>= 0) and ``a-b`` ranges."""
+    seeds = []
+    for part in filter(None, (p.strip() for p in text.split(','))):
+        low, _, high = part.partition('-')
+        seeds += list(range(int(low), int(high or low) + 1))
+    return seeds
+
+
+def select_specs(suite=None, worlds=None, seeds=None):
+    """Return the world specs of the command line's choice."""
+    if worlds:
+        return suites.glob_specs(worlds)
+    if seeds:
+        return suites.seeded_specs(suite, parse_seeds(seeds))
+    return suites.suite(suite or 'paper')
+
+
+def make_tasks(specs, controllers):
+    """Return the task list: one reference per world, then one run per (world, controller)."""
+    tasks = [('reference', spec, None) for spec in specs]
+    tasks += [('run', spec, controller) for spec in specs for controller in controllers]
+    return tasks
+
+
+@lru_cache(maxsize=8)
+def _world(spec):
+    """Return the built world of ``spec`` (cached per worker process)."""
+    return spec.build()
+
+
+def finite_or_none(value):
+    """Return ``value`` as a float, or None when it is None, infinite or NaN (JSON-safe)."""
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def reference_task(spec):
+    """Return the shortest collision-free path of ``spec``'s world (length and polyline)."""
+    from fuzzy_apf_nav.core.shortest_path import path_length, shortest_path
+    world = _world(spec)
+    if not world.bounds:          # the grid needs bounds: no reference, no ratio
+        return {'length': math.inf, 'path': None}
+    path = shortest_path(suites.static_part(world))
+    return {'length': math.inf if path is None else path_length(path), 'path': path}
+
+
+def inprocess_run(world, controller):
+    """Run ``world`` with ``controller`` in-process; return (metrics, poses [(t, x, y), ...])."""
+    if controller == 'dwa':
+        from fuzzy_apf_nav.core.dwa import run_dwa_world
+        record = run_dwa_world(world)
+    else:
+        from fuzzy_apf_nav.core.closed_loop import run_world
+        record = run_world(world, controller=controller)
+    return record.metrics, [(p[0], p[1], p[2]) for p in record.poses]
+
+
+def ros_run(spec, world, controller):
+    """Run ``world`` through the launcher (a full ROS graph); return (summary, poses)."""
+    import yaml
+    from fuzzy_apf_nav.summary import odometry_path
+    with tempfile.TemporaryDirectory(prefix='bench-') as scratch:
+        source = spec.source if spec.kind == 'file' else None
+        if source is None:
+            source = str(Path(scratch) / f'{world.name}.yaml')
+            Path(source).write_text(yaml.safe_dump(suites.world_document(world)))
+        runs_dir = Path(scratch) / 'runs'
+        command = [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', source,
+                   '--controller', controller, '--runs-dir', str(runs_dir)]
+        subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       check=False)
+        found = sorted(runs_dir.glob('*/summary.json'))
+        if not found:
+            return {'outcome': 'failed', 'failure': 'the launcher wrote no summary.json'}, []
+        summary = json.loads(found[0].read_text())
+        try:
+            xs, ys = odometry_path(found[0].parent / 'bag')
+        except Exception:   # noqa: B902 - a missing or broken bag only costs the figure
+            xs, ys = [], []
+        return summary, [(None, x, y) for x, y in zip(xs, ys)]
+
+
+def run_task(task, backend='inprocess'):
+    """Run one task; return ``(task kind, spec, controller, result dict)``."""
+    kind, spec, controller = task
+    if kind == 'reference':
+        return kind, spec, controller, reference_task(spec)
+    world = _world(spec)
+    started = time.perf_counter()
+    if backend == 'ros':
+        metrics, poses = ros_run(spec, world, controller)
+    else:
+        metrics, poses = inprocess_run(world, controller)
+    record = {key: metrics.get(key) for key in SUMMARY_KEYS}
+    record.update(world=spec.name, controller=controller, family=spec.family, seed=spec.seed,
+                  backend=backend)
+    if record.get('wall_time_s') is None:
+        record['wall_time_s'] = round(time.perf_counter() - started, 3)
+    record['min_clearance_m'] = finite_or_none(record['min_clearance_m'])
+    trace = poses[::TRACE_STRIDE] + poses[-1:] if spec.family in TRACED_FAMILIES else None
+    return kind, spec, controller, {'record': record, 'trace': trace}
+
+
+def _run_inprocess(task):
+    """Pool entry point of the in-process backend."""
+    return run_task(task, 'inprocess')
+
+
+def _run_ros(task):
+    """Pool entry point of the ROS backend."""
+    return run_task(task, 'ros')
+
+
+def run_tasks(tasks, jobs, backend='inprocess', progress=None):
+    """Run ``tasks`` over ``jobs`` processes (in this process when 1); yield their results."""
+    entry = _run_ros if backend == 'ros' else _run_inprocess
+    if jobs <= 1:
+        results = map(entry, tasks)
+        pool = None
+    else:
+        pool = multiprocessing.get_context('spawn').Pool(jobs)
+        results = pool.imap_unordered(entry, tasks)
+    try:
+        for result in results:
+            if progress:
+                progress.update()
+            yield result
+    finally:
+        if pool is not None:
+            pool.terminate()
+            pool.join()
+
+
+def path_ratio(record, shortest, tolerance):
+    """Return the run's path length over ``shortest - tolerance`` (reached runs), else None."""
+    reference = shortest - tolerance
+    if record['outcome'] != 'reached' or not math.isfinite(reference) or reference <= 0.0:
+        return None
+    return record['path_length_m'] / reference
+
+
+def collect(results):
+    """Return ``(records, traces, references)`` from the task results, records completed.
+
+    ``traces[(world, controller)]`` are the kept trajectories, ``references[world]`` the
+    shortest-path results; each record gets ``shortest_path_m`` and ``path_ratio``.
+    """
+    runs, references, traces = [], {}, {}
+    for kind, spec, controller, result in results:
+        if kind == 'reference':
+            references[spec.name] = dict(result, tolerance=_world(spec).goal.tolerance)
+        else:
+            runs.append(result['record'])
+            if result['trace'] is not None:
+                traces[(spec.name, controller)] = result['trace']
+    for record in runs:
+        reference = references.get(record['world'], {'length': math.inf, 'tolerance': 0.0})
+        record['shortest_path_m'] = finite_or_none(reference['length'])
+        record['path_ratio'] = path_ratio(record, reference['length'], reference['tolerance'])
+    order = {c: k for k, c in enumerate(CONTROLLERS)}
+    runs.sort(key=lambda r: (r['family'], r['world'], order.get(r['controller'], 99)))
+    return runs, traces, references
+
+
+def _mean(values):
+    """Return the mean of the non-None ``values``, or None if there are none."""
+    values = [v for v in values if v is not None]
+    return sum(values) / len(values) if values else None
+
+
+def aggregate(records):
+    """Return one aggregate per (controller, family), in the records' order of appearance.
+
+    Rates are fractions of the group's runs; ``mean_time_s``, ``mean_path_m`` and
+    ``mean_path_ratio`` are over its reached runs; ``min_clearance_m`` is the smallest of its
+    runs' minimum clearances (``mean_min_clearance_m`` their mean).
+    """
+    groups = {}
+    for record in records:
+        groups.setdefault((record['controller'], record['family']), []).append(record)
+    out = []
+    for (controller, family), group in groups.items():
+        count = len(group)
+        reached = [r for r in group if r['outcome'] == 'reached']
+        clearances = [r['min_clearance_m'] for r in group if r['min_clearance_m'] is not None]
+        out.append({
+            'controller': controller, 'family': family, 'runs': count,
+            'success_rate': len(reached) / count,
+            'collision_rate': sum(1 for r in group if r['outcome'] == 'collided'
+                                  or (r.get('collisions') or 0) > 0) / count,
+            'timeout_rate': sum(1 for r in group if r['outcome'] == 'timeout') / count,
+            'mean_time_s': _mean([r['time_to_goal_s'] for r in reached]),
+            'mean_path_m': _mean([r['path_length_m'] for r in reached]),
+            'mean_path_ratio': _mean([r['path_ratio'] for r in reached]),
+            'min_clearance_m': min(clearances) if clearances else None,
+            'mean_min_clearance_m': _mean(clearances),
+        })
+    return out
+
+
+def _cell(value, digits=2, percent=False):
+    """Return ``value`` formatted for the table ('-' for None)."""
+    if value is None:
+        return '-'
+    return f'{100.0 * value:.0f}%' if percent else f'{value:.{digits}f}'
+
+
+TABLE_COLUMNS = (('controller', 'controller'), ('family', 'family'), ('runs', 'runs'),
+                 ('success', 'success_rate'), ('collision', 'collision_rate'),
+                 ('timeout', 'timeout_rate'), ('time s', 'mean_time_s'),
+                 ('path m', 'mean_path_m'), ('ratio', 'mean_path_ratio'),
+                 ('min clr m', 'min_clearance_m'))
+
+
+def table_rows(aggregates):
+    """Return the aggregate table as rows of text cells (header first)."""
+    rows = [[title for title, _ in TABLE_COLUMNS]]
+    for item in aggregates:
+        row = []
+        for _, key in TABLE_COLUMNS:
+            value = item[key]
+            if key.endswith('_rate'):
+                row.append(_cell(value, percent=True))
+            elif isinstance(value, str) or key == 'runs':
+                row.append(str(value))
+            else:
+                row.append(_cell(value, 3 if key == 'mean_path_ratio' else 2))
+        rows.append(row)
+    return rows
+
+
+def format_table(aggregates):
+    """Return the aggregate table as aligned text for the terminal."""
+    rows = table_rows(aggregates)
+    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
+    return '\n'.join('  '.join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows)
+
+
+def machine():
+    """Return a one-line description of this computer: platform, CPU count, Python."""
+    return (f'{platform.platform()}, {os.cpu_count()} CPUs, '
+            f'{platform.processor() or platform.machine()}, Python {sys.version.split()[0]}')
+
+
+def benchmark_result(records, aggregates, argv, wall_time, jobs, backend, traces=None,
+                     references=None):
+    """Return the JSON document of a bench run.
+
+    ``traces`` (``"world/controller"`` -> ``[[t, x, y], ...]``) and ``shortest_paths``
+    (world -> polyline) are kept for the traced families only: the figures of the docs page
+    are drawn from the document alone.
+    """
+    traced = {world for world, _ in (traces or {})}
+    return {'command': 'fuzzy-apf-nav bench ' + ' '.join(argv), 'machine': machine(),
+            'date': time.strftime('%Y-%m-%d %H:%M %Z'), 'backend': backend, 'jobs': jobs,
+            'wall_time_s': round(wall_time, 1), 'records': records, 'aggregates': aggregates,
+            'traces': {f'{w}/{c}': [list(p) for p in trace]
+                       for (w, c), trace in (traces or {}).items()},
+            'shortest_paths': {w: [list(p) for p in (r['path'] or [])]
+                               for w, r in (references or {}).items() if w in traced}}
+
+
+def parse_args(argv):
+    """Return the parsed command line."""
+    parser = argparse.ArgumentParser(prog='fuzzy-apf-nav bench',
+                                     description=__doc__.split('\n\n')[0])
+    choice = parser.add_mutually_exclusive_group()
+    choice.add_argument('--suite', choices=suites.SUITES, help='a suite (default paper)')
+    choice.add_argument('--worlds', metavar='GLOB', help='world YAML files matching GLOB')
+    parser.add_argument('--seeds', help='with --suite clutter|dynamic: seeds, e.g. 0-9,20')
+    parser.add_argument('--controllers', default=','.join(CONTROLLERS),
+                        help=f'comma-separated, of {",".join(CONTROLLERS)} (default all)')
+    parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
+                        help='worker processes (default: all cores)')
+    parser.add_argument('--backend', choices=BACKENDS, default='inprocess')
+    parser.add_argument('--json', metavar='FILE', help='write records and aggregates here')
+    parser.add_argument('--docs', metavar='FILE',
+                        help='write the benchmark page here (figures beside it, figures/)')
+    args = parser.parse_args(argv)
+    args.controllers = [c.strip() for c in args.controllers.split(',') if c.strip()]
+    unknown = sorted(set(args.controllers) - set(CONTROLLERS))
+    if unknown:
+        parser.error(f'unknown controllers {unknown}; expected some of {CONTROLLERS}')
+    if args.backend == 'ros' and 'dwa' in args.controllers:
+        print('bench: dwa has no ROS node; left out of the ros backend', file=sys.stderr)
+        args.controllers.remove('dwa')
+    if args.seeds and args.suite not in ('clutter', 'dynamic'):
+        parser.error('--seeds needs --suite clutter or --suite dynamic')
+    return args
+
+
+def main(argv=None):
+    """Run the benchmark of the command line; print the table; write JSON and docs."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parse_args(argv)
+    specs = select_specs(args.suite, args.worlds, args.seeds)
+    tasks = make_tasks(specs, args.controllers)
+    started = time.monotonic()
+    progress = Progress(len(tasks), label=f'bench {len(specs)} worlds')
+    records, traces, references = collect(run_tasks(tasks, max(1, args.jobs), args.backend,
+                                                    progress))
+    aggregates = aggregate(records)
+    wall = time.monotonic() - started
+    print(format_table(aggregates))
+    print(f'{len(records)} runs of {len(specs)} worlds in {wall:.0f} s wall '
+          f'({args.jobs} jobs, {args.backend})')
+    result = benchmark_result(records, aggregates, argv, wall, args.jobs, args.backend,
+                              traces, references)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result) + '\n')
+    if args.docs:
+        from fuzzy_apf_nav.bench_report import write_docs
+        write_docs(result, args.docs)
+        print(f'wrote {args.docs}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,201 @@
+"""The benchmark suites: which worlds the ``bench`` verb runs, each named by a small spec.
+
+A suite is a list of :class:`WorldSpec`; a spec is cheap to pickle and builds its world where it
+runs (in a worker process), so a suite of a hundred generated worlds costs nothing to hand out.
+
+- ``paper``: ``paper_static`` (Fig. 10, Table 4) and ``paper_dynamic`` (Fig. 11, Table 5);
+- ``traps``: the three local-minimum worlds ``trap_collinear``, ``trap_gnron``, ``trap_u``;
+- ``clutter``: 100 seeded worlds of :func:`sim_world.generator.generate_world` (seeds 0..99)
+  over a ``CLUTTER_AREA`` field;
+- ``dynamic``: 50 seeded generated worlds (seeds 1000..1049, sparser) with ``MOVERS`` discs
+  added by :func:`add_crossing_movers`, each crossing the straight start-goal line forth and
+  back;
+- ``all``: the four together.
+
+Generated worlds get ``time_limit = TIME_LIMIT_BASE + TIME_LIMIT_FACTOR * d / v_max`` (``d`` the
+straight start-goal distance, ``v_max`` the robot's 1 m/s): four times the time of the straight
+line at full speed, so a stuck run ends as a timeout without spending minutes of simulation.
+"""
+
+from dataclasses import dataclass, replace
+import glob
+import math
+from pathlib import Path
+
+import numpy as np
+
+from sim_world.generator import free_path, generate_world, ROBOT_RADIUS, world_to_dict
+from sim_world.world import bounds_walls, Circle, load_world, Motion
+
+SUITES = ('paper', 'traps', 'clutter', 'dynamic', 'all')
+PAPER_WORLDS = ('paper_static', 'paper_dynamic')
+TRAP_WORLDS = ('trap_collinear', 'trap_gnron', 'trap_u')
+CLUTTER_COUNT, CLUTTER_FIRST_SEED = 100, 0
+DYNAMIC_COUNT, DYNAMIC_FIRST_SEED = 50, 1000
+#: generate_world options of the two generated families.
+CLUTTER_OPTIONS = {'density': 0.15, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0)}
+DYNAMIC_OPTIONS = {'density': 0.08, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0)}
+MOVERS = 3
+TIME_LIMIT_BASE, TIME_LIMIT_FACTOR, MAX_SPEED = 5.0, 4.0, 1.0
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """One benchmark world: its ``family`` (aggregation group), ``kind``, source and seed.
+
+    ``kind`` is ``file`` (``source`` an installed world name or a YAML path), ``clutter`` or
+    ``dynamic`` (generated from ``seed``).
+    """
+
+    family: str
+    kind: str
+    source: str = None
+    seed: int = None
+
+    @property
+    def name(self):
+        """Return the world's name as its records carry it."""
+        if self.kind == 'file':
+            return Path(self.source).stem
+        return f'{self.kind}_{self.seed}'
+
+    def build(self):
+        """Return the ``World`` of this spec."""
+        if self.kind == 'file':
+            return load_world(self.source)
+        if self.kind == 'clutter':
+            return clutter_world(self.seed)
+        if self.kind == 'dynamic':
+            return dynamic_world(self.seed)
+        raise ValueError(f'unknown world kind {self.kind!r}')
+
+
+def capped_time_limit(world):
+    """Return ``world`` with the suites' time limit for its start-goal distance."""
+    distance = math.hypot(world.goal.x - world.start.x, world.goal.y - world.start.y)
+    limit = math.ceil(TIME_LIMIT_BASE + TIME_LIMIT_FACTOR * distance / MAX_SPEED)
+    return replace(world, time_limit=float(limit))
+
+
+def clutter_world(seed):
+    """Return the ``clutter`` suite's world of ``seed``."""
+    world = generate_world(seed, name=f'clutter_{seed}', **CLUTTER_OPTIONS)
+    return capped_time_limit(world)
+
+
+def dynamic_world(seed):
+    """Return the ``dynamic`` suite's world of ``seed``: sparse clutter plus crossing movers."""
+    world = generate_world(seed, name=f'dynamic_{seed}', **DYNAMIC_OPTIONS)
+    return capped_time_limit(add_crossing_movers(world, seed, MOVERS))
+
+
+def _starts_clear(obstacle, world, clearance):
+    """Return True if ``obstacle`` at t = 0 is farther than ``clearance`` from start and goal."""
+    (cx, cy), gap = obstacle.center, obstacle.radius + clearance
+    return (math.hypot(cx - world.start.x, cy - world.start.y) > gap
+            and math.hypot(cx - world.goal.x, cy - world.goal.y) > gap)
+
+
+def add_crossing_movers(world, seed, count=MOVERS, speed_range=(0.2, 0.5),
+                        radius_range=(0.2, 0.35), robot_radius=ROBOT_RADIUS, attempts=20):
+    """Return ``world`` with ``count`` moving discs crossing its straight start-goal line.
+
+    Mover ``k`` crosses the line at the fraction ``(k + 1) / (count + 1)`` of its length (so
+    none crosses within reach of the start or the goal), forth and back (ping-pong waypoint
+    motion) along the perpendicular over ``+-1.5`` to ``2.5`` m, at a speed drawn from
+    ``speed_range`` (m/s), starting at a random phase. A draw is kept only if the mover starts
+    more than ``1.0 m`` plus the robot's radius away from the start and the goal and the
+    world still has a free path at t = 0 (``generator.free_path``); up to ``attempts`` draws per
+    mover, otherwise that mover is left out. Deterministic in ``seed``.
+    """
+    rng = np.random.default_rng([seed, 7])
+    a = np.array([world.start.x, world.start.y])
+    b = np.array([world.goal.x, world.goal.y])
+    along = (b - a) / np.linalg.norm(b - a)
+    across = np.array([-along[1], along[0]])
+    bounds = world.bounds
+    movers = []
+    for k in range(count):
+        centre = a + (k + 1) / (count + 1) * (b - a)
+        for _ in range(attempts):
+            half = float(rng.uniform(1.5, 2.5))
+            ends = [centre - half * across, centre + half * across]
+            if bounds:
+                ends = [np.clip(p, [bounds['x_min'] + 0.5, bounds['y_min'] + 0.5],
+                                [bounds['x_max'] - 0.5, bounds['y_max'] - 0.5]) for p in ends]
+            if rng.random() < 0.5:
+                ends.reverse()
+            phase = float(rng.uniform(0.0, 1.0))
+            first = ends[0] + phase * (ends[1] - ends[0])
+            mover = Circle(center=(float(first[0]), float(first[1])),
+                           radius=float(rng.uniform(*radius_range)),
+                           motion=Motion(waypoints=(tuple(map(float, first)),
+                                                    tuple(map(float, ends[1])),
+                                                    tuple(map(float, ends[0]))),
+                                         speed=float(rng.uniform(*speed_range)), loop=True))
+            candidate = replace(world, obstacles=world.obstacles + tuple(movers) + (mover,))
+            if _starts_clear(mover, world, 1.0 + robot_radius) \
+                    and free_path(candidate, robot_radius) is not None:
+                movers.append(mover)
+                break
+    return replace(world, obstacles=world.obstacles + tuple(movers),
+                   description=f'{world.description} + {len(movers)} crossing movers '
+                               f'(add_crossing_movers seed {seed})')
+
+
+def static_part(world):
+    """Return ``world`` without its moving obstacles (the shortest-path reference's world)."""
+    return replace(world, obstacles=tuple(o for o in world.obstacles if o.motion is None))
+
+
+def world_document(world):
+    """Return the YAML document of ``world`` with the motion of its moving obstacles.
+
+    ``generator.world_to_dict`` writes the shapes (and folds the bounds walls back); the motion
+    of each obstacle is added here so that a dynamic world survives the trip through a file
+    (the ``ros`` backend).
+    """
+    document = world_to_dict(world)
+    walls = set(bounds_walls(world.bounds)) if world.bounds and world.bounds.get('walls') \
+        else set()
+    shapes = [o for o in world.obstacles if o not in walls]
+    for entry, obstacle in zip(document['obstacles'], shapes):
+        motion = obstacle.motion
+        if isinstance(motion, Motion):
+            entry['motion'] = {'waypoints': [list(p) for p in motion.waypoints],
+                               'speed': motion.speed, 'loop': motion.loop}
+        elif motion is not None:
+            entry['motion'] = {'velocity': list(motion.velocity), 'bounce': motion.bounce}
+    return document
+
+
+def suite(name):
+    """Return the list of :class:`WorldSpec` of suite ``name`` (one of ``SUITES``)."""
+    if name == 'paper':
+        return [WorldSpec('paper', 'file', w) for w in PAPER_WORLDS]
+    if name == 'traps':
+        return [WorldSpec('traps', 'file', w) for w in TRAP_WORLDS]
+    if name == 'clutter':
+        return [WorldSpec('clutter', 'clutter', seed=CLUTTER_FIRST_SEED + k)
+                for k in range(CLUTTER_COUNT)]
+    if name == 'dynamic':
+        return [WorldSpec('dynamic', 'dynamic', seed=DYNAMIC_FIRST_SEED + k)
+                for k in range(DYNAMIC_COUNT)]
+    if name == 'all':
+        return [spec for part in SUITES[:-1] for spec in suite(part)]
+    raise ValueError(f'unknown suite {name!r}; expected one of {SUITES}')
+
+
+def glob_specs(pattern):
+    """Return a ``file`` spec for each YAML file matching ``pattern`` (family: the file stem)."""
+    paths = sorted(glob.glob(pattern))
+    if not paths:
+        raise ValueError(f'no world file matches {pattern!r}')
+    return [WorldSpec(Path(p).stem, 'file', p) for p in paths]
+
+
+def seeded_specs(family, seeds):
+    """Return the specs of a generated ``family`` (``clutter`` or ``dynamic``) for ``seeds``."""
+    if family not in ('clutter', 'dynamic'):
+        raise ValueError(f'seeds apply to clutter or dynamic, got {family!r}')
+    return [WorldSpec(family, family, seed=int(s)) for s in seeds]

@@ -1,0 +1,129 @@
+"""Benchmarks: suite definitions, crossing movers, aggregation math, JSON schema, a tiny run."""
+
+import json
+import math
+
+import pytest
+
+from fuzzy_apf_nav import bench, suites
+from fuzzy_apf_nav.bench_report import paper_table, PAPER_TABLE_4
+from sim_world.generator import free_path
+from sim_world.world import world_from_dict
+
+
+def test_suites_have_their_sizes_and_families():
+    sizes = {name: len(suites.suite(name)) for name in suites.SUITES}
+    assert sizes == {'paper': 2, 'traps': 3, 'clutter': 100, 'dynamic': 50, 'all': 155}
+    assert {s.family for s in suites.suite('all')} == {'paper', 'traps', 'clutter', 'dynamic'}
+    assert len({s.name for s in suites.suite('all')}) == 155
+    with pytest.raises(ValueError):
+        suites.suite('nope')
+
+
+def test_generated_worlds_are_reproducible_and_capped():
+    assert suites.clutter_world(3) == suites.clutter_world(3)
+    assert suites.clutter_world(3) != suites.clutter_world(4)
+    world = suites.clutter_world(3)
+    distance = math.hypot(world.goal.x - world.start.x, world.goal.y - world.start.y)
+    assert world.time_limit == math.ceil(5.0 + 4.0 * distance)
+
+
+def test_dynamic_worlds_have_crossing_movers_clear_of_the_start_and_a_free_path():
+    for seed in (1000, 1001):
+        world = suites.dynamic_world(seed)
+        assert world == suites.dynamic_world(seed)
+        movers = [o for o in world.obstacles if o.motion is not None]
+        assert len(movers) == suites.MOVERS
+        for mover in movers:
+            (cx, cy), r = mover.center, mover.radius
+            assert math.hypot(cx - world.start.x, cy - world.start.y) > 1.0 + 0.2 + r
+        assert free_path(world) is not None
+
+
+def test_world_document_keeps_the_motion_through_a_file():
+    world = suites.dynamic_world(1002)
+    again = world_from_dict(suites.world_document(world))
+    assert [o.motion for o in again.obstacles if o.motion] == \
+        [o.motion for o in world.obstacles if o.motion]
+    assert len(again.obstacles) == len(world.obstacles)
+
+
+def test_parse_seeds():
+    assert bench.parse_seeds('0-3,7, 9') == [0, 1, 2, 3, 7, 9]
+    assert [s.name for s in bench.select_specs('clutter', seeds='5-6')] == \
+        ['clutter_5', 'clutter_6']
+
+
+def _record(controller, outcome, time=None, path=None, clearance=0.5, ratio=None,
+            family='f', collisions=0):
+    return {'world': 'w', 'controller': controller, 'family': family, 'outcome': outcome,
+            'time_to_goal_s': time, 'path_length_m': path, 'min_clearance_m': clearance,
+            'collisions': collisions, 'path_ratio': ratio}
+
+
+def test_aggregates_on_hand_made_records():
+    records = [_record('a', 'reached', 10.0, 12.0, 0.4, 1.2),
+               _record('a', 'reached', 20.0, 14.0, 0.2, 1.4),
+               _record('a', 'timeout', None, 3.0, 0.1),
+               _record('a', 'collided', None, 2.0, -0.01, collisions=1),
+               _record('b', 'reached', 5.0, 6.0, None, 1.0)]
+    a, b = bench.aggregate(records)
+    assert (a['controller'], a['family'], a['runs']) == ('a', 'f', 4)
+    assert (a['success_rate'], a['collision_rate'], a['timeout_rate']) == (0.5, 0.25, 0.25)
+    assert a['mean_time_s'] == pytest.approx(15.0)
+    assert a['mean_path_m'] == pytest.approx(13.0)
+    assert a['mean_path_ratio'] == pytest.approx(1.3)
+    assert a['min_clearance_m'] == pytest.approx(-0.01)
+    assert a['mean_min_clearance_m'] == pytest.approx((0.4 + 0.2 + 0.1 - 0.01) / 4)
+    assert b['success_rate'] == 1.0 and b['min_clearance_m'] is None
+    assert 'ratio' in bench.format_table([a, b]).splitlines()[0]
+
+
+def test_path_ratio_subtracts_the_goal_tolerance_and_needs_a_reached_run():
+    assert bench.path_ratio({'outcome': 'reached', 'path_length_m': 11.0}, 10.3, 0.3) == 1.1
+    assert bench.path_ratio({'outcome': 'timeout', 'path_length_m': 11.0}, 10.3, 0.3) is None
+    assert bench.path_ratio({'outcome': 'reached', 'path_length_m': 1.0}, math.inf, 0.3) is None
+
+
+def test_progress_bar_counts_to_the_total(capsys):
+    import sys
+    progress = bench.Progress(4, stream=sys.stderr)
+    for _ in range(4):
+        progress.update()
+    assert '4/4' in capsys.readouterr().err
+
+
+def test_paper_table_puts_the_paper_beside_our_runs():
+    result = {'records': [dict(_record('fuzzy_apf', 'reached', 20.0, 16.0, 0.3, 1.05),
+                               world='paper_static')]}
+    text = paper_table(result, 'paper_static', PAPER_TABLE_4)
+    assert 'paper: Fuzzy-APF' in text and 'ours: fuzzy_apf' in text
+    assert '| mean speed (m/s) | 5.98 | 6.00 | 0.80 |' in text
+
+
+def _empty_world(tmp_path, name, goal_x):
+    path = tmp_path / f'{name}.yaml'
+    path.write_text(json.dumps({
+        'name': name, 'description': '', 'start': {'x': 0.0, 'y': 0.0, 'yaw': 0.0},
+        'goal': {'x': goal_x, 'y': 0.0, 'tolerance': 0.3}, 'time_limit': 15.0,
+        'bounds': {'x_min': -1.0, 'x_max': goal_x + 1.0, 'y_min': -1.0, 'y_max': 2.5},
+        'obstacles': [{'shape': 'circle', 'center': [goal_x / 2, 1.5], 'radius': 0.3}]}))
+    return path
+
+
+def test_a_tiny_bench_runs_end_to_end(tmp_path, capsys):
+    _empty_world(tmp_path, 'short_a', 2.0)
+    _empty_world(tmp_path, 'short_b', 2.5)
+    out, docs = tmp_path / 'out.json', tmp_path / 'docs' / 'benchmarks.md'
+    code = bench.main(['--worlds', str(tmp_path / 'short_*.yaml'), '--controllers',
+                       'fuzzy_apf,dwa', '--jobs', '2', '--json', str(out), '--docs', str(docs)])
+    assert code == 0
+    result = json.loads(out.read_text())
+    assert len(result['records']) == 4 and len(result['aggregates']) == 4
+    for record in result['records']:
+        assert set(bench.RECORD_KEYS) <= set(record)
+        assert record['backend'] == 'inprocess' and record['outcome'] == 'reached'
+        assert record['path_ratio'] == pytest.approx(1.0, abs=0.1)
+    assert {a['controller'] for a in result['aggregates']} == {'fuzzy_apf', 'dwa'}
+    assert 'short_a' in capsys.readouterr().out
+    assert '## Aggregates' in docs.read_text()
