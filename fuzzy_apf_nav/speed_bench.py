@@ -17,6 +17,7 @@ BENCHMARKS = [
     ('fuzzy evaluator vs scikit-fuzzy', 'fuzzy_apf_nav.core.fuzzy_fast', 'benchmark'),
     ('simulator: bare physics and the full graph in lockstep', 'sim_world.bench', 'benchmark'),
     ('in-process closed loop', 'fuzzy_apf_nav.speed_bench', 'closed_loop_benchmark'),
+    ('node callbacks: control-step cost', 'fuzzy_apf_nav.callback_bench', 'benchmark'),
     ('PSO tuning (Table 1)', 'fuzzy_apf_nav.tune_pid', 'benchmark'),
 ]
 
