@@ -4,6 +4,7 @@
 fuzzy_controller:
   ros__parameters:
     mode: fuzzy
+    cmd_vel_stamped: false       # true: cmd_vel as TwistStamped (set pid_controller alike)
     input_timeout: 0.5          # an input older than this (simulated s) gives zero cmd_vel
     max_range: 3.0
     possible_full: 0.35

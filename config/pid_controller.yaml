@@ -5,4 +5,5 @@ pid_controller:
   ros__parameters:
     control_period: 0.05
     max_voltage: 12.0
+    cmd_vel_stamped: false       # true: take cmd_vel as TwistStamped
     input_timeout: 0.5          # cmd_vel older than this (simulated s) brakes the wheels

@@ -12,6 +12,7 @@ planner:
     min_speed: 0.1
     slow_radius: 1.0
     goal_tolerance: 0.3
+    marker_every: 2             # the APF force on /markers every k-th tick (0: never)
     obstacle_source: sensed     # 'map' reads the world file's true obstacles (needs 'world')
     sectors: 16
     map_cell: 0.1

@@ -6,7 +6,7 @@ through graph introspection, then feeds it one tick of inputs and waits for its 
 
 import math
 
-from geometry_msgs.msg import PoseStamped, Twist, Vector3Stamped
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 import pytest
 from rosgraph_msgs.msg import Clock
@@ -228,3 +228,40 @@ def test_simulator_steps_in_lockstep(ros_processes):
         assert steps and all(s == pytest.approx(0.05, abs=1e-9) for s in steps)
         assert odoms[-1].pose.pose.position.x > 0.0 or odoms[-1].pose.pose.position.y > 0.0
         assert clocks and ranges
+
+
+def test_cmd_vel_as_twist_stamped(ros_processes):
+    """With cmd_vel_stamped on both ends, cmd_vel is a TwistStamped of the tick and is obeyed."""
+    for module in ('fuzzy_apf_nav.nodes.fuzzy_controller', 'fuzzy_apf_nav.nodes.pid_controller'):
+        ros_processes(module, params={'cmd_vel_stamped': True})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        commands = collect(ros, TwistStamped, '/cmd_vel')
+        wheels = collect(ros, JointState, '/wheel_command')
+        desired_pub = ros.node.create_publisher(Vector3Stamped, '/apf/desired_velocity',
+                                                RELIABLE_QOS)
+        odom_pub = ros.node.create_publisher(Odometry, '/odom', RELIABLE_QOS)
+        joints_pub = ros.node.create_publisher(JointState, '/joint_states', RELIABLE_QOS)
+        range_pubs = [ros.node.create_publisher(Range, f'/range/{n}', SENSOR_QOS)
+                      for n in ('front', 'left', 'right')]
+        assert ros.spin_until(lambda: ros.node.count_subscribers('/joint_states') >= 1
+                              and ros.node.count_subscribers('/odom') >= 1, 90.0)
+        ros.spin_for(1.0)
+        sec = 1
+        while sec < 40 and not wheels:
+            joints = stamped(JointState(), sec)
+            joints.name = ['left_wheel_joint', 'right_wheel_joint']
+            joints.velocity = [0.0, 0.0]
+            joints_pub.publish(joints)
+            desired = stamped(Vector3Stamped(), sec)
+            desired.vector.x = 1.0
+            desired_pub.publish(desired)
+            odom_pub.publish(odometry(sec))
+            for pub in range_pubs:
+                pub.publish(range_msg(sec, math.inf))
+            ros.spin_for(0.25)
+            sec += 1
+        assert commands and wheels, 'no stamped cmd_vel or no wheel command'
+        assert commands[-1].header.frame_id == 'base_link'
+        assert 1 <= commands[-1].header.stamp.sec < sec
+        assert commands[-1].twist.linear.x > 0.1
+        assert wheels[-1].effort[0] > 0 and wheels[-1].effort[1] > 0

@@ -8,7 +8,7 @@ than ``input_timeout`` simulated seconds, a setpoint or odometry is not finite, 
 ``emergency_stop`` is engaged; ranges are read per REP 117 (``nodes.common.rep117_range``).
 """
 
-from geometry_msgs.msg import Twist, Vector3Stamped
+from geometry_msgs.msg import Twist, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Range
@@ -57,12 +57,16 @@ class FuzzyController(Node):
         self.step = CollisionAvoidanceStep(fuzzy, mode=mode)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
-        self.pub = RepeatablePublisher(
-            self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS))
+        self.stamped = params.declare(
+            'cmd_vel_stamped', False, 'publish cmd_vel as geometry_msgs/TwistStamped (frame '
+            'base_link) instead of Twist; the pid_controller must be set alike', read_only=True)
+        self.pub = RepeatablePublisher(self.create_publisher(
+            TwistStamped if self.stamped else Twist, 'cmd_vel', RELIABLE_QOS))
         timeout = params.declare('input_timeout', INPUT_TIMEOUT, 'an input older than this '
                                  '(simulated s) stops the robot', low=0.01, high=60.0)
         self.guard = CommandGuard(self, ('desired', 'odom') + SENSOR_NAMES,
-                                  lambda: self.pub.publish(Twist()), timeout, timer_period=0.1)
+                                  lambda: self.pub.publish(self.command(0.0, 0.0)), timeout,
+                                  timer_period=0.1)
         self.create_subscription(Vector3Stamped, 'apf/desired_velocity',
                                  lambda msg: self.on_input('desired', msg), RELIABLE_QOS)
         self.create_subscription(Odometry, 'odom',
@@ -88,9 +92,21 @@ class FuzzyController(Node):
             v, omega = 0.0, 0.0
         else:
             self.guard.log.clear('output')
-        cmd = Twist()
-        cmd.linear.x, cmd.angular.z = v, omega
-        self.pub.publish(cmd)
+        self.pub.publish(self.command(v, omega, latest['odom'].header.stamp))
+
+    def command(self, v, omega, stamp=None):
+        """Return ``cmd_vel`` (v, omega) as Twist, or TwistStamped when so configured."""
+        twist = Twist()
+        twist.linear.x, twist.angular.z = float(v), float(omega)
+        if not self.stamped:
+            return twist
+        msg = TwistStamped(twist=twist)
+        msg.header.frame_id = 'base_link'
+        if stamp is not None:
+            msg.header.stamp = stamp
+        else:
+            msg.header.stamp = self.get_clock().now().to_msg()
+        return msg
 
 
 def main(args=None):

@@ -25,7 +25,7 @@ simulator never waits on this node for a reason other than a missing ``cmd_vel``
 
 import math
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -73,7 +73,11 @@ class PidController(Node):
         self.faults = EpisodeLog(self.get_logger())
         self.pub = self.create_publisher(JointState, 'wheel_command', RELIABLE_QOS)
         self.estop = EmergencyStop(self, on_change=self.on_emergency_stop)
-        self.create_subscription(Twist, 'cmd_vel', self.on_cmd, RELIABLE_QOS)
+        stamped = params.declare(
+            'cmd_vel_stamped', False, 'take cmd_vel as geometry_msgs/TwistStamped instead of '
+            'Twist (set the fuzzy_controller alike)', read_only=True)
+        self.create_subscription(TwistStamped if stamped else Twist, 'cmd_vel', self.on_cmd,
+                                 RELIABLE_QOS)
         self.create_subscription(JointState, 'joint_states', self.on_joints, RELIABLE_QOS)
 
     def on_parameters_set(self, parameters):
@@ -106,7 +110,8 @@ class PidController(Node):
         """Take a velocity command; answer it with the current tick's wheel speeds."""
         if self.estop.engaged:
             return
-        cmd = (msg.linear.x, msg.angular.z)
+        twist = getattr(msg, 'twist', msg)
+        cmd = (twist.linear.x, twist.angular.z)
         if finite(*cmd):
             self.faults.clear('cmd_vel')
         else:

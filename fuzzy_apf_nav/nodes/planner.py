@@ -16,7 +16,9 @@ from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Range
+from visualization_msgs.msg import MarkerArray
 
+from fuzzy_apf_nav import markers
 from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.kinematics import yaw_from_quaternion
@@ -68,6 +70,11 @@ class Planner(Node):
                                         low=0.01, high=10.0)
         self.frame = params.declare('odom_frame', 'odom', 'frame of goals and setpoints',
                                     read_only=True)
+        self.marker_every = params.declare(
+            'marker_every', 2, 'publish the APF force on /markers every k-th tick (0: never)',
+            low=0, high=1000)
+        self.pub_markers = self.create_publisher(MarkerArray, 'markers', RELIABLE_QOS)
+        self.ticks = 0
         source = params.declare('obstacle_source', 'sensed',
                                 'obstacles the APF sees: sensed (the map of range returns) or '
                                 'map (the world file\'s true obstacles, comparison only)',
@@ -157,6 +164,17 @@ class Planner(Node):
         out.header.frame_id = self.frame
         out.vector.x, out.vector.y = vx, vy
         self.pub.publish(out)
+        self.ticks += 1
+        if self.marker_every and self.ticks % self.marker_every == 0:
+            self.publish_force(latest['odom'], stamp)
+
+    def publish_force(self, odometry, stamp):
+        """Publish the total APF force of this tick (eq. 8) as an arrow at the robot."""
+        plan = self.step.last
+        force = (0.0, 0.0) if plan is None else (float(plan.force[0]), float(plan.force[1]))
+        p = odometry.pose.pose.position
+        self.pub_markers.publish(markers.marker_array(
+            markers.force_marker(p.x, p.y, force[0], force[1], stamp, frame=self.frame)))
 
 
 def main(args=None):
