@@ -41,7 +41,6 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -126,6 +125,8 @@ def resolve_topic_types(topics, topic_types) -> dict:
     """
     topics = list(topics)
     topic_types = list(topic_types or [])
+    if not any(topic_types):        # [''] is the parameter's "unset"
+        topic_types = []
     if not topics:
         raise RecorderConfigError('topics: empty, nothing to record')
     if len(set(topics)) != len(topics):
@@ -193,10 +194,12 @@ class Recorder(Node):
             description='start a new MCAP file after this many seconds of recording; 0: never',
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1e9, step=0.0)],
             read_only=True))
-        self.declare_parameter('custom_data', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+        # [''] stands for "none": an uninitialised parameter would break the parameter services
+        # (get_parameters raises on it), and [] would be typed as a byte array.
+        self.declare_parameter('custom_data', [''], ParameterDescriptor(
             description="'key=value' entries kept in metadata.yaml custom_data",
             read_only=True))
-        self.declare_parameter('topic_types', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+        self.declare_parameter('topic_types', [''], ParameterDescriptor(
             description="message types parallel to 'topics', e.g. 'sensor_msgs/msg/Range'; "
                         'unset or empty entries take the graph default of that topic',
             read_only=True))
