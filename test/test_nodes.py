@@ -17,6 +17,10 @@ from ros_helpers import RosTestNode
 
 pytestmark = pytest.mark.ros
 
+#: As in the graph: the nodes' clock is simulated time (no /clock here, so it stays at 0 and
+#: the input watchdog judges staleness from the message stamps this test sends).
+SIM_TIME = {'use_sim_time': True}
+
 CONTRACTS = {
     'planner': {
         'module': 'fuzzy_apf_nav.nodes.planner',
@@ -150,7 +154,7 @@ def test_planner_publishes_setpoint_toward_goal(ros_processes):
 
 def test_fuzzy_controller_turns_toward_setpoint(ros_processes):
     """A setpoint to the left with nothing near gives cmd_vel turning left (omega > 0)."""
-    ros_processes('fuzzy_apf_nav.nodes.fuzzy_controller')
+    ros_processes('fuzzy_apf_nav.nodes.fuzzy_controller', params=SIM_TIME)
     with RosTestNode(ros_processes.domain_id) as ros:
         wait_for_contract(ros, 'fuzzy_controller')
         out = collect(ros, Twist, '/cmd_vel')
@@ -177,7 +181,7 @@ def test_fuzzy_controller_turns_toward_setpoint(ros_processes):
 
 def test_pid_controller_answers_each_tick(ros_processes):
     """A forward cmd_vel on still wheels gives positive voltages on both, stamped with the tick."""
-    ros_processes('fuzzy_apf_nav.nodes.pid_controller')
+    ros_processes('fuzzy_apf_nav.nodes.pid_controller', params=SIM_TIME)
     with RosTestNode(ros_processes.domain_id) as ros:
         wait_for_contract(ros, 'pid_controller')
         out = collect(ros, JointState, '/wheel_command')
@@ -233,7 +237,7 @@ def test_simulator_steps_in_lockstep(ros_processes):
 def test_cmd_vel_as_twist_stamped(ros_processes):
     """With cmd_vel_stamped on both ends, cmd_vel is a TwistStamped of the tick and is obeyed."""
     for module in ('fuzzy_apf_nav.nodes.fuzzy_controller', 'fuzzy_apf_nav.nodes.pid_controller'):
-        ros_processes(module, params={'cmd_vel_stamped': True})
+        ros_processes(module, params={'cmd_vel_stamped': True, **SIM_TIME})
     with RosTestNode(ros_processes.domain_id) as ros:
         commands = collect(ros, TwistStamped, '/cmd_vel')
         wheels = collect(ros, JointState, '/wheel_command')

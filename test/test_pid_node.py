@@ -68,7 +68,7 @@ def test_gains_from_params_file_then_changed_live(ros_processes, tmp_path):
     """Params-file gains apply; a valid change alters the next command, an invalid one not."""
     gains_file = tmp_path / 'pid_gains.yaml'
     write_gains(gains_file, GAINS, 'test gains')
-    ros_processes('fuzzy_apf_nav.nodes.pid_controller',
+    ros_processes('fuzzy_apf_nav.nodes.pid_controller', params={'use_sim_time': True},
                   ros_args=['--params-file', str(gains_file)])
     with RosTestNode(ros_processes.domain_id) as ros:
         ticks = Ticks(ros)
