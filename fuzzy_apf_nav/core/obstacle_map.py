@@ -119,6 +119,8 @@ class ObstacleMap:
                 continue
             distance = 0.0 if reading == -math.inf else min(reading, max_range)
             point = range_to_point(pose, mount, robot_radius, distance)
+            if not (math.isfinite(point[0]) and math.isfinite(point[1])):
+                continue        # a pose so far out that the point overflows: nothing to map
             key = self._key(point)
             entry = self._cells.get(key)
             hits = 1 if entry is None else entry[3] + 1
