@@ -29,6 +29,9 @@ import numpy as np
 
 from fuzzy_apf_nav.core.kinematics import range_to_point
 
+#: Points farther than this from the origin (m) are not mapped: their cell index overflows.
+MAP_REACH = 1e9
+
 
 @dataclass(frozen=True)
 class MapParams:
@@ -119,8 +122,8 @@ class ObstacleMap:
                 continue
             distance = 0.0 if reading == -math.inf else min(reading, max_range)
             point = range_to_point(pose, mount, robot_radius, distance)
-            if not (math.isfinite(point[0]) and math.isfinite(point[1])):
-                continue        # a pose so far out that the point overflows: nothing to map
+            if not (abs(point[0]) < MAP_REACH and abs(point[1]) < MAP_REACH):
+                continue        # a pose so far out (or non-finite) that no cell can hold it
             key = self._key(point)
             entry = self._cells.get(key)
             hits = 1 if entry is None else entry[3] + 1
