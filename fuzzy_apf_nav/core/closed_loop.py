@@ -60,9 +60,7 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     config = planner_config or PlannerConfig()
     config = replace(config, escape=replace(config.escape, enabled=escape))
     robot = robot or RobotParams()
-    geometry = RobotGeometry(radius=robot.radius, wheel_radius=robot.wheel_radius,
-                             wheel_separation=robot.wheel_separation,
-                             max_speed=robot.max_speed)
+    geometry = RobotGeometry.of_robot(robot)
     sim = Simulation(world, robot=robot, control_period=control_period)
     planner = PlannerStep(apf_params, geometry, config, world=world)
     avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode)

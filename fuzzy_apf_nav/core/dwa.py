@@ -218,9 +218,7 @@ def run_dwa_world(world, params=None, control_period=0.05, robot=None, max_ticks
     from sim_world.robot import RobotParams
     from sim_world.simulation import Simulation
     robot = robot or RobotParams()
-    geometry = RobotGeometry(radius=robot.radius, wheel_radius=robot.wheel_radius,
-                             wheel_separation=robot.wheel_separation,
-                             max_speed=robot.max_speed)
+    geometry = RobotGeometry.of_robot(robot)
     sim = Simulation(world, robot=robot, control_period=control_period)
     dwa = DWA(params, geometry, control_period)
     wheels = WheelControlStep(control_period, geometry=geometry,

@@ -51,6 +51,12 @@ class RobotGeometry:
     fov: float = math.pi / 3
     mounts: dict = field(default_factory=lambda: dict(DEFAULT_MOUNTS))
 
+    @classmethod
+    def of_robot(cls, robot):
+        """Return the geometry of a simulated robot (``sim_world.robot.RobotParams``)."""
+        return cls(radius=robot.radius, wheel_radius=robot.wheel_radius,
+                   wheel_separation=robot.wheel_separation, max_speed=robot.max_speed)
+
 
 @dataclass(frozen=True)
 class PlannerConfig:
