@@ -12,6 +12,7 @@ import math
 import sys
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
@@ -449,6 +450,10 @@ def run(node_class, args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        if rclpy.ok():
+            raise
+        # Ctrl-C or SIGTERM during start-up shut the context down before spinning began.
     except ParameterException as error:
         print(f'{node_class.__name__}: refused: {error}', file=sys.stderr)
         code = 2
