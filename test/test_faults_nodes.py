@@ -9,14 +9,13 @@ raise, and every number it publishes must be finite.
 
 import math
 
-from geometry_msgs.msg import PoseStamped, Twist, Vector3Stamped
+from geometry_msgs.msg import PoseStamped, Twist
 from hypothesis import given, HealthCheck, settings, strategies as st
-from nav_msgs.msg import Odometry
 import pytest
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.signals import SignalHandlerOptions
-from sensor_msgs.msg import JointState, Range
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 
 from fuzzy_apf_nav.nodes.common import ParameterSet, rep117_range
@@ -24,10 +23,10 @@ from fuzzy_apf_nav.nodes.fuzzy_controller import FuzzyController
 from fuzzy_apf_nav.nodes.pid_controller import PidController, WHEEL_JOINTS
 from fuzzy_apf_nav.nodes.planner import Planner
 from ros_helpers import release_domain_id, reserve_domain_id
+from tick_messages import desired, joints, odom, range_msg, set_stamp, TICK, twist
 from sim_world.simulator_node import Simulator
 
 SENSORS = ('front', 'left', 'right')
-TICK = 50_000_000  # ns
 FUZZ = settings(max_examples=60, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
@@ -72,51 +71,6 @@ class Caught:
         """Destroy the node."""
         self.node.destroy_node()
         return False
-
-
-def set_stamp(msg, t_ns):
-    """Stamp ``msg`` with ``t_ns`` nanoseconds."""
-    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(t_ns), 1_000_000_000)
-    return msg
-
-
-def odom(t_ns, x=0.0, y=0.0, yaw=0.0):
-    """Return an Odometry at (x, y, yaw)."""
-    msg = set_stamp(Odometry(), t_ns)
-    msg.header.frame_id = 'odom'
-    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-    return msg
-
-
-def range_msg(t_ns, value=math.inf, low=0.02, high=3.0):
-    """Return a Range reading."""
-    msg = set_stamp(Range(), t_ns)
-    msg.range, msg.min_range, msg.max_range = value, low, high
-    return msg
-
-
-def desired(t_ns, vx=0.5, vy=0.0):
-    """Return an APF setpoint."""
-    msg = set_stamp(Vector3Stamped(), t_ns)
-    msg.header.frame_id = 'odom'
-    msg.vector.x, msg.vector.y = vx, vy
-    return msg
-
-
-def joints(t_ns, left=0.0, right=0.0):
-    """Return wheel speeds."""
-    msg = set_stamp(JointState(), t_ns)
-    msg.name = list(WHEEL_JOINTS)
-    msg.velocity = [left, right]
-    return msg
-
-
-def twist(v, omega):
-    """Return a cmd_vel."""
-    msg = Twist()
-    msg.linear.x, msg.angular.z = v, omega
-    return msg
 
 
 def feed_fuzzy(node, t_ns, skip=(), setpoint=(0.5, 0.0)):

@@ -14,6 +14,7 @@ from sensor_msgs.msg import JointState, Range
 
 from fuzzy_apf_nav.nodes.common import LATCHED_QOS, RELIABLE_QOS, SENSOR_QOS
 from ros_helpers import RosTestNode
+from tick_messages import desired, joints, odom, range_msg, TICK, tick_of, twist
 
 pytestmark = pytest.mark.ros
 
@@ -84,28 +85,6 @@ def wait_for_contract(ros, name):
     return seen['graph']
 
 
-def stamped(msg, sec):
-    """Stamp ``msg`` at ``sec`` seconds and return it."""
-    msg.header.stamp.sec = sec
-    return msg
-
-
-def odometry(sec, x=0.0, y=0.0):
-    """An Odometry at (x, y) facing +x."""
-    msg = stamped(Odometry(), sec)
-    msg.header.frame_id = 'odom'
-    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-    msg.pose.pose.orientation.w = 1.0
-    return msg
-
-
-def range_msg(sec, value):
-    """A Range reading of ``value`` metres."""
-    msg = stamped(Range(), sec)
-    msg.min_range, msg.max_range, msg.range = 0.02, 3.0, value
-    return msg
-
-
 def collect(ros, msg_type, topic, qos=RELIABLE_QOS):
     """Subscribe ``topic`` in the test node; return the list messages are appended to."""
     received = []
@@ -113,11 +92,56 @@ def collect(ros, msg_type, topic, qos=RELIABLE_QOS):
     return received
 
 
-def publish_ranges(ros, sec, value=math.inf):
-    """Publish all three ranges stamped ``sec``."""
-    for name in ('front', 'left', 'right'):
-        pub = ros.node.create_publisher(Range, f'/range/{name}', SENSOR_QOS)
-        pub.publish(range_msg(sec, value))
+class TickFeeder:
+    """Publish one tick of a node's inputs at a time, as the simulator and the other nodes would.
+
+    ``inputs`` names what to feed: 'odom', 'ranges' (the three, nothing in range), 'joints'
+    (still wheels), 'desired' (the setpoint vector given as ``desired=(x, y)``) and 'cmd_vel'
+    (a Twist of ``cmd=(v, omega)``).
+    """
+
+    def __init__(self, ros, inputs, desired=(1.0, 0.0), cmd=(0.5, 0.0)):
+        """Create the publishers of ``inputs`` on ``ros``'s node."""
+        self.ros, self.desired, self.cmd = ros, desired, cmd
+        node = ros.node
+        self.pubs = {}
+        if 'joints' in inputs:
+            self.pubs['joints'] = node.create_publisher(JointState, '/joint_states', RELIABLE_QOS)
+        if 'desired' in inputs:
+            self.pubs['desired'] = node.create_publisher(Vector3Stamped, '/apf/desired_velocity',
+                                                         RELIABLE_QOS)
+        if 'odom' in inputs:
+            self.pubs['odom'] = node.create_publisher(Odometry, '/odom', RELIABLE_QOS)
+        if 'ranges' in inputs:
+            self.pubs['ranges'] = [node.create_publisher(Range, f'/range/{n}', SENSOR_QOS)
+                                   for n in ('front', 'left', 'right')]
+        if 'cmd_vel' in inputs:
+            self.pubs['cmd_vel'] = node.create_publisher(Twist, '/cmd_vel', RELIABLE_QOS)
+        self.k = 0
+
+    def feed(self):
+        """Publish the next tick's inputs; return its index."""
+        self.k += 1
+        t_ns = self.k * TICK
+        if 'joints' in self.pubs:
+            self.pubs['joints'].publish(joints(t_ns))
+        if 'desired' in self.pubs:
+            self.pubs['desired'].publish(desired(t_ns, *self.desired))
+        if 'odom' in self.pubs:
+            self.pubs['odom'].publish(odom(t_ns))
+        for pub in self.pubs.get('ranges', ()):
+            pub.publish(range_msg(t_ns))
+        if 'cmd_vel' in self.pubs:
+            self.pubs['cmd_vel'].publish(twist(*self.cmd))
+        return self.k
+
+    def until(self, done, max_ticks=40):
+        """Feed ticks, spinning a quarter second after each, until ``done()``; return the last."""
+        self.ros.spin_for(1.0)
+        while self.k < max_ticks and not done():
+            self.feed()
+            self.ros.spin_for(0.25)
+        return self.k
 
 
 def test_planner_publishes_setpoint_toward_goal(ros_processes):
@@ -130,21 +154,7 @@ def test_planner_publishes_setpoint_toward_goal(ros_processes):
         goal.header.frame_id = 'odom'
         goal.pose.position.x, goal.pose.position.y = 0.0, 5.0
         ros.node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS).publish(goal)
-        odom_pub = ros.node.create_publisher(Odometry, '/odom', RELIABLE_QOS)
-        range_pubs = [ros.node.create_publisher(Range, f'/range/{n}', SENSOR_QOS)
-                      for n in ('front', 'left', 'right')]
-        ros.spin_for(1.0)
-
-        def tick(sec):
-            odom_pub.publish(odometry(sec))
-            for pub in range_pubs:
-                pub.publish(range_msg(sec, math.inf))
-
-        sec = 1
-        while sec < 40 and not any(m.vector.y > 0 for m in out):
-            tick(sec)
-            ros.spin_for(0.25)
-            sec += 1
+        TickFeeder(ros, ('odom', 'ranges')).until(lambda: any(m.vector.y > 0 for m in out))
         moving = [m for m in out if math.hypot(m.vector.x, m.vector.y) > 0]
         assert moving, f'no setpoint toward the goal in {len(out)} messages'
         heading = math.atan2(moving[-1].vector.y, moving[-1].vector.x)
@@ -158,22 +168,7 @@ def test_fuzzy_controller_turns_toward_setpoint(ros_processes):
     with RosTestNode(ros_processes.domain_id) as ros:
         wait_for_contract(ros, 'fuzzy_controller')
         out = collect(ros, Twist, '/cmd_vel')
-        desired_pub = ros.node.create_publisher(Vector3Stamped, '/apf/desired_velocity',
-                                                RELIABLE_QOS)
-        odom_pub = ros.node.create_publisher(Odometry, '/odom', RELIABLE_QOS)
-        range_pubs = [ros.node.create_publisher(Range, f'/range/{n}', SENSOR_QOS)
-                      for n in ('front', 'left', 'right')]
-        ros.spin_for(1.0)
-        sec = 1
-        while sec < 40 and not out:
-            desired = stamped(Vector3Stamped(), sec)
-            desired.vector.y = 1.0
-            desired_pub.publish(desired)
-            odom_pub.publish(odometry(sec))
-            for pub in range_pubs:
-                pub.publish(range_msg(sec, math.inf))
-            ros.spin_for(0.25)
-            sec += 1
+        TickFeeder(ros, ('desired', 'odom', 'ranges'), desired=(0.0, 1.0)).until(lambda: out)
         assert out, 'no cmd_vel'
         assert out[-1].angular.z > 0.1
         assert all(math.isfinite(v) for v in (out[-1].linear.x, out[-1].angular.z))
@@ -185,26 +180,13 @@ def test_pid_controller_answers_each_tick(ros_processes):
     with RosTestNode(ros_processes.domain_id) as ros:
         wait_for_contract(ros, 'pid_controller')
         out = collect(ros, JointState, '/wheel_command')
-        cmd_pub = ros.node.create_publisher(Twist, '/cmd_vel', RELIABLE_QOS)
-        joints_pub = ros.node.create_publisher(JointState, '/joint_states', RELIABLE_QOS)
-        ros.spin_for(1.0)
-        sec = 1
-        while sec < 40 and not out:
-            joints = stamped(JointState(), sec)
-            joints.name = ['left_wheel_joint', 'right_wheel_joint']
-            joints.velocity = [0.0, 0.0]
-            joints_pub.publish(joints)
-            cmd = Twist()
-            cmd.linear.x = 0.5
-            cmd_pub.publish(cmd)
-            ros.spin_for(0.25)
-            sec += 1
+        last_tick = TickFeeder(ros, ('joints', 'cmd_vel')).until(lambda: out)
         assert out, 'no wheel command'
         last = out[-1]
         assert last.name == ['left_wheel_joint', 'right_wheel_joint']
         assert last.effort[0] > 0 and last.effort[1] > 0
         assert last.effort[0] == pytest.approx(last.effort[1])
-        assert 1 <= last.header.stamp.sec < sec
+        assert 1 <= tick_of(last) <= last_tick
 
 
 def test_simulator_steps_in_lockstep(ros_processes):
@@ -241,31 +223,12 @@ def test_cmd_vel_as_twist_stamped(ros_processes):
     with RosTestNode(ros_processes.domain_id) as ros:
         commands = collect(ros, TwistStamped, '/cmd_vel')
         wheels = collect(ros, JointState, '/wheel_command')
-        desired_pub = ros.node.create_publisher(Vector3Stamped, '/apf/desired_velocity',
-                                                RELIABLE_QOS)
-        odom_pub = ros.node.create_publisher(Odometry, '/odom', RELIABLE_QOS)
-        joints_pub = ros.node.create_publisher(JointState, '/joint_states', RELIABLE_QOS)
-        range_pubs = [ros.node.create_publisher(Range, f'/range/{n}', SENSOR_QOS)
-                      for n in ('front', 'left', 'right')]
+        feeder = TickFeeder(ros, ('joints', 'desired', 'odom', 'ranges'))
         assert ros.spin_until(lambda: ros.node.count_subscribers('/joint_states') >= 1
                               and ros.node.count_subscribers('/odom') >= 1, 90.0)
-        ros.spin_for(1.0)
-        sec = 1
-        while sec < 40 and not wheels:
-            joints = stamped(JointState(), sec)
-            joints.name = ['left_wheel_joint', 'right_wheel_joint']
-            joints.velocity = [0.0, 0.0]
-            joints_pub.publish(joints)
-            desired = stamped(Vector3Stamped(), sec)
-            desired.vector.x = 1.0
-            desired_pub.publish(desired)
-            odom_pub.publish(odometry(sec))
-            for pub in range_pubs:
-                pub.publish(range_msg(sec, math.inf))
-            ros.spin_for(0.25)
-            sec += 1
+        last_tick = feeder.until(lambda: wheels)
         assert commands and wheels, 'no stamped cmd_vel or no wheel command'
         assert commands[-1].header.frame_id == 'base_link'
-        assert 1 <= commands[-1].header.stamp.sec < sec
+        assert 1 <= tick_of(commands[-1]) <= last_tick
         assert commands[-1].twist.linear.x > 0.1
         assert wheels[-1].effort[0] > 0 and wheels[-1].effort[1] > 0

@@ -13,6 +13,7 @@ from sensor_msgs.msg import JointState
 from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
 from fuzzy_apf_nav.tune_pid import write_gains
 from ros_helpers import RosTestNode
+from tick_messages import joints, TICK, tick_of, twist
 
 pytestmark = pytest.mark.ros
 
@@ -31,24 +32,17 @@ class Ticks:
                                      RELIABLE_QOS)
         self.joints = ros.node.create_publisher(JointState, '/joint_states', RELIABLE_QOS)
         self.cmd = ros.node.create_publisher(Twist, '/cmd_vel', RELIABLE_QOS)
-        self.sec = 0
+        self.k = 0
 
     def answer(self, v=0.5, attempts=1):
         """Send tick(s) until one is answered; return the voltages of its answer."""
         for _ in range(attempts):
-            self.sec += 1
-            joints = JointState()
-            joints.header.stamp.sec = self.sec
-            joints.name = ['left_wheel_joint', 'right_wheel_joint']
-            joints.velocity = [0.0, 0.0]
-            self.joints.publish(joints)
-            cmd = Twist()
-            cmd.linear.x = v
-            self.cmd.publish(cmd)
-            sec = self.sec
-            if self.ros.spin_until(
-                    lambda: any(m.header.stamp.sec == sec for m in self.answers), 1.0):
-                reply = [m for m in self.answers if m.header.stamp.sec == sec]
+            self.k += 1
+            k = self.k
+            self.joints.publish(joints(k * TICK))
+            self.cmd.publish(twist(v, 0.0))
+            if self.ros.spin_until(lambda: any(tick_of(m) == k for m in self.answers), 1.0):
+                reply = [m for m in self.answers if tick_of(m) == k]
                 assert len(reply) == 1                       # one command per tick
                 return tuple(reply[0].effort)
         raise AssertionError(f'no wheel command after {attempts} ticks')
