@@ -64,3 +64,56 @@ def test_parameters_are_checked():
         MapParams(ttl=0.0)
     with pytest.raises(ValueError, match='max_points'):
         MapParams(max_points=0)
+
+
+def offsets_deg(readings):
+    """``return_offsets`` of (mount deg, range) readings with 60 degree cones, in degrees."""
+    from fuzzy_apf_nav.core.obstacle_map import return_offsets
+    rad = [(math.radians(m), r) for m, r in readings]
+    return [round(math.degrees(o)) for o in return_offsets(rad, FOV, 0.05)]
+
+
+def test_return_placement_follows_the_neighbouring_cones():
+    """Corridor, head-on wall and a lone obstacle ahead: the rules of the module text."""
+    # Corridor: the sides read the walls close, the front reads the walls at its edges.
+    front, left, right = offsets_deg([(0, 0.87), (60, 0.33), (-60, 0.33)])
+    assert abs(front) == 30                      # on an edge, not in the corridor's middle
+    assert (left, right) == (30, -30)            # the side cones' outer edges: beside
+    # Head-on wall: the front reads nearest, the sides see the wall at their inner edges.
+    assert offsets_deg([(0, 0.5), (60, 0.69), (-60, 0.69)]) == [0, -30, 30]
+    # A lone obstacle ahead: front on its axis, nothing to the sides.
+    assert offsets_deg([(0, 1.0), (60, math.inf), (-60, math.inf)])[0] == 0
+
+
+def test_axis_placement_keeps_the_corridor_return_in_the_middle():
+    grid = ObstacleMap(MapParams(placement='axis', free_memory=0.0))
+    readings = [(0.0, 0.87), (math.pi / 3, 0.33), (-math.pi / 3, 0.33)]
+    grid.update((0.0, 0.0, 0.0), readings, 0.0, robot_radius=0.2, fov=FOV, max_range=3.0)
+    assert any(abs(y) < 1e-9 and x > 1.0 for x, y in grid.points())
+    grid = ObstacleMap(MapParams(free_memory=0.0))
+    grid.update((0.0, 0.0, 0.0), readings, 0.0, robot_radius=0.2, fov=FOV, max_range=3.0)
+    assert not any(abs(y) < 0.3 for x, y in grid.points())     # nothing between the walls
+
+
+def test_return_avoids_cells_seen_empty():
+    """A cell a cone saw empty a moment ago is refused: the return goes on the next free ray."""
+    first = (0.0, 0.0, math.radians(15.0))        # its front cone: -15..45 deg, empty to 3 m
+    origin = (0.2 * math.cos(first[2]), 0.2 * math.sin(first[2]))
+    grid = ObstacleMap()
+    update(grid, first, math.inf, 0.0)
+    update(grid, (0.0, 0.0, 0.0), 1.0, 0.05)                      # cone -30..30 deg, 1 m
+    (x, y), = grid.points()
+    assert math.hypot(x - 0.2, y) == pytest.approx(1.0)           # 1 m from the sensor
+    bearing = math.degrees(math.atan2(y - origin[1], x - origin[0]))
+    assert bearing < -15.0 or bearing > 45.0                      # outside what was seen empty
+    forgetful = ObstacleMap(MapParams(free_memory=0.0))
+    update(forgetful, first, math.inf, 0.0)
+    update(forgetful, (0.0, 0.0, 0.0), 1.0, 0.05)
+    (x, y), = forgetful.points()
+    assert y == pytest.approx(0.0)                                # without memory: the axis
+
+
+def test_new_map_parameters_are_checked():
+    for bad in ({'placement': 'middle'}, {'edge_tolerance': -0.1}, {'free_memory': math.nan}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            MapParams(**bad)

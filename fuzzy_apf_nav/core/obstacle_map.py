@@ -8,9 +8,23 @@ re-invoked every time the environment map is updated"). Each tick, for each of t
    reading minus ``clear_margin`` is removed: the cone's nearest return says nothing is there.
    A reading of ``+inf`` (nothing within ``max_range``) clears the cone up to ``max_range``;
    ``-inf`` and NaN clear nothing.
-2. **Insert**: a finite reading (``-inf`` as 0, on the rim) adds the point it hit on the cone's
-   axis (``kinematics.range_to_point``), merged with a stored point of the same ``cell`` if any
-   (the merged point takes the new position and time and counts one more hit).
+2. **Insert**: a finite reading (``-inf`` as 0, on the rim) adds one point at the reading's
+   distance from the sensor, merged with a stored point of the same ``cell`` if any (the
+   merged point takes the new position and time and counts one more hit). A cone's reading
+   says how far the nearest surface is, not where across the cone; the ray the point is put
+   on is chosen by :func:`return_offsets` (``placement``):
+
+   - ``edges`` (default): when a neighbouring cone (one whose axis is a cone width away)
+     reads no more than ``edge_tolerance`` farther, the surface most likely runs on across
+     the shared edge, so the point goes on that edge (toward the nearer of two such
+     neighbours). Otherwise, a cone with an unobserved side (the side cones' rear edges) puts
+     it on that outer edge: the nearest part of a surface beside the robot, a wall it drives
+     along. Otherwise (the front cone with both neighbours reading farther) on the axis.
+   - ``axis``: always on the cone's axis (``kinematics.range_to_point``).
+
+   Why: on the axis, the side cones' returns from a wall alongside land ahead of the robot
+   (up to 30 degrees forward), and the front cone's return from the two walls of a corridor
+   lands in its middle; their repulsion then pushes the robot back from a free way.
 
 Points not seen again for ``ttl`` seconds expire, and at most ``max_points`` are kept (the
 oldest go first), so memory is bounded. A moving obstacle leaves no lasting trail: the ray
@@ -31,6 +45,46 @@ from fuzzy_apf_nav.core.kinematics import range_to_point
 
 #: Points farther than this from the origin (m) are not mapped: their cell index overflows.
 MAP_REACH = 1e9
+#: Where across its cone a reading's point is put (see the module text).
+PLACEMENTS = ('edges', 'axis')
+
+
+def _reading_distance(reading):
+    """Return a REP 117 reading as a comparable distance (+inf for nothing, 0 for -inf)."""
+    reading = float(reading)
+    if math.isnan(reading):
+        return math.inf
+    return 0.0 if reading == -math.inf else reading
+
+
+def return_offsets(readings, fov, tolerance):
+    """Return, per reading, the angle from its cone's axis of the ray its point is put on.
+
+    ``readings`` is a sequence of ``(mount_angle, range)``; a cone's neighbours are the cones
+    whose mount differs by one cone width ``fov`` (to 1e-6 rad). Rules (module text,
+    placement ``edges``): a neighbour reading at most ``tolerance`` farther puts the point on
+    the edge shared with it (the nearer neighbour if two); else a side without a neighbour
+    puts it on that outer edge; else the axis (offset 0).
+    """
+    half = 0.5 * fov
+    mounts = [float(m) for m, _ in readings]
+    distances = [_reading_distance(r) for _, r in readings]
+    offsets = []
+    for k, (mount, own) in enumerate(zip(mounts, distances)):
+        neighbour = {}
+        for side in (1.0, -1.0):
+            for j, other in enumerate(mounts):
+                gap = math.remainder(other - mount, 2.0 * math.pi)
+                if j != k and abs(gap - side * fov) < 1e-6:
+                    neighbour[side] = distances[j]
+        near = [(d, side) for side, d in neighbour.items() if d <= own + tolerance]
+        if near:
+            offsets.append(min(near)[1] * half)
+        elif len(neighbour) == 1:
+            offsets.append(-next(iter(neighbour)) * half)
+        else:
+            offsets.append(0.0)
+    return offsets
 
 
 @dataclass(frozen=True)
@@ -41,6 +95,10 @@ class MapParams:
     ttl: float = 60.0
     max_points: int = 4000
     clear_margin: float = 0.1
+    placement: str = 'edges'
+    edge_tolerance: float = 0.05
+    free_memory: float = 10.0
+    free_window: float = 40.0
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
@@ -50,8 +108,30 @@ class MapParams:
                 raise ValueError(f'MapParams.{name} must be finite and > 0, got {value!r}')
         if not (math.isfinite(self.clear_margin) and self.clear_margin >= 0.0):
             raise ValueError(f'MapParams.clear_margin must be >= 0, got {self.clear_margin!r}')
+        if self.placement not in PLACEMENTS:
+            raise ValueError(f'MapParams.placement must be one of {PLACEMENTS}, '
+                             f'got {self.placement!r}')
+        if not (math.isfinite(self.edge_tolerance) and self.edge_tolerance >= 0.0):
+            raise ValueError('MapParams.edge_tolerance must be finite and >= 0, got '
+                             f'{self.edge_tolerance!r}')
+        for name in ('free_memory', 'free_window'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'MapParams.{name} must be finite and >= 0, got {value!r}')
         if int(self.max_points) < 1:
             raise ValueError(f'MapParams.max_points must be >= 1, got {self.max_points!r}')
+
+
+def cone_point(pose, mount, offset, robot_radius, distance):
+    """Return the point ``distance`` from the sensor at ``mount`` along the ray ``offset`` off
+    its axis (the sensor on the rim, as ``kinematics.range_to_point``; offset 0 is that)."""
+    if offset == 0.0:
+        return range_to_point(pose, mount, robot_radius, distance)
+    x, y, yaw = pose[0], pose[1], pose[2]
+    bearing = yaw + mount
+    ray = bearing + offset
+    return (x + robot_radius * math.cos(bearing) + distance * math.cos(ray),
+            y + robot_radius * math.sin(bearing) + distance * math.sin(ray))
 
 
 class ObstacleMap:
@@ -63,6 +143,8 @@ class ObstacleMap:
         self._cells = {}     # cell index -> [x, y, last_seen, hits]
         self._array = np.zeros((0, 2))
         self.version = 0
+        self._free = None    # time each cell of the free-space window was last seen empty
+        self._free_origin = None
 
     def __len__(self):
         """Return the number of stored points."""
@@ -87,6 +169,47 @@ class ObstacleMap:
         cell = self.params.cell
         return (int(math.floor(point[0] / cell)), int(math.floor(point[1] / cell)))
 
+    def _free_cells(self, xy):
+        """Return the flat indices into the free-space window of points ``xy`` (-1 outside)."""
+        n = self._free.shape[0]
+        ij = np.floor((xy - self._free_origin) / self.params.cell).astype(np.int64)
+        inside = np.all((ij >= 0) & (ij < n), axis=1)
+        return np.where(inside, ij[:, 1] * n + ij[:, 0], -1)
+
+    def _mark_free(self, origin, bearing, half, reach, t):
+        """Note the time ``t`` in every window cell of the cone closer than ``reach``."""
+        cell = self.params.cell
+        if reach <= cell:
+            return
+        count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
+        angles = bearing + np.linspace(-half, half, count)
+        radii = np.arange(0.5 * cell, reach, 0.5 * cell)
+        xy = np.column_stack([
+            (origin[0] + np.outer(radii, np.cos(angles))).ravel(),
+            (origin[1] + np.outer(radii, np.sin(angles))).ravel()])
+        index = self._free_cells(xy)
+        self._free.ravel()[index[index >= 0]] = t
+
+    def _seen_free(self, point, t):
+        """Return True if ``point``'s cell was seen empty within ``free_memory`` seconds."""
+        index = self._free_cells(np.array([point], dtype=float))[0]
+        return index >= 0 and t - self._free.ravel()[index] <= self.params.free_memory
+
+    def _place(self, pose, mount, preferred, half, robot_radius, distance, t):
+        """Return the point of a return: on the ray nearest ``preferred`` not seen empty.
+
+        The rays are spread over the cone (every 7.5 degrees, edges included); the first in
+        order of angle from ``preferred`` whose cell the free-space memory does not hold as
+        empty is taken, and ``preferred`` itself when every one is (a moving obstacle).
+        """
+        offsets = np.linspace(-half, half, max(2, int(round(2 * half / math.radians(7.5))) + 1))
+        order = np.argsort(np.abs(offsets - preferred), kind='stable')
+        for offset in [preferred] + [float(offsets[k]) for k in order]:
+            point = cone_point(pose, mount, offset, robot_radius, distance)
+            if self._free is None or not self._seen_free(point, t):
+                return point
+        return cone_point(pose, mount, preferred, robot_radius, distance)
+
     def update(self, pose, readings, t, robot_radius, fov, max_range):
         """Fold one tick of readings into the map; return True when the points changed.
 
@@ -97,15 +220,24 @@ class ObstacleMap:
         changed = False
         x, y, yaw = pose
         half = 0.5 * fov
+        if self._free is None and p.free_memory > 0.0 and p.free_window > 0.0 \
+                and abs(x) < MAP_REACH and abs(y) < MAP_REACH:
+            n = int(math.ceil(p.free_window / p.cell))
+            self._free = np.full((n, n), -math.inf)
+            self._free_origin = np.array([x, y]) - 0.5 * n * p.cell
         for mount, reading in readings:
             reading = float(reading)
             if math.isnan(reading) or reading == -math.inf:
                 continue
             reach = max_range if reading == math.inf else min(reading, max_range)
-            if reach - p.clear_margin <= 0.0 or not self._cells:
+            if reach - p.clear_margin <= 0.0:
                 continue
             bearing = yaw + mount
             origin = (x + robot_radius * math.cos(bearing), y + robot_radius * math.sin(bearing))
+            if self._free is not None:
+                self._mark_free(origin, bearing, half, reach - p.clear_margin, t)
+            if not self._cells:
+                continue
             offsets = self._array - origin
             distances = np.hypot(offsets[:, 0], offsets[:, 1])
             angles = np.arctan2(offsets[:, 1], offsets[:, 0]) - bearing
@@ -116,12 +248,14 @@ class ObstacleMap:
                     self._cells.pop(self._key(point), None)
                 self._changed()
                 changed = True
-        for mount, reading in readings:
+        offsets = (return_offsets(readings, fov, p.edge_tolerance) if p.placement == 'edges'
+                   else [0.0] * len(readings))
+        for (mount, reading), offset in zip(readings, offsets):
             reading = float(reading)
             if math.isnan(reading) or reading == math.inf:
                 continue
             distance = 0.0 if reading == -math.inf else min(reading, max_range)
-            point = range_to_point(pose, mount, robot_radius, distance)
+            point = self._place(pose, mount, offset, half, robot_radius, distance, t)
             if not (abs(point[0]) < MAP_REACH and abs(point[1]) < MAP_REACH):
                 continue        # a pose so far out (or non-finite) that no cell can hold it
             key = self._key(point)
