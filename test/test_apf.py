@@ -261,7 +261,7 @@ def test_planner_turns_away_from_a_sensed_obstacle_and_slows():
     setpoint = planner.plan((0.0, 0.0, 0.0), (10.0, 0.0, 0.3), [[0.6, 0.3]])
     assert setpoint.heading < 0.0
     d = math.hypot(0.6, 0.3)
-    assert setpoint.speed == pytest.approx(d / 1.5)
+    assert setpoint.speed == pytest.approx(d / APFParams().d0)
     expected = apf.total_force([0, 0], [10, 0], [[0.6, 0.3]], planner.params)[0]
     np.testing.assert_allclose(setpoint.force, expected)
     assert setpoint.heading == pytest.approx(math.atan2(expected[1], expected[0]))
@@ -311,3 +311,22 @@ def test_point_robot_reaches_goal_without_overshoot(variant):
     assert math.dist(q, goal[:2]) <= 0.3
     assert math.dist(q, goal[:2]) > 0.3 - 0.1 * dt - 1e-12     # stopped on entering
     assert all(b < a for a, b in zip(distances, distances[1:]))
+
+
+def test_passage_rule_keeps_only_the_sideways_push_of_points_beside_the_run():
+    """A point beside the straight run pushes sideways only; one in the run pushes back too."""
+    q, goal = (0.0, 0.0), (10.0, 0.0)
+    beside = [[0.5, 0.5]]                       # 0.5 m left of the run: outside a 0.3 m strip
+    full = apf.repulsive_force(q, beside, 1.0, 1.0)
+    assert full[0] < 0.0 and full[1] < 0.0      # the paper's force: back and right
+    side = apf.repulsive_force(q, beside, 1.0, 1.0, passage=((1.0, 0.0), 0.3))
+    assert side[0] == pytest.approx(0.0, abs=1e-12) and side[1] == pytest.approx(full[1])
+    ahead = [[0.5, 0.1]]                        # inside the strip: a straight run would hit it
+    np.testing.assert_allclose(apf.repulsive_force(q, ahead, 1.0, 1.0, passage=((1, 0), 0.3)),
+                               apf.repulsive_force(q, ahead, 1.0, 1.0))
+    # The planner applies it toward its goal; the modified field keeps F_rep2 (to the goal).
+    params = APFParams()
+    plain = APFPlanner(params).plan((0.0, 0.0, 0.0), (goal[0], goal[1], 0.3), beside)
+    passage = APFPlanner(params).plan((0.0, 0.0, 0.0), (goal[0], goal[1], 0.3), beside, 0.3)
+    assert passage.repulsive[0] > plain.repulsive[0]
+    assert passage.repulsive[1] == pytest.approx(plain.repulsive[1])

@@ -56,6 +56,15 @@ Numerical safety (all force functions return finite values):
   is used.
 * ``F_rep2`` at ``rho = 0`` exactly has no direction and is taken as zero.
 
+Passage rule (our addition, off unless ``passage`` is given; the ``fuzzy_apf`` planner uses it):
+an obstacle point outside the strip the robot would sweep going straight on (its lateral offset
+from the line through ``q`` along the direction of travel ``u`` exceeds ``half_width``) keeps
+only the sideways part of its ``F_rep1``: the component along ``-u`` of its unit vector is
+removed. Two walls of a corridor or the two sides of a gap then centre the robot without
+holding it back, while a point inside the strip, which a straight run would hit, still pushes
+back in full. The field is then no longer the gradient of a potential (the potentials above
+are unchanged); with ``passage`` None every force is the exact gradient.
+
 Far-goal capping (our addition, off by default in the functions, used by the planner): beyond
 ``d_att`` the attraction is conic, ``U_att = zeta d_att rho - 1/2 zeta d_att^2`` with force
 ``-zeta d_att (q - q_goal)/rho``; value and gradient are continuous with eq. 1-2 at
@@ -106,6 +115,29 @@ def _obstacle_geometry(q, obstacle_points):
     return distances, np.maximum(distances, MIN_OBSTACLE_DISTANCE), units
 
 
+def passage_units(q, obstacle_points, units, passage):
+    """Return ``units`` with the passage rule of the module docstring applied.
+
+    ``passage`` is ``(u, half_width)``, ``u`` the direction of travel (any length, not zero)
+    or None (``units`` returned unchanged).
+    """
+    if passage is None:
+        return units
+    direction, half_width = passage
+    u = _as_point(direction)
+    norm = float(np.hypot(u[0], u[1]))
+    if not norm > 0.0:
+        return units
+    u = u / norm
+    offsets = _as_points(obstacle_points) - q
+    lateral = np.abs(offsets[:, 0] * u[1] - offsets[:, 1] * u[0])
+    backward = np.minimum(units @ u, 0.0)
+    outside = lateral > half_width
+    adjusted = units.copy()
+    adjusted[outside] -= backward[outside, None] * u
+    return adjusted
+
+
 def attractive_potential(q, goal, zeta, d_att=math.inf):
     """Return the attractive potential of eq. 1, ``U_att = 1/2 zeta rho^2``.
 
@@ -143,12 +175,15 @@ def repulsive_potential(q, obstacle_points, eta, d0):
     return float(0.5 * eta * np.sum(g * g))
 
 
-def repulsive_force(q, obstacle_points, eta, d0):
+def repulsive_force(q, obstacle_points, eta, d0, passage=None):
     """Return the classic repulsive force summed over the points, eq. 3 and 5.
 
-    ``F_rep = sum_i eta (1/d_i - 1/d0) (1/d_i^2) (q - q_obs,i)/d_i`` over ``d_i < d0``.
+    ``F_rep = sum_i eta (1/d_i - 1/d0) (1/d_i^2) (q - q_obs,i)/d_i`` over ``d_i < d0``
+    (``passage``: see :func:`passage_units`).
     """
-    distances, d_eff, units = _obstacle_geometry(_as_point(q), obstacle_points)
+    q = _as_point(q)
+    distances, d_eff, units = _obstacle_geometry(q, obstacle_points)
+    units = passage_units(q, obstacle_points, units, passage)
     inside = distances < d0
     d = d_eff[inside]
     magnitudes = eta * (1.0 / d - 1.0 / d0) / (d * d)
@@ -170,17 +205,18 @@ def modified_repulsive_potential(q, goal, obstacle_points, eta, d0, n,
 
 
 def modified_repulsive_force_components(q, goal, obstacle_points, eta, d0, n,
-                                        goal_distance_cap=math.inf):
+                                        goal_distance_cap=math.inf, passage=None):
     """Return ``(F_rep1, F_rep2)`` of eq. 11-12, each a (2,) vector summed over the points.
 
     ``F_rep1 = sum_i eta (1/d_i - 1/d0) (rho^n / d_i^2) (q - q_obs,i)/d_i`` (away from the
     obstacles) and ``F_rep2 = sum_i (n/2) eta (1/d_i - 1/d0)^2 rho^(n-1) (q_goal - q)/rho``
-    (toward the goal); see the module docstring for the derivation and the cap.
+    (toward the goal); see the module docstring for the derivation, the cap and ``passage``.
     """
     q = _as_point(q)
     to_goal = _as_point(goal) - q
     rho = float(np.hypot(to_goal[0], to_goal[1]))
     distances, d_eff, units = _obstacle_geometry(q, obstacle_points)
+    units = passage_units(q, obstacle_points, units, passage)
     inside = distances < d0
     d = d_eff[inside]
     g = 1.0 / d - 1.0 / d0
@@ -194,10 +230,10 @@ def modified_repulsive_force_components(q, goal, obstacle_points, eta, d0, n,
 
 
 def modified_repulsive_force(q, goal, obstacle_points, eta, d0, n,
-                             goal_distance_cap=math.inf):
+                             goal_distance_cap=math.inf, passage=None):
     """Return the modified repulsive force of eq. 10, ``F_rep1 + F_rep2`` (a (2,) vector)."""
     f_rep1, f_rep2 = modified_repulsive_force_components(
-        q, goal, obstacle_points, eta, d0, n, goal_distance_cap)
+        q, goal, obstacle_points, eta, d0, n, goal_distance_cap, passage)
     return f_rep1 + f_rep2
 
 
@@ -216,7 +252,7 @@ class APFParams:
 
     zeta: float = 1.0
     eta: float = 1.0
-    d0: float = 1.5
+    d0: float = 1.0
     n: float = 2.0
     max_speed: float = 1.0
     min_speed: float = 0.1
@@ -261,14 +297,17 @@ def total_potential(q, goal, obstacle_points, params):
         q, goal, obstacle_points, params.eta, params.d0, params.n, params.d_att)
 
 
-def total_force(q, goal, obstacle_points, params):
-    """Return the total force of eq. 7-8 as ``(F, F_att, F_rep)``, ``F = F_att + F_rep``."""
+def total_force(q, goal, obstacle_points, params, passage=None):
+    """Return the total force of eq. 7-8 as ``(F, F_att, F_rep)``, ``F = F_att + F_rep``.
+
+    ``passage`` (``(u, half_width)`` or None): the passage rule of the module docstring.
+    """
     f_att = attractive_force(q, goal, params.zeta, params.d_att)
     if params.variant == 'apf':
-        f_rep = repulsive_force(q, obstacle_points, params.eta, params.d0)
+        f_rep = repulsive_force(q, obstacle_points, params.eta, params.d0, passage)
     else:
         f_rep = modified_repulsive_force(
-            q, goal, obstacle_points, params.eta, params.d0, params.n, params.d_att)
+            q, goal, obstacle_points, params.eta, params.d0, params.n, params.d_att, passage)
     return f_att + f_rep, f_att, f_rep
 
 
@@ -318,15 +357,22 @@ class APFPlanner:
             v_obs = p.max_speed
         return max(p.min_speed, min(v_goal, v_obs))
 
-    def plan(self, pose, goal, obstacle_points):
-        """Return the :class:`Setpoint` for ``pose (x, y, yaw)`` and ``goal (x, y, tol)``."""
+    def plan(self, pose, goal, obstacle_points, passage_half_width=None):
+        """Return the :class:`Setpoint` for ``pose (x, y, yaw)`` and ``goal (x, y, tol)``.
+
+        ``passage_half_width`` (m): apply the passage rule (module docstring) with the
+        direction to ``goal`` as the direction of travel; None: the paper's field.
+        """
         p = self.params
         q = np.array([pose[0], pose[1]], dtype=float)
         goal_xy = np.array([goal[0], goal[1]], dtype=float)
         points = _as_points(obstacle_points)
         points = points[np.all(np.isfinite(points), axis=1)]
 
-        force, f_att, f_rep = total_force(q, goal_xy, points, p)
+        passage = None
+        if passage_half_width is not None and np.any(goal_xy != q):
+            passage = (goal_xy - q, float(passage_half_width))
+        force, f_att, f_rep = total_force(q, goal_xy, points, p, passage)
         force_norm = float(np.hypot(force[0], force[1]))
         if force_norm > 0.0:
             heading = math.atan2(force[1], force[0])
