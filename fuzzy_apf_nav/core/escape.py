@@ -9,15 +9,19 @@ law and the fuzzy controller are unchanged; only the point that attracts moves.
 
 Rules (``t`` the tick time, ``rho`` the distance to the goal):
 
-- **Entry** (state ``apf`` -> ``escape``): the best ``rho`` seen has not improved by
-  ``progress`` metres for ``stall_time`` seconds, while ``rho`` is beyond ``near_goal``.
-  The ``rho`` at entry is remembered.
+- **Entry** (state ``apf`` -> ``escape``), while ``rho`` is beyond ``near_goal``: the best
+  ``rho`` seen has not improved by ``progress`` metres for ``stall_time`` seconds (a stall),
+  or, with ``detour`` on, the straight line to the goal is blocked in the inflated map
+  (checked every ``replan_period``): the robot then follows the path round what it has seen
+  instead of first driving into the field's dead end in front of it. The ``rho`` at entry
+  is remembered.
 - **In escape**: every ``replan_period`` seconds (and on entry) the path is searched again on
   the current map; the carrot is the first path vertex at least ``lookahead`` metres away
   along the path (the last vertex if the path is shorter). No path (the map encloses the goal):
   the carrot is the goal itself.
-- **Exit** (``escape`` -> ``apf``): ``rho`` is at least ``exit_gain`` metres below the entry
-  ``rho`` *and* the straight line to the goal is free in the inflated map. The progress record
+- **Exit** (``escape`` -> ``apf``): the straight line to the goal is free in the inflated map
+  *and*, after a stall entry, ``rho`` is at least ``exit_gain`` metres below the entry
+  ``rho``. The progress record
   restarts, so entry needs a fresh ``stall_time`` without progress: the two rules cannot
   alternate tick by tick (no chattering). ``max_escape_time`` bounds one escape; after it the
   state returns to ``apf`` with a fresh record.
@@ -37,6 +41,7 @@ class EscapeParams:
     """Parameters of :class:`Escape` (metres and seconds); ``enabled`` False: never escape."""
 
     enabled: bool = True
+    detour: bool = True
     stall_time: float = 3.0
     progress: float = 0.25
     near_goal: float = 0.6
@@ -102,9 +107,11 @@ class Escape:
         self.best_time = None
         self.entry_rho = None
         self.entry_time = None
+        self.entry_reason = None
         self.path = None
         self.carrot = None
         self._planned_at = None
+        self._checked_at = None
 
     def _restart_record(self, rho, t):
         self.best, self.best_time = rho, t
@@ -118,18 +125,28 @@ class Escape:
         if self.best_time is None or rho < self.best - p.progress:
             self._restart_record(rho, t)
         if self.state == 'apf':
+            reason = None
             if rho > p.near_goal and t - self.best_time >= p.stall_time:
-                self.state = 'escape'
-                self.entry_rho, self.entry_time = rho, t
-                self._planned_at = None
-            else:
+                reason = 'stall'
+            elif p.detour and rho > p.near_goal and len(points) and (
+                    self._checked_at is None
+                    or t - self._checked_at >= p.replan_period - 1e-9):
+                self._checked_at = t
+                grid = map_grid(points, position, goal_xy, p.inflation, p.cell, p.window)
+                if not grid.segment_free(position, goal_xy):
+                    reason = 'detour'
+            if reason is None:
                 return goal_xy
+            self.state = 'escape'
+            self.entry_rho, self.entry_time, self.entry_reason = rho, t, reason
+            self._planned_at = None
         grid = None
         if self._planned_at is None or t - self._planned_at >= p.replan_period - 1e-9:
             grid = map_grid(points, position, goal_xy, p.inflation, p.cell, p.window)
             self.path = smooth(grid, astar(grid, position, goal_xy))
             self._planned_at = t
-            if rho <= self.entry_rho - p.exit_gain and grid.segment_free(position, goal_xy):
+            gained = self.entry_reason == 'detour' or rho <= self.entry_rho - p.exit_gain
+            if gained and grid.segment_free(position, goal_xy):
                 self.reset()
                 self._restart_record(rho, t)
                 return goal_xy
