@@ -101,3 +101,28 @@ def test_planner_setpoint_is_finite_bounded_and_zero_at_the_goal(x, y, yaw, rang
     assert math.isfinite(vx) and math.isfinite(vy)
     assert math.hypot(vx, vy) <= APFParams().max_speed + 1e-9
     assert step((goal[0], goal[1], yaw), ranges, goal + (0.3,), 0.05) == (0.0, 0.0)
+
+
+def test_setpoint_behind_turns_the_tracker_way_even_near_obstacles():
+    """Setpoint behind-left, left side blocked: the turn is the tracker's, not cancelled."""
+    step = CollisionAvoidanceStep(mode='fuzzy')
+    ranges = {'front': 0.3, 'left': 0.25, 'right': math.inf}
+    v, omega = step((math.cos(2.8), math.sin(2.8)), 0.0, ranges)
+    assert step.info['collision_possibility'] > 0.9       # the fuzzy rules are in charge
+    assert omega == pytest.approx(step.max_omega)         # the tracker: clip(3 * 2.8) = +4
+    assert abs(v) < 0.2
+
+
+def test_escape_detours_round_a_sensed_wall_and_returns_when_the_line_is_free():
+    """A sensed wall across the straight line starts the detour at once; a free line ends it."""
+    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
+    escape = Escape(EscapeParams())
+    target = escape.target((0.0, 0.0), (5.0, 0.0), wall, 0.0)
+    assert escape.state == 'escape' and escape.entry_reason == 'detour'
+    assert abs(target[1]) > 0.3                          # the carrot leads round the wall's end
+    assert escape.target((0.0, 0.0), (5.0, 0.0), wall[:0], 0.5) == (5.0, 0.0)
+    assert escape.state == 'apf'                         # line free again: back to the field
+    off = Escape(EscapeParams(detour=False))
+    assert off.target((0.0, 0.0), (5.0, 0.0), wall, 0.0) == (5.0, 0.0)
+    assert off.state == 'apf'                            # without detour: only a stall enters

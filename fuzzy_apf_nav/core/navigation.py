@@ -74,11 +74,15 @@ class PlannerConfig:
     Applied only with ``escape.enabled`` (``fuzzy_apf``); the baselines keep the paper's field.
     Off by default: gain 3 shortens ``paper_static`` (1.117 x shortest, no escape) but steers
     into a moving obstacle in ``paper_dynamic`` (docs/navigation.md).
+    ``passage_margin``: the passage rule of ``core/apf.py`` with a strip half as wide as the
+    robot plus this margin (m): points beside the strip push sideways only. Applied only with
+    ``escape.enabled`` (``fuzzy_apf``); negative: off.
     """
 
     obstacle_source: str = 'sensed'
     sectors: int = 16
     tangential: float = 0.0
+    passage_margin: float = 0.1
     map: MapParams = field(default_factory=MapParams)
     escape: EscapeParams = field(default_factory=EscapeParams)
 
@@ -89,6 +93,8 @@ class PlannerConfig:
                              f'got {self.obstacle_source!r}')
         if int(self.sectors) < 1:
             raise ValueError(f'sectors must be >= 1, got {self.sectors!r}')
+        if not math.isfinite(self.passage_margin):
+            raise ValueError(f'passage_margin must be finite, got {self.passage_margin!r}')
         if not (math.isfinite(self.tangential) and self.tangential >= 0.0):
             raise ValueError(f'tangential must be finite and >= 0, got {self.tangential!r}')
 
@@ -188,7 +194,11 @@ class PlannerStep:
             points = nearest_per_sector(position, self.map.points(), self.planner.params.d0,
                                         self.config.sectors, ahead)
         self.obstacles = points
-        plan = self.planner.plan(pose, (self.target[0], self.target[1], goal[2]), points)
+        half_width = None
+        if self.config.escape.enabled and self.config.passage_margin >= 0.0:
+            half_width = g.radius + self.config.passage_margin
+        plan = self.planner.plan(pose, (self.target[0], self.target[1], goal[2]), points,
+                                 half_width)
         if self.config.tangential > 0.0 and self.config.escape.enabled and len(points):
             plan = with_tangential(plan, self.config.tangential)
         if self.escape.state == 'escape':
@@ -242,8 +252,13 @@ class CollisionAvoidanceStep:
         demand = min(1.0, speed / self.geometry.max_speed)
         v_fuzzy, omega_fuzzy, self.info = self.controller.command(ranges, angle_error, demand)
         weight = self.info['collision_possibility']
-        return (float((1.0 - weight) * v + weight * v_fuzzy),
-                float((1.0 - weight) * omega + weight * omega_fuzzy))
+        v = (1.0 - weight) * v + weight * v_fuzzy
+        if abs(angle_error) <= 0.5 * math.pi:
+            omega = (1.0 - weight) * omega + weight * omega_fuzzy
+        # else the setpoint is behind: the robot turns toward it as the tracker says (turning
+        # in place cannot hit anything with a disc footprint); blended with a fuzzy turn the
+        # other way the two would cancel and the robot would stand still.
+        return float(v), float(omega)
 
 
 class WheelControlStep:
