@@ -6,7 +6,7 @@ planner:
     variant: modified_apf
     zeta: 1.0
     eta: 1.0
-    d0: 1.5
+    d0: 1.0
     n: 2.0
     max_speed: 1.0
     min_speed: 0.1
@@ -15,11 +15,16 @@ planner:
     marker_every: 2             # the APF force on /markers every k-th tick (0: never)
     obstacle_source: sensed     # 'map' reads the world file's true obstacles (needs 'world')
     sectors: 16
+    passage_margin: 0.1         # points beside the robot's straight run push sideways only
     map_cell: 0.1
     map_ttl: 60.0
     map_max_points: 4000
     map_clear_margin: 0.1
+    map_placement: edges        # which ray of a cone a return is put on (docs/navigation.md)
+    map_edge_tolerance: 0.05
+    map_free_memory: 10.0       # s a cell seen empty refuses a return placed in it
     escape: true
+    escape_detour: true         # follow the map path when the line to the goal is blocked
     escape_stall_time: 3.0
     escape_progress: 0.25
     escape_exit_gain: 0.3

@@ -24,7 +24,7 @@ from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.kinematics import yaw_from_quaternion
 from fuzzy_apf_nav.core.navigation import (OBSTACLE_SOURCES, PlannerConfig, PlannerStep,
                                            SENSOR_NAMES)
-from fuzzy_apf_nav.core.obstacle_map import MapParams
+from fuzzy_apf_nav.core.obstacle_map import MapParams, PLACEMENTS
 from fuzzy_apf_nav.nodes.common import (EpisodeLog, finite, goal_refusal, LATCHED_QOS,
                                         odometry_fault, ParameterSet, RELIABLE_QOS,
                                         rep117_range, RepeatablePublisher, run, SENSOR_QOS,
@@ -91,9 +91,22 @@ class Planner(Node):
                                       high=100000),
             clear_margin=params.declare('map_clear_margin', MapParams.clear_margin,
                                         'points this much short of a reading are kept (m)',
-                                        low=0.0, high=1.0))
+                                        low=0.0, high=1.0),
+            placement=params.declare('map_placement', MapParams.placement,
+                                     'ray of a cone a return is put on: edges (rules of '
+                                     'docs/navigation.md) or axis', choices=PLACEMENTS),
+            edge_tolerance=params.declare('map_edge_tolerance', MapParams.edge_tolerance,
+                                          'a neighbour cone reading at most this much farther '
+                                          'puts a return on the shared edge (m)',
+                                          low=0.0, high=3.0),
+            free_memory=params.declare('map_free_memory', MapParams.free_memory,
+                                       'seconds a cell seen empty refuses a return placed in '
+                                       'it (s, 0: off)', low=0.0, high=3600.0))
         escape = EscapeParams(
             enabled=params.declare('escape', True, 'local-minimum escape (docs/navigation.md)'),
+            detour=params.declare('escape_detour', EscapeParams.detour,
+                                  'also follow the map path when the straight line to the goal '
+                                  'is blocked in the sensed map'),
             stall_time=params.declare('escape_stall_time', EscapeParams.stall_time,
                                       'seconds without progress before escaping (s)',
                                       low=0.1, high=600.0),
@@ -110,7 +123,11 @@ class Planner(Node):
             obstacle_source=source, map=map_params, escape=escape,
             sectors=params.declare('sectors', PlannerConfig.sectors,
                                    'angular sectors for the nearest map points', low=1,
-                                   high=360))
+                                   high=360),
+            passage_margin=params.declare('passage_margin', PlannerConfig.passage_margin,
+                                          'points beyond robot radius + this from the straight '
+                                          'run push sideways only (m, negative: off)',
+                                          low=-1.0, high=3.0))
         world = None
         if source == 'map':
             from sim_world.world import load_world
