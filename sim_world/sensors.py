@@ -104,6 +104,95 @@ def nearest_return(sensor, robot_pose, robot_radius, obstacles_now, bounds=None)
     return nearest
 
 
+class RayScene:
+    """Every obstacle of a world as ray-cast primitives in arrays: all rays of a cone at once.
+
+    The same distances as :func:`nearest_return` (the per-obstacle reference; a test holds the
+    two equal), but one array operation per primitive kind instead of one call per obstacle:
+    circles and the end discs of walls are circles; polygon edges and the two sides of walls
+    are segments. Each primitive keeps the index of its obstacle (its *owner*), so a moving
+    obstacle's primitives move by its offset, and the reference's broad phase (obstacles
+    whose bounding circle is out of range are not cast) applies per owner. An origin inside
+    an obstacle reads 0, as in the reference (checked exactly, for the owners whose bounding
+    circle holds the origin).
+    """
+
+    def __init__(self, obstacles):
+        """Split ``obstacles`` (at their t = 0 positions) into the primitive arrays."""
+        self.obstacles = tuple(obstacles)
+        circles, segments = [], []
+        for owner, obstacle in enumerate(self.obstacles):
+            if geometry.is_circle(obstacle):
+                circles.append((owner, obstacle.center[0], obstacle.center[1], obstacle.radius))
+            elif geometry.is_segment(obstacle):
+                a = np.asarray(obstacle.start, dtype=float)
+                b = np.asarray(obstacle.end, dtype=float)
+                half = 0.5 * obstacle.thickness
+                circles += [(owner, a[0], a[1], half), (owner, b[0], b[1], half)]
+                edge = b - a
+                length = math.hypot(edge[0], edge[1])
+                if length > 0.0:
+                    offset = half * np.array([-edge[1], edge[0]]) / length
+                    for side in (offset, -offset):
+                        segments.append((owner, *(a + side), *(b + side)))
+            else:
+                points = np.asarray(obstacle.points, dtype=float)
+                for start, end in zip(points, np.roll(points, -1, axis=0)):
+                    segments.append((owner, *start, *end))
+        circles = np.array(circles, dtype=float).reshape(-1, 4)
+        segments = np.array(segments, dtype=float).reshape(-1, 5)
+        self._circle_owner = circles[:, 0].astype(int)
+        self._circles = circles[:, 1:]
+        self._segment_owner = segments[:, 0].astype(int)
+        self._segments = segments[:, 1:]
+
+    def nearest(self, origin, directions, max_range, offsets, bounds, snapshot):
+        """Return the nearest hit over all rays (m from ``origin``, ``inf`` when none).
+
+        ``offsets`` = ``(dx, dy)`` arrays of each obstacle's displacement now, ``bounds`` its
+        bounding circles now ``(x, y, r)`` and ``snapshot`` the obstacles as they stand now
+        (for the exact inside test).
+        """
+        ox, oy = float(origin[0]), float(origin[1])
+        bx, by, br = bounds
+        gap = np.hypot(ox - bx, oy - by) - br
+        for owner in np.flatnonzero(gap <= 0.0).tolist():
+            if geometry.signed_distance((ox, oy), snapshot[owner]) <= 0.0:
+                return 0.0
+        near = gap <= max_range
+        dx, dy = offsets
+        d = np.atleast_2d(np.asarray(directions, dtype=float))
+        nearest = math.inf
+        keep = near[self._circle_owner]
+        if np.any(keep):
+            owner = self._circle_owner[keep]
+            cx, cy, r = self._circles[keep].T
+            mx, my = ox - (cx + dx[owner]), oy - (cy + dy[owner])
+            c = mx * mx + my * my - r * r
+            b = d[:, :1] * mx + d[:, 1:] * my
+            discriminant = b * b - c
+            with np.errstate(invalid='ignore'):
+                t_near = -b - np.sqrt(discriminant)
+            hit = (discriminant >= 0.0) & (t_near >= 0.0)
+            t = np.where(c <= 0.0, 0.0, np.where(hit, t_near, np.inf))
+            nearest = min(nearest, float(np.min(t)))
+        keep = near[self._segment_owner]
+        if np.any(keep):
+            owner = self._segment_owner[keep]
+            ax, ay, ex, ey = self._segments[keep].T
+            ax, ay = ax + dx[owner], ay + dy[owner]
+            ex, ey = ex + dx[owner] - ax, ey + dy[owner] - ay
+            wx, wy = ax - ox, ay - oy
+            denominator = d[:, :1] * ey - d[:, 1:] * ex
+            parallel = np.abs(denominator) < 1e-15
+            safe = np.where(parallel, 1.0, denominator)
+            t = (wx * ey - wy * ex) / safe
+            s = (wx * d[:, 1:] - wy * d[:, :1]) / safe
+            valid = ~parallel & (t >= 0.0) & (s >= 0.0) & (s <= 1.0)
+            nearest = min(nearest, float(np.min(np.where(valid, t, np.inf))))
+        return nearest
+
+
 def to_rep117(distance, sensor):
     """Map a raw distance to the REP 117 reading, rounded to float32."""
     if distance < sensor.min_range:

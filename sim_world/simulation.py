@@ -33,7 +33,8 @@ import numpy as np
 
 from sim_world import geometry
 from sim_world.robot import DiffDriveRobot, RobotParams
-from sim_world.sensors import default_sensors, read_range
+from sim_world.sensors import (default_sensors, noisy, ray_angles, RayScene, sensor_origin,
+                               to_rep117)
 from sim_world.world import motion_offset, translated
 
 RUNNING = 'running'
@@ -64,6 +65,7 @@ class Simulation:
                                   else stop_on_collision)
         bounds = np.array([geometry.bounding_circle(o) for o in world.obstacles],
                           dtype=float).reshape(-1, 3)
+        self._scene = RayScene(world.obstacles)
         self._bound_x, self._bound_y, self._bound_r = bounds.T.copy()
         # segments (long walls have useless bounding circles): exact capsule distances instead
         self._segments = np.array([i for i, o in enumerate(world.obstacles)
@@ -220,11 +222,17 @@ class Simulation:
             pose = self.robot.pose()
             obstacles = self.obstacles_now()
             seed = self.params.noise_seed
-            self._ranges = {
-                sensor.name: read_range(sensor, pose, self.params.radius, obstacles,
-                                        (seed, self.physics_steps, index),
-                                        bounds=self.bounding_circles_now())
-                for index, sensor in enumerate(self.sensors)}
+            bounds = self.bounding_circles_now()
+            offsets = (self._offset_x, self._offset_y)
+            self._ranges = {}
+            for index, sensor in enumerate(self.sensors):
+                angles = ray_angles(sensor, pose[2])
+                directions = np.column_stack([np.cos(angles), np.sin(angles)])
+                distance = self._scene.nearest(
+                    sensor_origin(sensor, pose, self.params.radius), directions,
+                    sensor.max_range, offsets, bounds, obstacles)
+                distance = noisy(distance, sensor, (seed, self.physics_steps, index))
+                self._ranges[sensor.name] = to_rep117(distance, sensor)
         return dict(self._ranges)
 
     @property

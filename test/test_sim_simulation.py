@@ -320,3 +320,35 @@ def test_min_clearance_equals_brute_force_over_every_physics_step():
         for t, x, y, _ in sim.trajectory) - P.radius
     assert sim.metrics()['min_clearance_m'] == brute_force
     assert sim.metrics()['collisions'] >= 2
+
+
+@pytest.mark.parametrize('name', ['clutter', 'dynamic', 'trap_u', 'corridor'])
+def test_ray_scene_reads_as_the_per_obstacle_reference(name):
+    """Simulation.ranges (all primitives at once) equals read_range obstacle by obstacle.
+
+    Random poses, some inside obstacles (reading 0 there, -inf on the wire), and for the
+    dynamic world at several times, so that moving obstacles' primitives are displaced.
+    """
+    from fuzzy_apf_nav import suites
+    world = {'clutter': lambda: suites.clutter_world(5),
+             'dynamic': lambda: suites.dynamic_world(1002)}.get(name, lambda: load_world(name))()
+    sim = Simulation(world, stop_on_collision=False)
+    rng = np.random.default_rng(11)
+    (x0, x1), (y0, y1) = (world.bounds['x_min'], world.bounds['x_max']), \
+        (world.bounds['y_min'], world.bounds['y_max'])
+    compared = inside = 0
+    for tick in range(40):
+        for _ in range(10):
+            pose = (float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)),
+                    float(rng.uniform(-math.pi, math.pi)))
+            sim.robot.x, sim.robot.y, sim.robot.yaw = pose
+            sim._ranges = None
+            got = sim.ranges()
+            for index, sensor in enumerate(sim.sensors):
+                expected = read_range(sensor, pose, sim.params.radius, sim.obstacles_now(),
+                                      (sim.params.noise_seed, sim.physics_steps, index))
+                assert got[sensor.name] == expected, (pose, sensor.name)
+                compared += 1
+                inside += expected == -math.inf
+        sim.step(0.0, 0.0)
+    assert compared == 1200 and inside > 0
