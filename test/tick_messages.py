@@ -16,7 +16,7 @@ TICK = 50_000_000  # ns
 
 
 def tick_of(msg):
-    """The tick index of a message stamped at a multiple of :data:`TICK`."""
+    """Return the tick index of a message stamped at a multiple of :data:`TICK`."""
     return (msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec) // TICK
 
 

@@ -15,10 +15,12 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
   (checked every ``replan_period``): the robot then follows the path round what it has seen
   instead of first driving into the field's dead end in front of it. The ``rho`` at entry
   is remembered.
-- **In escape**: every ``replan_period`` seconds (and on entry) the path is searched again on
-  the current map; the carrot is the first path vertex at least ``lookahead`` metres away
-  along the path (the last vertex if the path is shorter). No path (the map encloses the goal):
-  the carrot is the goal itself.
+- **In escape**: every ``replan_period`` seconds (and on entry) the path is checked on the
+  current map and searched again only when the rest of it is blocked (so the carrot does not
+  jump between routes of nearly equal length as the map grows); the carrot is the first path
+  vertex at least ``lookahead`` metres away along the path (the last vertex if the path is
+  shorter). No path (the map encloses the goal): the previous path stays, or without one the
+  carrot is the goal itself.
 - **Exit** (``escape`` -> ``apf``): the straight line to the goal is free in the inflated map
   *and*, after a stall entry, ``rho`` is at least ``exit_gain`` metres below the entry
   ``rho``. The progress record
@@ -113,6 +115,18 @@ class Escape:
         self._planned_at = None
         self._checked_at = None
 
+    def _path_still_free(self, grid, position):
+        """Return True if the rest of the current path is still free in ``grid``.
+
+        The rest starts at the path's vertex nearest the robot. A free path is kept, so that
+        the carrot does not jump between routes of nearly equal length as the map grows.
+        """
+        if not self.path:
+            return False
+        gaps = [math.hypot(v[0] - position[0], v[1] - position[1]) for v in self.path]
+        rest = [tuple(position)] + [tuple(v) for v in self.path[int(np.argmin(gaps)) + 1:]]
+        return all(grid.segment_free(a, b) for a, b in zip(rest, rest[1:]))
+
     def _restart_record(self, rho, t):
         self.best, self.best_time = rho, t
 
@@ -143,7 +157,10 @@ class Escape:
         grid = None
         if self._planned_at is None or t - self._planned_at >= p.replan_period - 1e-9:
             grid = map_grid(points, position, goal_xy, p.inflation, p.cell, p.window)
-            self.path = smooth(grid, astar(grid, position, goal_xy))
+            if not self._path_still_free(grid, position):
+                path = smooth(grid, astar(grid, position, goal_xy))
+                if path is not None or self.path is None:
+                    self.path = path
             self._planned_at = t
             gained = self.entry_reason == 'detour' or rho <= self.entry_rho - p.exit_gain
             if gained and grid.segment_free(position, goal_xy):

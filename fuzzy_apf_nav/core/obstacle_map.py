@@ -99,6 +99,8 @@ class MapParams:
     edge_tolerance: float = 0.05
     free_memory: float = 10.0
     free_window: float = 40.0
+    free_reach: float = 1.5
+    associate: float = 0.3
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
@@ -114,7 +116,7 @@ class MapParams:
         if not (math.isfinite(self.edge_tolerance) and self.edge_tolerance >= 0.0):
             raise ValueError('MapParams.edge_tolerance must be finite and >= 0, got '
                              f'{self.edge_tolerance!r}')
-        for name in ('free_memory', 'free_window'):
+        for name in ('free_memory', 'free_window', 'free_reach', 'associate'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f'MapParams.{name} must be finite and >= 0, got {value!r}')
@@ -123,8 +125,10 @@ class MapParams:
 
 
 def cone_point(pose, mount, offset, robot_radius, distance):
-    """Return the point ``distance`` from the sensor at ``mount`` along the ray ``offset`` off
-    its axis (the sensor on the rim, as ``kinematics.range_to_point``; offset 0 is that)."""
+    """Return the point ``distance`` from the sensor at ``mount``, ``offset`` off its axis.
+
+    The sensor sits on the rim as in ``kinematics.range_to_point`` (offset 0 is that).
+    """
     if offset == 0.0:
         return range_to_point(pose, mount, robot_radius, distance)
     x, y, yaw = pose[0], pose[1], pose[2]
@@ -196,19 +200,31 @@ class ObstacleMap:
         return index >= 0 and t - self._free.ravel()[index] <= self.params.free_memory
 
     def _place(self, pose, mount, preferred, half, robot_radius, distance, t):
-        """Return the point of a return: on the ray nearest ``preferred`` not seen empty.
+        """Return the point of a return, on one of the candidate rays across the cone.
 
-        The rays are spread over the cone (every 7.5 degrees, edges included); the first in
-        order of angle from ``preferred`` whose cell the free-space memory does not hold as
-        empty is taken, and ``preferred`` itself when every one is (a moving obstacle).
+        The candidates are ``preferred`` and rays every 7.5 degrees over the cone (edges
+        included), in order of angle from ``preferred``; those whose cell the free-space memory
+        holds as empty are dropped. Of the rest, the one within ``associate`` of a stored
+        point (the nearest such) is taken: the same obstacle seen again, confirmed where it
+        was mapped instead of smeared along the arc as the robot turns. Else the first; and
+        ``preferred`` itself when every candidate was seen empty (a moving obstacle).
         """
         offsets = np.linspace(-half, half, max(2, int(round(2 * half / math.radians(7.5))) + 1))
         order = np.argsort(np.abs(offsets - preferred), kind='stable')
-        for offset in [preferred] + [float(offsets[k]) for k in order]:
-            point = cone_point(pose, mount, offset, robot_radius, distance)
-            if self._free is None or not self._seen_free(point, t):
-                return point
-        return cone_point(pose, mount, preferred, robot_radius, distance)
+        candidates = [cone_point(pose, mount, offset, robot_radius, distance)
+                      for offset in [preferred] + [float(offsets[k]) for k in order]]
+        if self._free is not None:
+            candidates = [c for c in candidates if not self._seen_free(c, t)]
+        if not candidates:
+            return cone_point(pose, mount, preferred, robot_radius, distance)
+        if len(self._array) and self.params.associate > 0.0:
+            xy = np.array(candidates)
+            gaps = np.min(np.hypot(xy[:, None, 0] - self._array[None, :, 0],
+                                   xy[:, None, 1] - self._array[None, :, 1]), axis=1)
+            best = int(np.argmin(gaps))
+            if gaps[best] <= self.params.associate:
+                return candidates[best]
+        return candidates[0]
 
     def update(self, pose, readings, t, robot_radius, fov, max_range):
         """Fold one tick of readings into the map; return True when the points changed.
@@ -235,7 +251,8 @@ class ObstacleMap:
             bearing = yaw + mount
             origin = (x + robot_radius * math.cos(bearing), y + robot_radius * math.sin(bearing))
             if self._free is not None:
-                self._mark_free(origin, bearing, half, reach - p.clear_margin, t)
+                self._mark_free(origin, bearing, half,
+                                min(reach - p.clear_margin, p.free_reach), t)
             if not self._cells:
                 continue
             offsets = self._array - origin
