@@ -7,8 +7,8 @@ fuzzy_controller:
     cmd_vel_stamped: false       # true: cmd_vel as TwistStamped (set pid_controller alike)
     input_timeout: 0.5          # an input older than this (simulated s) gives zero cmd_vel
     max_range: 3.0
-    possible_full: 0.35
-    possible_zero: 1.0
+    possible_full: 0.25
+    possible_zero: 0.6
     angle_zero_width: 0.7853981633974483
     distance_step: 0.01
     angle_step: 0.017453292519943295

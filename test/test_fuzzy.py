@@ -120,9 +120,10 @@ def test_membership_functions_partition_unity_and_hit_their_vertices(system):
     def degree(var, term, value):
         return float(np.interp(value, var.universe, var[term].mf))
 
-    assert degree(front, 'possible', 0.35) == pytest.approx(1.0)
-    assert degree(front, 'possible', 0.675) == pytest.approx(0.5)
-    assert degree(front, 'possible', 1.0) == pytest.approx(0.0)
+    full, zero = FuzzyParams().possible_full, FuzzyParams().possible_zero
+    assert degree(front, 'possible', full) == pytest.approx(1.0)
+    assert degree(front, 'possible', 0.5 * (full + zero)) == pytest.approx(0.5)
+    assert degree(front, 'possible', zero) == pytest.approx(0.0)
     angle = variables['angle_error']
     assert degree(angle, 'N', -math.pi / 4) == pytest.approx(1.0, abs=1e-9)
     assert degree(angle, 'Z', -math.pi / 8) == pytest.approx(0.5, abs=1e-9)

@@ -54,8 +54,8 @@ class FuzzyParams:
     """
 
     max_range: float = 3.0
-    possible_full: float = 0.35
-    possible_zero: float = 1.0
+    possible_full: float = 0.25
+    possible_zero: float = 0.6
     angle_zero_width: float = math.pi / 4
     distance_step: float = 0.01
     angle_step: float = math.pi / 180
