@@ -37,6 +37,7 @@ while leaving it).
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 import math
 
 import numpy as np
@@ -138,6 +139,12 @@ def cone_point(pose, mount, offset, robot_radius, distance):
             y + robot_radius * math.sin(bearing) + distance * math.sin(ray))
 
 
+@lru_cache(maxsize=8)
+def _candidate_offsets(half):
+    """Return the candidate rays' angles off a cone's axis: every 7.5 degrees, edges included."""
+    return np.linspace(-half, half, max(2, int(round(2 * half / math.radians(7.5))) + 1))
+
+
 class ObstacleMap:
     """A bounded set of obstacle points from range returns, cleared along the rays."""
 
@@ -194,11 +201,6 @@ class ObstacleMap:
         index = self._free_cells(xy)
         self._free.ravel()[index[index >= 0]] = t
 
-    def _seen_free(self, point, t):
-        """Return True if ``point``'s cell was seen empty within ``free_memory`` seconds."""
-        index = self._free_cells(np.array([point], dtype=float))[0]
-        return index >= 0 and t - self._free.ravel()[index] <= self.params.free_memory
-
     def _place(self, pose, mount, preferred, half, robot_radius, distance, t):
         """Return the point of a return, on one of the candidate rays across the cone.
 
@@ -209,22 +211,29 @@ class ObstacleMap:
         was mapped instead of smeared along the arc as the robot turns. Else the first; and
         ``preferred`` itself when every candidate was seen empty (a moving obstacle).
         """
-        offsets = np.linspace(-half, half, max(2, int(round(2 * half / math.radians(7.5))) + 1))
-        order = np.argsort(np.abs(offsets - preferred), kind='stable')
-        candidates = [cone_point(pose, mount, offset, robot_radius, distance)
-                      for offset in [preferred] + [float(offsets[k]) for k in order]]
+        offsets = _candidate_offsets(half)
+        rays = np.concatenate([[preferred], offsets[np.argsort(np.abs(offsets - preferred),
+                                                               kind='stable')]])
+        x, y, yaw = pose[0], pose[1], pose[2]
+        bearing = yaw + mount
+        xy = np.column_stack([x + robot_radius * math.cos(bearing)
+                              + distance * np.cos(bearing + rays),
+                              y + robot_radius * math.sin(bearing)
+                              + distance * np.sin(bearing + rays)])
         if self._free is not None:
-            candidates = [c for c in candidates if not self._seen_free(c, t)]
-        if not candidates:
+            index = self._free_cells(xy)
+            seen = np.where(index >= 0, t - self._free.ravel()[np.maximum(index, 0)]
+                            <= self.params.free_memory, False)
+            xy = xy[~seen]
+        if not len(xy):
             return cone_point(pose, mount, preferred, robot_radius, distance)
         if len(self._array) and self.params.associate > 0.0:
-            xy = np.array(candidates)
             gaps = np.min(np.hypot(xy[:, None, 0] - self._array[None, :, 0],
                                    xy[:, None, 1] - self._array[None, :, 1]), axis=1)
             best = int(np.argmin(gaps))
             if gaps[best] <= self.params.associate:
-                return candidates[best]
-        return candidates[0]
+                return (float(xy[best, 0]), float(xy[best, 1]))
+        return (float(xy[0, 0]), float(xy[0, 1]))
 
     def update(self, pose, readings, t, robot_radius, fov, max_range):
         """Fold one tick of readings into the map; return True when the points changed.
