@@ -146,51 +146,60 @@ class RayScene:
         self._segment_owner = segments[:, 0].astype(int)
         self._segments = segments[:, 1:]
 
-    def nearest(self, origin, directions, max_range, offsets, bounds, snapshot):
-        """Return the nearest hit over all rays (m from ``origin``, ``inf`` when none).
+    def nearest(self, origins, directions, max_ranges, offsets, bounds, snapshot):
+        """Return, per sensor, the nearest hit over its rays (m, ``inf`` when none).
 
-        ``offsets`` = ``(dx, dy)`` arrays of each obstacle's displacement now, ``bounds`` its
-        bounding circles now ``(x, y, r)`` and ``snapshot`` the obstacles as they stand now
-        (for the exact inside test).
+        ``origins`` (S, 2) are the sensors' positions, ``directions`` (S, R, 2) their unit
+        rays, ``max_ranges`` (S,) their ranges; ``offsets`` = ``(dx, dy)`` arrays of each
+        obstacle's displacement now, ``bounds`` its bounding circles now ``(x, y, r)`` and
+        ``snapshot`` the obstacles as they stand now (for the exact inside test). All sensors
+        are cast in one array operation per primitive kind.
         """
-        ox, oy = float(origin[0]), float(origin[1])
+        origins = np.asarray(origins, dtype=float).reshape(-1, 2)
+        d = np.asarray(directions, dtype=float).reshape(len(origins), -1, 2)
+        ox, oy = origins[:, :1], origins[:, 1:]
         bx, by, br = bounds
-        gap = np.hypot(ox - bx, oy - by) - br
-        for owner in np.flatnonzero(gap <= 0.0).tolist():
-            if geometry.signed_distance((ox, oy), snapshot[owner]) <= 0.0:
-                return 0.0
-        near = gap <= max_range
+        gap = np.hypot(ox - bx, oy - by) - br                      # (S, obstacles)
+        nearest = np.full(len(origins), math.inf)
+        inside = np.zeros(len(origins), dtype=bool)
+        for k, owner in zip(*np.nonzero(gap <= 0.0)):
+            if not inside[k] and geometry.signed_distance(
+                    (float(origins[k, 0]), float(origins[k, 1])), snapshot[owner]) <= 0.0:
+                inside[k] = True
+        near = gap <= np.asarray(max_ranges, dtype=float).reshape(-1, 1)
         dx, dy = offsets
-        d = np.atleast_2d(np.asarray(directions, dtype=float))
-        nearest = math.inf
-        keep = near[self._circle_owner]
-        if np.any(keep):
-            owner = self._circle_owner[keep]
-            cx, cy, r = self._circles[keep].T
-            mx, my = ox - (cx + dx[owner]), oy - (cy + dy[owner])
+        dxr, dyr = d[:, :, :1], d[:, :, 1:]                         # (S, R, 1)
+        keep = near[:, self._circle_owner]
+        used = np.any(keep, axis=0)
+        if np.any(used):
+            owner = self._circle_owner[used]
+            cx, cy, r = self._circles[used].T
+            mx, my = ox - (cx + dx[owner]), oy - (cy + dy[owner])   # (S, P)
             c = mx * mx + my * my - r * r
-            b = d[:, :1] * mx + d[:, 1:] * my
-            discriminant = b * b - c
+            b = dxr * mx[:, None, :] + dyr * my[:, None, :]         # (S, R, P)
+            discriminant = b * b - c[:, None, :]
             with np.errstate(invalid='ignore'):
                 t_near = -b - np.sqrt(discriminant)
             hit = (discriminant >= 0.0) & (t_near >= 0.0)
-            t = np.where(c <= 0.0, 0.0, np.where(hit, t_near, np.inf))
-            nearest = min(nearest, float(np.min(t)))
-        keep = near[self._segment_owner]
-        if np.any(keep):
-            owner = self._segment_owner[keep]
-            ax, ay, ex, ey = self._segments[keep].T
+            t = np.where(c[:, None, :] <= 0.0, 0.0, np.where(hit, t_near, np.inf))
+            t = np.where(keep[:, None, used], t, np.inf)
+            nearest = np.minimum(nearest, np.min(t, axis=(1, 2)))
+        keep = near[:, self._segment_owner]
+        used = np.any(keep, axis=0)
+        if np.any(used):
+            owner = self._segment_owner[used]
+            ax, ay, ex, ey = self._segments[used].T
             ax, ay = ax + dx[owner], ay + dy[owner]
             ex, ey = ex + dx[owner] - ax, ey + dy[owner] - ay
-            wx, wy = ax - ox, ay - oy
-            denominator = d[:, :1] * ey - d[:, 1:] * ex
+            wx, wy = (ax - ox)[:, None, :], (ay - oy)[:, None, :]    # (S, 1, P)
+            denominator = dxr * ey - dyr * ex
             parallel = np.abs(denominator) < 1e-15
             safe = np.where(parallel, 1.0, denominator)
             t = (wx * ey - wy * ex) / safe
-            s = (wx * d[:, 1:] - wy * d[:, :1]) / safe
-            valid = ~parallel & (t >= 0.0) & (s >= 0.0) & (s <= 1.0)
-            nearest = min(nearest, float(np.min(np.where(valid, t, np.inf))))
-        return nearest
+            s = (wx * dyr - wy * dxr) / safe
+            valid = ~parallel & (t >= 0.0) & (s >= 0.0) & (s <= 1.0) & keep[:, None, used]
+            nearest = np.minimum(nearest, np.min(np.where(valid, t, np.inf), axis=(1, 2)))
+        return [0.0 if inside[k] else float(nearest[k]) for k in range(len(origins))]
 
 
 def to_rep117(distance, sensor):

@@ -224,13 +224,21 @@ class Simulation:
             seed = self.params.noise_seed
             bounds = self.bounding_circles_now()
             offsets = (self._offset_x, self._offset_y)
-            self._ranges = {}
-            for index, sensor in enumerate(self.sensors):
+            origins = [sensor_origin(sensor, pose, self.params.radius) for sensor in self.sensors]
+            directions = []
+            for sensor in self.sensors:
                 angles = ray_angles(sensor, pose[2])
-                directions = np.column_stack([np.cos(angles), np.sin(angles)])
-                distance = self._scene.nearest(
-                    sensor_origin(sensor, pose, self.params.radius), directions,
-                    sensor.max_range, offsets, bounds, obstacles)
+                directions.append(np.column_stack([np.cos(angles), np.sin(angles)]))
+            if len({len(d) for d in directions}) == 1:
+                distances = self._scene.nearest(origins, directions,
+                                                [sensor.max_range for sensor in self.sensors],
+                                                offsets, bounds, obstacles)
+            else:                       # sensors with different ray counts: one by one
+                distances = [self._scene.nearest([o], [d], [sensor.max_range], offsets,
+                                                 bounds, obstacles)[0]
+                             for o, d, sensor in zip(origins, directions, self.sensors)]
+            self._ranges = {}
+            for index, (sensor, distance) in enumerate(zip(self.sensors, distances)):
                 distance = noisy(distance, sensor, (seed, self.physics_steps, index))
                 self._ranges[sensor.name] = to_rep117(distance, sensor)
         return dict(self._ranges)
