@@ -187,18 +187,24 @@ class ObstacleMap:
         inside = np.all((ij >= 0) & (ij < n), axis=1)
         return np.where(inside, ij[:, 1] * n + ij[:, 0], -1)
 
-    def _mark_free(self, origin, bearing, half, reach, t):
-        """Note the time ``t`` in every window cell of the cone closer than ``reach``."""
+    def _mark_free(self, cones, half, t):
+        """Note the time ``t`` in every window cell of the cones closer than their reach.
+
+        ``cones`` lists ``(origin, bearing, reach)``; all are sampled in one array operation.
+        """
         cell = self.params.cell
-        if reach <= cell:
+        xs, ys = [], []
+        for origin, bearing, reach in cones:
+            if reach <= cell:
+                continue
+            count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
+            angles = bearing + np.linspace(-half, half, count)
+            radii = np.arange(0.5 * cell, reach, 0.5 * cell)
+            xs.append((origin[0] + np.outer(radii, np.cos(angles))).ravel())
+            ys.append((origin[1] + np.outer(radii, np.sin(angles))).ravel())
+        if not xs:
             return
-        count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
-        angles = bearing + np.linspace(-half, half, count)
-        radii = np.arange(0.5 * cell, reach, 0.5 * cell)
-        xy = np.column_stack([
-            (origin[0] + np.outer(radii, np.cos(angles))).ravel(),
-            (origin[1] + np.outer(radii, np.sin(angles))).ravel()])
-        index = self._free_cells(xy)
+        index = self._free_cells(np.column_stack([np.concatenate(xs), np.concatenate(ys)]))
         self._free.ravel()[index[index >= 0]] = t
 
     def _place(self, pose, mount, preferred, half, robot_radius, distance, t):
@@ -250,6 +256,7 @@ class ObstacleMap:
             n = int(math.ceil(p.free_window / p.cell))
             self._free = np.full((n, n), -math.inf)
             self._free_origin = np.array([x, y]) - 0.5 * n * p.cell
+        free_cones = []
         for mount, reading in readings:
             reading = float(reading)
             if math.isnan(reading) or reading == -math.inf:
@@ -259,9 +266,7 @@ class ObstacleMap:
                 continue
             bearing = yaw + mount
             origin = (x + robot_radius * math.cos(bearing), y + robot_radius * math.sin(bearing))
-            if self._free is not None:
-                self._mark_free(origin, bearing, half,
-                                min(reach - p.clear_margin, p.free_reach), t)
+            free_cones.append((origin, bearing, min(reach - p.clear_margin, p.free_reach)))
             if not self._cells:
                 continue
             offsets = self._array - origin
@@ -274,6 +279,8 @@ class ObstacleMap:
                     self._cells.pop(self._key(point), None)
                 self._changed()
                 changed = True
+        if self._free is not None and free_cones:
+            self._mark_free(free_cones, half, t)
         offsets = (return_offsets(readings, fov, p.edge_tolerance) if p.placement == 'edges'
                    else [0.0] * len(readings))
         for (mount, reading), offset in zip(readings, offsets):
