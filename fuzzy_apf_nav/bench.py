@@ -123,14 +123,26 @@ def reference_task(spec):
     return {'length': math.inf if path is None else path_length(path), 'path': path}
 
 
+@lru_cache(maxsize=1)
+def wheel_gains():
+    """Return the PID gains the graph's pid_controller runs with (config/pid_gains.yaml)."""
+    from fuzzy_apf_nav.resources import config_file
+    from fuzzy_apf_nav.tune_pid import load_gains
+    return load_gains(config_file('pid_gains'))
+
+
 def inprocess_run(world, controller):
-    """Run ``world`` with ``controller`` in-process; return (metrics, poses [(t, x, y), ...])."""
+    """Run ``world`` with ``controller`` in-process; return (metrics, poses [(t, x, y), ...]).
+
+    Every controller drives through the PID gains the graph loads (``wheel_gains``), so the
+    in-process and ``ros`` backends measure the same robot.
+    """
     if controller == 'dwa':
         from fuzzy_apf_nav.core.dwa import run_dwa_world
-        record = run_dwa_world(world)
+        record = run_dwa_world(world, wheel_gains=wheel_gains())
     else:
         from fuzzy_apf_nav.core.closed_loop import run_world
-        record = run_world(world, controller=controller)
+        record = run_world(world, controller=controller, wheel_gains=wheel_gains())
     return record.metrics, [(p[0], p[1], p[2]) for p in record.poses]
 
 

@@ -41,6 +41,39 @@ def tick_time(sim):
     return int(round(sim.time * 1e9)) * 1e-9
 
 
+def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
+             wheel_gains=None):
+    """Run ``world`` to its outcome with ``command`` as the ``cmd_vel`` source; a LoopRecord.
+
+    Tick k: the simulator's odometry and ranges at ``t_k`` -> ``command(pose, ranges, t)``
+    -> ``(cmd_vel, mode)`` -> the PID loops (``WheelControlStep`` with ``wheel_gains``, or the
+    ``core.pid`` defaults) -> wheel voltages -> the simulator advances to ``t_{k+1}``.
+    ``pose`` is ``(x, y, yaw)`` with the yaw as the odometry quaternion gives it back.
+    """
+    robot = robot or RobotParams()
+    geometry = RobotGeometry.of_robot(robot)
+    sim = Simulation(world, robot=robot, control_period=control_period)
+    gains = tuple(wheel_gains) if wheel_gains is not None else (
+        DEFAULT_VELOCITY_GAINS + DEFAULT_ANGLE_GAINS)
+    wheels = WheelControlStep(control_period, gains[:3], gains[3:], geometry=geometry,
+                              max_voltage=robot.max_voltage, motor_gain=robot.motor_gain)
+    record = LoopRecord(metrics={})
+    ticks = 0
+    while sim.outcome == 'running' and (max_ticks is None or ticks < max_ticks):
+        x, y, yaw, _, _ = sim.odometry()
+        pose = (x, y, wire_yaw(yaw))
+        cmd, mode = command(pose, sim.ranges(), tick_time(sim))
+        voltages = wheels(cmd, sim.wheel_speeds())
+        record.poses.append((sim.time, x, y, yaw))
+        record.commands.append(cmd)
+        record.modes.append(mode)
+        sim.step(*voltages)
+        ticks += 1
+    record.poses.append((sim.time,) + tuple(sim.pose()))
+    record.metrics = sim.metrics()
+    return record
+
+
 def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
               robot=None, max_ticks=None, controller='fuzzy_apf', planner_config=None,
               wheel_gains=None):
@@ -59,30 +92,13 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     apf_params = replace(apf_params or APFParams(), variant=variant)
     config = planner_config or PlannerConfig()
     config = replace(config, escape=replace(config.escape, enabled=escape))
-    robot = robot or RobotParams()
-    geometry = RobotGeometry.of_robot(robot)
-    sim = Simulation(world, robot=robot, control_period=control_period)
+    geometry = RobotGeometry.of_robot(robot or RobotParams())
     planner = PlannerStep(apf_params, geometry, config, world=world)
     avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode)
-    gains = tuple(wheel_gains) if wheel_gains is not None else (
-        DEFAULT_VELOCITY_GAINS + DEFAULT_ANGLE_GAINS)
-    wheels = WheelControlStep(control_period, gains[:3], gains[3:], geometry=geometry,
-                              max_voltage=robot.max_voltage, motor_gain=robot.motor_gain)
     goal = (world.goal.x, world.goal.y, world.goal.tolerance)
-    record = LoopRecord(metrics={})
-    ticks = 0
-    while sim.outcome == 'running' and (max_ticks is None or ticks < max_ticks):
-        x, y, yaw, _, _ = sim.odometry()
-        pose = (x, y, wire_yaw(yaw))
-        ranges = sim.ranges()
-        desired = planner(pose, ranges, goal, tick_time(sim))
-        cmd = avoidance(desired, pose[2], ranges)
-        voltages = wheels(cmd, sim.wheel_speeds())
-        record.poses.append((sim.time, x, y, yaw))
-        record.commands.append(cmd)
-        record.modes.append(planner.escape.state)
-        sim.step(*voltages)
-        ticks += 1
-    record.poses.append((sim.time,) + tuple(sim.pose()))
-    record.metrics = sim.metrics()
-    return record
+
+    def command(pose, ranges, t):
+        desired = planner(pose, ranges, goal, t)
+        return avoidance(desired, pose[2], ranges), planner.escape.state
+
+    return run_loop(world, command, robot, control_period, max_ticks, wheel_gains)

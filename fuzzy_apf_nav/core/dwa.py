@@ -37,8 +37,8 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from fuzzy_apf_nav.core.closed_loop import LoopRecord, tick_time, wire_yaw
-from fuzzy_apf_nav.core.navigation import RobotGeometry, SENSOR_NAMES, WheelControlStep
+from fuzzy_apf_nav.core.closed_loop import run_loop
+from fuzzy_apf_nav.core.navigation import RobotGeometry, SENSOR_NAMES
 from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
 
 
@@ -209,33 +209,21 @@ def _reading(value):
     return 0.0 if math.isnan(value) or value < 0.0 else value
 
 
-def run_dwa_world(world, params=None, control_period=0.05, robot=None, max_ticks=None):
+def run_dwa_world(world, params=None, control_period=0.05, robot=None, max_ticks=None,
+                  wheel_gains=None):
     """Run ``world`` to its outcome in-process with :class:`DWA`; return a ``LoopRecord``.
 
-    The loop of ``closed_loop.run_world`` with the DWA as the ``cmd_vel`` source: ranges and
-    odometry of tick k -> DWA -> ``WheelControlStep`` (the PID loops) -> the simulator.
+    ``closed_loop.run_loop`` with the DWA as the ``cmd_vel`` source: ranges and odometry of
+    tick k -> DWA -> the PID loops (``wheel_gains``) -> the simulator.
     """
     from sim_world.robot import RobotParams
-    from sim_world.simulation import Simulation
     robot = robot or RobotParams()
-    geometry = RobotGeometry.of_robot(robot)
-    sim = Simulation(world, robot=robot, control_period=control_period)
-    dwa = DWA(params, geometry, control_period)
-    wheels = WheelControlStep(control_period, geometry=geometry,
-                              max_voltage=robot.max_voltage, motor_gain=robot.motor_gain)
+    dwa = DWA(params, RobotGeometry.of_robot(robot), control_period)
     goal = (world.goal.x, world.goal.y, world.goal.tolerance)
-    record = LoopRecord(metrics={})
-    ticks = 0
-    while sim.outcome == 'running' and (max_ticks is None or ticks < max_ticks):
-        x, y, yaw, _, _ = sim.odometry()
-        pose = (x, y, wire_yaw(yaw))
-        cmd = dwa(pose, sim.ranges(), goal, tick_time(sim))
-        record.poses.append((sim.time, x, y, yaw))
-        record.commands.append(cmd)
-        record.modes.append('turn' if dwa.best is None else
-                            'recover' if tick_time(sim) < dwa.recover_until else 'dwa')
-        sim.step(*wheels(cmd, sim.wheel_speeds()))
-        ticks += 1
-    record.poses.append((sim.time,) + tuple(sim.pose()))
-    record.metrics = sim.metrics()
-    return record
+
+    def command(pose, ranges, t):
+        cmd = dwa(pose, ranges, goal, t)
+        mode = 'turn' if dwa.best is None else 'recover' if t < dwa.recover_until else 'dwa'
+        return cmd, mode
+
+    return run_loop(world, command, robot, control_period, max_ticks, wheel_gains)
