@@ -8,8 +8,9 @@ Two launchers run at once on two worlds, each on its own domain:
   ``cmd_vel``), thaws it, then kills the planner with SIGKILL: the launcher must end the run with
   outcome ``failed``, ``failed_node`` planner and exit code -9, exit 1, leave no process behind
   and a bag that both readers read;
-- run B (``corridor``, lockstep) gets SIGTERM: outcome ``interrupted``, exit 143, no process
-  left, bag readable;
+- run B (``corridor``, real time at a quarter speed, so that it is still running when run A's
+  faults are done: in lockstep the corridor is reached in under 20 s of wall time) gets
+  SIGTERM: outcome ``interrupted``, exit 143, no process left, bag readable;
 - a third launcher on run A's folder is refused (exit 2), and each bag holds only its own world.
 """
 
@@ -134,7 +135,7 @@ def faults(tmp_path_factory):
     a = launcher('paper_static', seen['run_a'], env, '--realtime', '1.0',
                  '--domain-id', str(domain))
     own_domain = {k: v for k, v in env.items() if k != 'ROS_DOMAIN_ID'}
-    b = launcher('corridor', seen['run_b'], own_domain)
+    b = launcher('corridor', seen['run_b'], own_domain, '--realtime', '0.25')
     try:
         assert wait_for_file(seen['run_a'] / 'pids.json', a), 'run A did not start'
         second = subprocess.run(

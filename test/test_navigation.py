@@ -126,3 +126,14 @@ def test_escape_detours_round_a_sensed_wall_and_returns_when_the_line_is_free():
     off = Escape(EscapeParams(detour=False))
     assert off.target((0.0, 0.0), (5.0, 0.0), wall, 0.0) == (5.0, 0.0)
     assert off.state == 'apf'                            # without detour: only a stall enters
+
+
+def test_escape_plans_toward_a_far_goal_on_a_bounded_grid():
+    """A goal 10,000 km away: the detour plans toward a point 50 m along the line (no huge
+    grid; the planner fuzz test once found a goal that far asking for tens of GB)."""
+    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
+    escape = Escape(EscapeParams())
+    target = escape.target((0.0, 0.0), (1e7, 0.0), wall, 0.0)
+    assert escape.state == 'escape' and abs(target[1]) > 0.3
+    assert max(abs(v[0]) for v in escape.path) <= 50.0 + 1.0

@@ -21,6 +21,8 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
   vertex at least ``lookahead`` metres away along the path (the last vertex if the path is
   shorter). No path (the map encloses the goal): the previous path stays, or without one the
   carrot is the goal itself.
+- A goal farther than ``plan_reach`` (50 m) is planned toward through the point that far
+  along the straight line, so the grid stays bounded.
 - **Exit** (``escape`` -> ``apf``): the straight line to the goal is free in the inflated map
   *and*, after a stall entry, ``rho`` is at least ``exit_gain`` metres below the entry
   ``rho``. The progress record
@@ -54,11 +56,13 @@ class EscapeParams:
     cell: float = 0.1
     window: float = 4.0
     max_escape_time: float = 60.0
+    plan_reach: float = 50.0
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
         for name in ('stall_time', 'progress', 'near_goal', 'exit_gain', 'lookahead',
-                     'replan_period', 'inflation', 'cell', 'window', 'max_escape_time'):
+                     'replan_period', 'inflation', 'cell', 'window', 'max_escape_time',
+                     'plan_reach'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'EscapeParams.{name} must be finite and > 0, got {value!r}')
@@ -115,6 +119,19 @@ class Escape:
         self._planned_at = None
         self._checked_at = None
 
+    def _aim(self, position, goal_xy, rho):
+        """Return the point the map path is searched to.
+
+        The goal, or, when it is farther than ``plan_reach``, the point that far toward it, so
+        that the grid stays bounded however far the goal is.
+        """
+        reach = self.params.plan_reach
+        if rho <= reach:
+            return goal_xy
+        scale = reach / rho
+        return (position[0] + scale * (goal_xy[0] - position[0]),
+                position[1] + scale * (goal_xy[1] - position[1]))
+
     def _path_still_free(self, grid, position):
         """Return True if the rest of the current path is still free in ``grid``.
 
@@ -146,8 +163,9 @@ class Escape:
                     self._checked_at is None
                     or t - self._checked_at >= p.replan_period - 1e-9):
                 self._checked_at = t
-                grid = map_grid(points, position, goal_xy, p.inflation, p.cell, p.window)
-                if not grid.segment_free(position, goal_xy):
+                aim = self._aim(position, goal_xy, rho)
+                grid = map_grid(points, position, aim, p.inflation, p.cell, p.window)
+                if not grid.segment_free(position, aim):
                     reason = 'detour'
             if reason is None:
                 return goal_xy
@@ -156,14 +174,15 @@ class Escape:
             self._planned_at = None
         grid = None
         if self._planned_at is None or t - self._planned_at >= p.replan_period - 1e-9:
-            grid = map_grid(points, position, goal_xy, p.inflation, p.cell, p.window)
+            aim = self._aim(position, goal_xy, rho)
+            grid = map_grid(points, position, aim, p.inflation, p.cell, p.window)
             if not self._path_still_free(grid, position):
-                path = smooth(grid, astar(grid, position, goal_xy))
+                path = smooth(grid, astar(grid, position, aim))
                 if path is not None or self.path is None:
                     self.path = path
             self._planned_at = t
             gained = self.entry_reason == 'detour' or rho <= self.entry_rho - p.exit_gain
-            if gained and grid.segment_free(position, goal_xy):
+            if gained and grid.segment_free(position, aim):
                 self.reset()
                 self._restart_record(rho, t)
                 return goal_xy

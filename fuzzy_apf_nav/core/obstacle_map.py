@@ -183,8 +183,10 @@ class ObstacleMap:
     def _free_cells(self, xy):
         """Return the flat indices into the free-space window of points ``xy`` (-1 outside)."""
         n = self._free.shape[0]
-        ij = np.floor((xy - self._free_origin) / self.params.cell).astype(np.int64)
-        inside = np.all((ij >= 0) & (ij < n), axis=1)
+        with np.errstate(over='ignore', invalid='ignore'):   # far off (or NaN): outside
+            cells = np.floor((xy - self._free_origin) / self.params.cell)
+        inside = np.all((cells >= 0) & (cells < n), axis=1)
+        ij = np.where(inside[:, None], cells, 0).astype(np.int64)
         return np.where(inside, ij[:, 1] * n + ij[:, 0], -1)
 
     def _mark_free(self, cones, half, t):
