@@ -41,12 +41,14 @@ def test_no_path_is_infinite():
 
 
 def test_paper_static_path_against_the_shortest(capsys):
+    """fuzzy_apf with the graph's PID gains: at most 1.10 x the shortest path (issue 4)."""
+    from fuzzy_apf_nav.bench import wheel_gains
     world = load_world('paper_static')
     shortest = shortest_path_length(world)
-    run = run_world(world, controller='fuzzy_apf').metrics
+    run = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
     print(f"paper_static: fuzzy_apf {run['path_length_m']:.3f} m, shortest {shortest:.3f} m, "
           f"ratio {run['path_length_m'] / shortest:.3f}")
     assert run['outcome'] == 'reached'
-    assert run['path_length_m'] <= 1.20 * shortest      # target 1.10: see docs/navigation.md
+    assert run['path_length_m'] <= 1.10 * shortest      # 1.065 measured, docs/navigation.md
     main(['paper_static'])
     assert 'shortest collision-free path' in capsys.readouterr().out
