@@ -59,9 +59,10 @@ def test_run_reaches_goal_without_collision(paper_static_run):
 def test_bag_holds_every_topic_with_matching_counts(paper_static_run):
     """Every tick topic holds one message per tick; every node answered every tick.
 
-    A tick the simulator had to publish again (no wheel command within its step timeout, on
-    a loaded machine) is counted in the summary and is in the bag twice, and so are the
-    nodes' answers to it: the counts allow exactly those.
+    A tick the simulator had to publish again (no wheel command within its step timeout: at
+    start-up, before every node has joined, or on a loaded machine) is counted in the summary
+    and may be in the bag twice (or once, when the first copy went out before the recorder
+    subscribed), and so may the nodes' answers to it: the counts allow exactly those.
     """
     _, run_dir = paper_static_run
     summary = json.loads((run_dir / 'summary.json').read_text())
@@ -70,7 +71,7 @@ def test_bag_holds_every_topic_with_matching_counts(paper_static_run):
     assert 0 <= again < ticks // 10
     bag = read_bag_rosbags(run_dir / 'bag')
     for topic in TICK_TOPICS:
-        assert len(bag[topic]) == ticks + again, topic
+        assert ticks <= len(bag[topic]) <= ticks + again, topic
     # the final tick (the goal reached) is answered too, unless the graph stopped first
     for topic in ANSWER_TOPICS:
         assert ticks - 1 <= len(bag[topic]) <= ticks + again, topic
@@ -80,4 +81,4 @@ def test_bag_holds_every_topic_with_matching_counts(paper_static_run):
     assert stamps == sorted(stamps) and len(set(stamps)) == ticks
     # the bag's time is simulated time: the last odometry sits at the run's end
     assert stamps[-1] * 1e-9 == pytest.approx(summary['sim_time_s'], abs=1e-6)
-    assert summary['message_counts']['/odom'] == ticks + again
+    assert ticks <= summary['message_counts']['/odom'] <= ticks + again
