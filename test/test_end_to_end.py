@@ -60,25 +60,27 @@ def test_bag_holds_every_topic_with_matching_counts(paper_static_run):
     """Every tick topic holds one message per tick; every node answered every tick.
 
     A tick the simulator had to publish again (no wheel command within its step timeout: at
-    start-up, before every node has joined, or on a loaded machine) is counted in the summary
-    and may be in the bag twice (or once, when the first copy went out before the recorder
-    subscribed), and so may the nodes' answers to it: the counts allow exactly those.
+    start-up, before every node has joined, or on a loaded machine) is counted in the
+    summary's ``ticks`` (publications) and ``ticks_republished``; the bag holds it once or
+    twice (once when the first copy went out before the recorder subscribed), and so the
+    nodes' answers to it: the counts allow exactly those.
     """
     _, run_dir = paper_static_run
     summary = json.loads((run_dir / 'summary.json').read_text())
-    ticks = summary['ticks']
+    ticks = summary['ticks']                     # publications, the repeated ones included
     again = summary['ticks_republished']
     assert 0 <= again < ticks // 10
+    distinct = ticks - again
     bag = read_bag_rosbags(run_dir / 'bag')
     for topic in TICK_TOPICS:
-        assert ticks <= len(bag[topic]) <= ticks + again, topic
+        assert distinct <= len(bag[topic]) <= ticks, topic
     # the final tick (the goal reached) is answered too, unless the graph stopped first
     for topic in ANSWER_TOPICS:
-        assert ticks - 1 <= len(bag[topic]) <= ticks + again, topic
+        assert distinct - 1 <= len(bag[topic]) <= ticks, topic
     assert len(bag['/goal_pose']) == 1
-    assert len(bag['/sim/status']) >= ticks
+    assert len(bag['/sim/status']) >= distinct
     stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in bag['/odom']]
-    assert stamps == sorted(stamps) and len(set(stamps)) == ticks
+    assert stamps == sorted(stamps) and len(set(stamps)) == distinct
     # the bag's time is simulated time: the last odometry sits at the run's end
     assert stamps[-1] * 1e-9 == pytest.approx(summary['sim_time_s'], abs=1e-6)
-    assert ticks <= summary['message_counts']['/odom'] <= ticks + again
+    assert distinct <= summary['message_counts']['/odom'] <= ticks
