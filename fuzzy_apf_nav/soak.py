@@ -100,7 +100,9 @@ def bag_problem(run_dir):
     if summary['outcome'] != 'reached':
         return f"outcome {summary['outcome']}: {summary.get('failure')}"
     odom = len(by_rosbags.get('/odom', []))
-    if odom != len(by_mcap.get('/odom', [])) or odom != summary['ticks']:
+    # ``ticks`` counts publications; a tick published again may be in the bag once or twice
+    distinct = summary['ticks'] - (summary.get('ticks_republished') or 0)
+    if odom != len(by_mcap.get('/odom', [])) or not distinct <= odom <= summary['ticks']:
         return f"/odom {odom} (rosbags), {len(by_mcap.get('/odom', []))} (mcap), " \
                f"ticks {summary['ticks']}"
     return ''
