@@ -41,6 +41,8 @@ NODES = {
 PARAMS_OVERLAYS = {'pid_controller': 'pid_gains'}
 #: Wall seconds for every node to start and discover the others (slow on a loaded machine).
 GRAPH_UP_TIMEOUT = 120.0
+#: Wall seconds between the graph looking ready and the first tick (see ``Launcher.drive``).
+STARTUP_SETTLE = 3.0
 #: --controller -> (planner variant, fuzzy_controller mode)
 CONTROLLERS = {
     'apf': ('apf', 'follow'),                   # classic APF, eq. 1-8, heading follower
@@ -318,7 +320,10 @@ class RunSession:
             goal.pose.position.y = float(self.world.goal.y)
             goal.pose.orientation.w = 1.0
             goal_pub.publish(goal)
-            wait(lambda: False, 1.0)
+            # The counts above are this node's view of the graph; give every other node time
+            # to match the same endpoints, or tick 0 can be lost to a subscription not yet
+            # matched and be published again (which has made a run differ from in-process).
+            wait(lambda: False, STARTUP_SETTLE)
             resume.call_async(Trigger.Request())
             finished = wait(lambda: self.status.get('outcome', 'running') != 'running',
                             self.args.wall_timeout)
