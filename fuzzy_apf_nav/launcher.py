@@ -41,7 +41,7 @@ NODES = {
 PARAMS_OVERLAYS = {'pid_controller': 'pid_gains'}
 #: Wall seconds for every node to start and discover the others (slow on a loaded machine).
 GRAPH_UP_TIMEOUT = 120.0
-#: Wall seconds between the graph looking ready and the first tick (see ``Launcher.drive``).
+#: Wall seconds between the graph looking ready and the first tick (``RunSession.drive``).
 STARTUP_SETTLE = 3.0
 #: --controller -> (planner variant, fuzzy_controller mode)
 CONTROLLERS = {
