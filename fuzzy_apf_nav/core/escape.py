@@ -140,9 +140,13 @@ class Escape:
         """
         if not self.path:
             return False
-        gaps = [math.hypot(v[0] - position[0], v[1] - position[1]) for v in self.path]
-        rest = [tuple(position)] + [tuple(v) for v in self.path[int(np.argmin(gaps)) + 1:]]
+        rest = self._rest_of_path(position)
         return all(grid.segment_free(a, b) for a, b in zip(rest, rest[1:]))
+
+    def _rest_of_path(self, position):
+        """Return the robot's position followed by the path's vertices after the nearest one."""
+        gaps = [math.hypot(v[0] - position[0], v[1] - position[1]) for v in self.path]
+        return [tuple(position)] + [tuple(v) for v in self.path[int(np.argmin(gaps)) + 1:]]
 
     def _restart_record(self, rho, t):
         self.best, self.best_time = rho, t
@@ -172,7 +176,6 @@ class Escape:
             self.state = 'escape'
             self.entry_rho, self.entry_time, self.entry_reason = rho, t, reason
             self._planned_at = None
-        grid = None
         if self._planned_at is None or t - self._planned_at >= p.replan_period - 1e-9:
             aim = self._aim(position, goal_xy, rho)
             grid = map_grid(points, position, aim, p.inflation, p.cell, p.window)
@@ -193,8 +196,6 @@ class Escape:
         if self.path is None:
             self.carrot = tuple(goal_xy)
         else:
-            gaps = [math.hypot(v[0] - position[0], v[1] - position[1]) for v in self.path]
-            nearest = int(np.argmin(gaps))
-            path = [tuple(position)] + [tuple(v) for v in self.path[nearest + 1:]]
+            path = self._rest_of_path(position)
             self.carrot = carrot_on(path, p.lookahead) if len(path) > 1 else tuple(goal_xy)
         return self.carrot

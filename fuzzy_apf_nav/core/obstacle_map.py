@@ -125,18 +125,16 @@ class MapParams:
             raise ValueError(f'MapParams.max_points must be >= 1, got {self.max_points!r}')
 
 
-def cone_point(pose, mount, offset, robot_radius, distance):
-    """Return the point ``distance`` from the sensor at ``mount``, ``offset`` off its axis.
+def cone_points(pose, mount, offsets, robot_radius, distance):
+    """Return the (K, 2) points ``distance`` from the sensor at ``mount``, ``offsets`` off axis.
 
-    The sensor sits on the rim as in ``kinematics.range_to_point`` (offset 0 is that).
+    The sensor sits on the rim as in ``kinematics.range_to_point``.
     """
-    if offset == 0.0:
-        return range_to_point(pose, mount, robot_radius, distance)
     x, y, yaw = pose[0], pose[1], pose[2]
     bearing = yaw + mount
-    ray = bearing + offset
-    return (x + robot_radius * math.cos(bearing) + distance * math.cos(ray),
-            y + robot_radius * math.sin(bearing) + distance * math.sin(ray))
+    rays = bearing + np.asarray(offsets, dtype=float)
+    return np.column_stack([x + robot_radius * math.cos(bearing) + distance * np.cos(rays),
+                            y + robot_radius * math.sin(bearing) + distance * np.sin(rays)])
 
 
 @lru_cache(maxsize=8)
@@ -222,19 +220,16 @@ class ObstacleMap:
         offsets = _candidate_offsets(half)
         rays = np.concatenate([[preferred], offsets[np.argsort(np.abs(offsets - preferred),
                                                                kind='stable')]])
-        x, y, yaw = pose[0], pose[1], pose[2]
-        bearing = yaw + mount
-        xy = np.column_stack([x + robot_radius * math.cos(bearing)
-                              + distance * np.cos(bearing + rays),
-                              y + robot_radius * math.sin(bearing)
-                              + distance * np.sin(bearing + rays)])
+        xy = cone_points(pose, mount, rays, robot_radius, distance)
         if self._free is not None:
             index = self._free_cells(xy)
             seen = np.where(index >= 0, t - self._free.ravel()[np.maximum(index, 0)]
                             <= self.params.free_memory, False)
             xy = xy[~seen]
-        if not len(xy):
-            return cone_point(pose, mount, preferred, robot_radius, distance)
+        if not len(xy):         # every ray seen empty (a moving obstacle): the preferred one
+            if preferred == 0.0:
+                return range_to_point(pose, mount, robot_radius, distance)
+            return tuple(cone_points(pose, mount, [preferred], robot_radius, distance)[0].tolist())
         if len(self._array) and self.params.associate > 0.0:
             gaps = np.min(np.hypot(xy[:, None, 0] - self._array[None, :, 0],
                                    xy[:, None, 1] - self._array[None, :, 1]), axis=1)
