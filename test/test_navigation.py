@@ -137,3 +137,34 @@ def test_escape_plans_toward_a_far_goal_on_a_bounded_grid():
     target = escape.target((0.0, 0.0), (1e7, 0.0), wall, 0.0)
     assert escape.state == 'escape' and abs(target[1]) > 0.3
     assert max(abs(v[0]) for v in escape.path) <= 50.0 + 1.0
+
+
+def test_escape_keeps_its_path_past_a_far_block_and_repairs_a_near_one():
+    """The path is searched again only when its next ``commit_reach`` metres are blocked; a
+    block beyond that (a far return, placed by a guess across its cone) leaves it as it is."""
+    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
+    escape = Escape(EscapeParams())
+    escape.target((0.0, 0.0), (6.0, 0.0), wall, 0.0)
+    path = escape.path
+    vertices = np.array(path)
+    beyond = vertices[np.hypot(*vertices.T) > 3.0][0]     # a vertex far along the path
+    far = np.vstack([wall, beyond[None, :]])
+    escape.target((0.0, 0.0), (6.0, 0.0), far, 0.5)
+    assert escape.path is path                            # kept: the block is far along
+    first = np.array(path[1]) * 0.5                       # half way to the first vertex
+    near = np.vstack([wall, first[None, :]])
+    escape.target((0.0, 0.0), (6.0, 0.0), near, 1.0)
+    assert escape.path is not path                        # searched again round the block
+    grid_free = [math.hypot(v[0] - first[0], v[1] - first[1]) for v in escape.path]
+    assert min(grid_free) > EscapeParams().squeeze
+
+
+@pytest.mark.parametrize('values, key', [({'squeeze': 0.7}, 'squeeze'),
+                                         ({'route_bias': 1.0}, 'route_bias'),
+                                         ({'proximity_weight': -1.0}, 'proximity_weight'),
+                                         ({'commit_reach': 0.0}, 'commit_reach')])
+def test_escape_params_refuse_values_naming_the_key(values, key):
+    from fuzzy_apf_nav.core.escape import EscapeParams
+    with pytest.raises(ValueError, match=key):
+        EscapeParams(**values)

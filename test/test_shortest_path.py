@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fuzzy_apf_nav.core.closed_loop import run_world
-from fuzzy_apf_nav.core.shortest_path import (astar, Grid, main, path_length,
+from fuzzy_apf_nav.core.shortest_path import (astar, cheapest_path, Grid, main, path_length,
                                               shortest_path_length, smooth)
 from sim_world.world import load_world, world_from_dict
 
@@ -15,6 +15,50 @@ def test_open_grid_gives_the_straight_line():
     grid = Grid(np.ones((41, 41), dtype=bool), 0.0, 0.0, 0.1)
     path = smooth(grid, astar(grid, (0.0, 0.0), (4.0, 3.0)))
     assert path_length(path) == pytest.approx(5.0, abs=1e-9)
+
+
+def test_cheapest_path_with_unit_prices_is_as_long_as_astar():
+    free = np.ones((60, 60), dtype=bool)
+    free[10:50, 30] = False                              # a wall with ways round both ends
+    grid = Grid(free, 0.0, 0.0, 0.1)
+    cheap = cheapest_path(grid, np.ones(free.shape), (1.0, 3.0), (5.0, 3.0))
+    shortest = astar(grid, (1.0, 3.0), (5.0, 3.0))
+    assert path_length(cheap) == pytest.approx(path_length(shortest), abs=1e-9)
+    assert all(grid.free[grid.index(*v)] for v in cheap)
+    free[:, 30] = False                                  # now closed from edge to edge
+    assert cheapest_path(Grid(free, 0.0, 0.0, 0.1), np.ones(free.shape),
+                         (1.0, 3.0), (5.0, 3.0)) is None
+
+
+def test_cheapest_path_pays_a_detour_to_avoid_a_pricey_strip():
+    """A strip priced 10 per metre across the straight way: the path goes round it where the
+    way round is cheaper (2 x 1.5 m extra at price 1 < 0.6 m across at price 10 - 0.6)."""
+    free = np.ones((41, 61), dtype=bool)
+    cost = np.ones(free.shape)
+    cost[5:36, 28:34] = 10.0                             # x 2.8..3.3, y 0.5..3.5
+    grid = Grid(free, 0.0, 0.0, 0.1)
+    path = cheapest_path(grid, cost, (0.5, 2.0), (5.5, 2.0))
+    assert not any(cost[grid.index(*v)] > 1.0 for v in path)
+    assert max(abs(v[1] - 2.0) for v in path) >= 1.5     # round an end of the strip
+
+
+def test_smoothing_with_clearance_does_not_cut_closer_than_the_path():
+    """Round a corner: plain string pulling hugs the obstacle; with the clearance field the
+    shortcut keeps the least clearance the grid path had."""
+    free = np.ones((50, 50), dtype=bool)
+    free[20:50, 20:30] = False                           # a block above the straight way
+    grid = Grid(free, 0.0, 0.0, 0.1)
+    from scipy import ndimage
+    clearance = ndimage.distance_transform_edt(free) * 0.1
+    wide = np.where(clearance > 0.5, 1.0, 5.0)           # keep 0.5 m off if it can
+    path = cheapest_path(grid, wide, (0.5, 4.5), (4.5, 4.5))
+    least = min(grid.segment_min(a, b, clearance) for a, b in zip(path, path[1:]))
+    pulled = smooth(grid, path, clearance)
+    assert path_length(pulled) <= path_length(path) + 1e-9
+    for a, b in zip(pulled, pulled[1:]):
+        assert grid.segment_min(a, b, clearance) >= least - 1e-9
+    assert min(grid.segment_min(a, b, clearance) for a, b in zip(
+        smooth(grid, path), smooth(grid, path)[1:])) < least   # without it: closer
 
 
 def test_path_around_a_disc_is_near_the_tangent_arc_length():

@@ -3,32 +3,45 @@
 A potential field with three range sensors can settle in a local minimum (a U-shaped obstacle,
 paper section IV case 3) or circle in front of one. This behaviour watches the progress toward
 the goal and, when it stalls, replaces the goal of the attraction by a *sub-goal* (a carrot)
-on the shortest path to the goal through the planner's own obstacle map (unknown space counted
-free, the map's points inflated by the robot radius plus a margin). The APF forces, the speed
-law and the fuzzy controller are unchanged; only the point that attracts moves.
+on a path to the goal through the planner's own obstacle map (unknown space counted free).
+The APF forces, the speed law and the fuzzy controller are unchanged; only the point that
+attracts moves.
+
+The path (``d`` a cell's distance to the nearest map point): cells with ``d <= squeeze``
+(0.22 m, the robot's radius and 2 cm) are closed; the others cost, per metre,
+``1 + proximity_weight ((comfort - d) / (comfort - squeeze))^2`` below ``comfort`` (0.6 m)
+and 1 beyond (:func:`proximity_cost`); the cheapest path (Dijkstra, 8-connected) is string
+pulled without cutting closer to a point than the stretch it replaces. So the path keeps to
+the middle of a gap, and takes a gap narrower than ``comfort`` only when the way round is
+longer by more than the squeeze costs: in a cluttered field the narrow gap is often the way.
 
 Rules (``t`` the tick time, ``rho`` the distance to the goal):
 
 - **Entry** (state ``apf`` -> ``escape``), while ``rho`` is beyond ``near_goal``: the best
   ``rho`` seen has not improved by ``progress`` metres for ``stall_time`` seconds (a stall),
-  or, with ``detour`` on, the straight line to the goal is blocked in the inflated map
-  (checked every ``replan_period``): the robot then follows the path round what it has seen
-  instead of first driving into the field's dead end in front of it. The ``rho`` at entry
-  is remembered.
-- **In escape**: every ``replan_period`` seconds (and on entry) the path is checked on the
-  current map and searched again only when the rest of it is blocked (so the carrot does not
-  jump between routes of nearly equal length as the map grows); the carrot is the first path
+  or, with ``detour`` on, the straight line to the goal comes within ``inflation`` (0.3 m)
+  of a map point (checked every ``replan_period``): the robot then follows the path round
+  what it has seen instead of first driving into the field's dead end in front of it. The
+  ``rho`` at entry is remembered.
+- **In escape**: every ``replan_period`` seconds (and on entry) the next ``commit_reach``
+  metres of the path are checked on the current map and the path searched again only when
+  they are blocked (closed cells): the carrot does not jump between routes of nearly equal
+  cost as the map grows, and a far return (whose place across its 60 degree cone is a
+  guess) does not swap the route before the robot is near enough to see it well. A new
+  search prices the cells within ``route_width`` of the old path ``1 - route_bias`` times
+  as much, so a block is driven round and the route kept. The carrot is the first path
   vertex at least ``lookahead`` metres away along the path (the last vertex if the path is
-  shorter). No path (the map encloses the goal): the previous path stays, or without one the
-  carrot is the goal itself.
+  shorter). No path (the map encloses the goal): the previous path stays, or without one
+  the carrot is the goal itself.
 - A goal farther than ``plan_reach`` (50 m) is planned toward through the point that far
   along the straight line, so the grid stays bounded.
-- **Exit** (``escape`` -> ``apf``): the straight line to the goal is free in the inflated map
-  *and*, after a stall entry, ``rho`` is at least ``exit_gain`` metres below the entry
-  ``rho``. The progress record
-  restarts, so entry needs a fresh ``stall_time`` without progress: the two rules cannot
-  alternate tick by tick (no chattering). ``max_escape_time`` bounds one escape; after it the
-  state returns to ``apf`` with a fresh record.
+- **Exit** (``escape`` -> ``apf``): the straight line to the goal keeps ``inflation +
+  exit_margin`` from every map point (a margin more than entry needs, so that a line on the
+  edge does not switch the mode at each check) *and*, after a stall entry, ``rho`` is at
+  least ``exit_gain`` metres below the entry ``rho``. The progress record restarts, so entry
+  needs a fresh ``stall_time`` without progress: the two rules cannot alternate tick by tick
+  (no chattering). ``max_escape_time`` bounds one escape; after it the state returns to
+  ``apf`` with a fresh record.
 """
 
 from dataclasses import dataclass
@@ -37,7 +50,7 @@ import math
 import numpy as np
 from scipy import ndimage
 
-from fuzzy_apf_nav.core.shortest_path import astar, Grid, smooth
+from fuzzy_apf_nav.core.shortest_path import cheapest_path, Grid, smooth
 
 
 @dataclass(frozen=True)
@@ -57,19 +70,39 @@ class EscapeParams:
     window: float = 4.0
     max_escape_time: float = 60.0
     plan_reach: float = 50.0
+    squeeze: float = 0.22
+    comfort: float = 0.6
+    proximity_weight: float = 4.0
+    route_bias: float = 0.3
+    route_width: float = 0.3
+    commit_reach: float = 1.5
+    exit_margin: float = 0.1
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
         for name in ('stall_time', 'progress', 'near_goal', 'exit_gain', 'lookahead',
                      'replan_period', 'inflation', 'cell', 'window', 'max_escape_time',
-                     'plan_reach'):
+                     'plan_reach', 'squeeze', 'comfort', 'route_width', 'commit_reach'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'EscapeParams.{name} must be finite and > 0, got {value!r}')
+        if not self.squeeze < self.comfort:
+            raise ValueError('EscapeParams: squeeze must be below comfort, got '
+                             f'{self.squeeze!r} and {self.comfort!r}')
+        if not (math.isfinite(self.proximity_weight) and self.proximity_weight >= 0.0):
+            raise ValueError('EscapeParams.proximity_weight must be finite and >= 0, got '
+                             f'{self.proximity_weight!r}')
+        if not (math.isfinite(self.route_bias) and 0.0 <= self.route_bias < 1.0):
+            raise ValueError('EscapeParams.route_bias must be in [0, 1), got '
+                             f'{self.route_bias!r}')
 
 
-def map_grid(points, robot_xy, goal_xy, inflation, cell, window):
-    """Return a :class:`Grid` around robot and goal, blocked within ``inflation`` of a point."""
+def clearance_field(points, robot_xy, goal_xy, cell, window):
+    """Return ``(clearance, x0, y0)``: each cell's distance (m) to the nearest map point.
+
+    The grid covers robot and goal widened by ``window`` (m), cells of ``cell`` metres, origin
+    ``(x0, y0)`` the centre of cell ``(0, 0)``; without points every clearance is ``inf``.
+    """
     corners = np.array([robot_xy, goal_xy], dtype=float)
     low = corners.min(axis=0) - window
     high = corners.max(axis=0) + window
@@ -82,10 +115,38 @@ def map_grid(points, robot_xy, goal_xy, inflation, cell, window):
         inside = (i >= 0) & (i < shape[1]) & (j >= 0) & (j < shape[0])
         occupied[j[inside], i[inside]] = True
     if occupied.any():
-        free = ndimage.distance_transform_edt(~occupied) * cell > inflation
+        clearance = ndimage.distance_transform_edt(~occupied) * cell
     else:
-        free = np.ones(shape, dtype=bool)
-    return Grid(free, low[0], low[1], cell)
+        clearance = np.full(shape, math.inf)
+    return clearance, low[0], low[1]
+
+
+def map_grid(points, robot_xy, goal_xy, inflation, cell, window):
+    """Return a :class:`Grid` around robot and goal, blocked within ``inflation`` of a point."""
+    clearance, x0, y0 = clearance_field(points, robot_xy, goal_xy, cell, window)
+    return Grid(clearance > inflation, x0, y0, cell)
+
+
+def proximity_cost(clearance, squeeze, comfort, weight):
+    """Return the price per metre of each cell: 1, plus up to ``weight`` near obstacles.
+
+    ``1 + weight ((comfort - d) / (comfort - squeeze))^2`` for a clearance ``d`` below
+    ``comfort``, 1 beyond: the path search takes a narrow gap (down to ``squeeze``) only when
+    the way round through wider ones is longer by more than what the squeeze costs.
+    """
+    closeness = np.clip((comfort - clearance) / (comfort - squeeze), 0.0, 1.0)
+    return 1.0 + weight * closeness ** 2
+
+
+def near_path(grid, path, width):
+    """Return the boolean mask of ``grid``'s cells within ``width`` (m) of polyline ``path``."""
+    mask = np.zeros(grid.free.shape, dtype=bool)
+    for a, b in zip(path, path[1:]):
+        j, i = grid.segment_cells(a, b)
+        mask[j, i] = True
+    if not mask.any():
+        return mask
+    return ndimage.distance_transform_edt(~mask) * grid.cell <= width
 
 
 def carrot_on(path, lookahead):
@@ -133,20 +194,45 @@ class Escape:
                 position[1] + scale * (goal_xy[1] - position[1]))
 
     def _path_still_free(self, grid, position):
-        """Return True if the rest of the current path is still free in ``grid``.
+        """Return True if the next ``commit_reach`` metres of the current path are free.
 
         The rest starts at the path's vertex nearest the robot. A free path is kept, so that
-        the carrot does not jump between routes of nearly equal length as the map grows.
+        the carrot does not jump between routes of nearly equal length as the map grows; a
+        block farther along than ``commit_reach`` is left until the robot is near enough to
+        see it well (a far return's place across its cone is a guess).
         """
         if not self.path:
             return False
         rest = self._rest_of_path(position)
-        return all(grid.segment_free(a, b) for a, b in zip(rest, rest[1:]))
+        travelled = 0.0
+        for a, b in zip(rest, rest[1:]):
+            length = math.hypot(b[0] - a[0], b[1] - a[1])
+            if travelled + length > self.params.commit_reach:
+                scale = (self.params.commit_reach - travelled) / length
+                b = (a[0] + scale * (b[0] - a[0]), a[1] + scale * (b[1] - a[1]))
+                return grid.segment_free(a, b)
+            if not grid.segment_free(a, b):
+                return False
+            travelled += length
+        return True
 
     def _rest_of_path(self, position):
         """Return the robot's position followed by the path's vertices after the nearest one."""
         gaps = [math.hypot(v[0] - position[0], v[1] - position[1]) for v in self.path]
         return [tuple(position)] + [tuple(v) for v in self.path[int(np.argmin(gaps)) + 1:]]
+
+    def _search(self, passable, clearance, position, aim):
+        """Return the cheapest smoothed path to ``aim`` through ``passable`` cells, or None.
+
+        Cells are priced by :func:`proximity_cost`; cells within ``route_width`` of the
+        previous path cost ``1 - route_bias`` times as much, so that a path blocked somewhere
+        is repaired around the block instead of swapped for another route.
+        """
+        p = self.params
+        cost = proximity_cost(clearance, p.squeeze, p.comfort, p.proximity_weight)
+        if self.path and p.route_bias > 0.0:
+            cost[near_path(passable, self.path, p.route_width)] *= 1.0 - p.route_bias
+        return smooth(passable, cheapest_path(passable, cost, position, aim), clearance)
 
     def _restart_record(self, rho, t):
         self.best, self.best_time = rho, t
@@ -178,14 +264,16 @@ class Escape:
             self._planned_at = None
         if self._planned_at is None or t - self._planned_at >= p.replan_period - 1e-9:
             aim = self._aim(position, goal_xy, rho)
-            grid = map_grid(points, position, aim, p.inflation, p.cell, p.window)
-            if not self._path_still_free(grid, position):
-                path = smooth(grid, astar(grid, position, aim))
+            clearance, x0, y0 = clearance_field(points, position, aim, p.cell, p.window)
+            roomy = Grid(clearance > p.inflation + p.exit_margin, x0, y0, p.cell)
+            passable = Grid(clearance > p.squeeze, x0, y0, p.cell)
+            if not self._path_still_free(passable, position):
+                path = self._search(passable, clearance, position, aim)
                 if path is not None or self.path is None:
                     self.path = path
             self._planned_at = t
             gained = self.entry_reason == 'detour' or rho <= self.entry_rho - p.exit_gain
-            if gained and grid.segment_free(position, aim):
+            if gained and roomy.segment_free(position, aim):
                 self.reset()
                 self._restart_record(rho, t)
                 return goal_xy
