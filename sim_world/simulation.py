@@ -97,6 +97,8 @@ class Simulation:
         self._ranges = None
         # exact clearance + odometer at the last exact check (static obstacles), -inf unknown
         self._measured = np.full(len(world.obstacles), -np.inf)
+        # odometer reading below which no obstacle can need an exact check (static worlds)
+        self._quiet_until = -math.inf
         self._move_obstacles()
         self._check_events()
         self.trajectory = [(self.time,) + self.robot.pose()]
@@ -142,6 +144,10 @@ class Simulation:
         """
         radius = self.params.radius
         x, y = self.robot.x, self.robot.y
+        odometer = self.robot.distance_travelled
+        if odometer < self._quiet_until:
+            self._check_goal(x, y)
+            return
         local_x = x - self._offset_x
         local_y = y - self._offset_y
         lower = np.hypot(local_x - self._bound_x, local_y - self._bound_y) - self._bound_r - radius
@@ -154,13 +160,13 @@ class Simulation:
             # a hair below the exact clearance, so rounding can never skip a needed check
             lower[index] = (np.hypot(wx - along * ex, wy - along * ey) - self._seg_half
                             - radius - 1e-9)
-        odometer = self.robot.distance_travelled
         lower = np.maximum(lower, self._measured - odometer - 1e-9)
         touching = None
         for index in np.flatnonzero((lower < 0.0) | (lower < self.min_clearance)).tolist():
             obstacle = self.world.obstacles[index]
             local = (float(local_x[index]), float(local_y[index]))
             clearance = geometry.signed_distance(local, obstacle) - radius
+            lower[index] = clearance - 1e-9
             if self._static[index]:
                 self._measured[index] = clearance + odometer
             if clearance < self.min_clearance:
@@ -174,6 +180,16 @@ class Simulation:
             if self.stop_on_collision:
                 self.outcome = COLLIDED
         self._in_contact = touching is not None
+        if not self._moving and len(lower):
+            # every lower bound falls at most as fast as the odometer grows (the centre moves
+            # no farther than it drives): until it has grown by the slack, no obstacle can
+            # come below zero or below the least clearance, so the checks can be skipped
+            slack = float(np.min(lower)) - max(0.0, self.min_clearance)
+            self._quiet_until = odometer + slack if slack > 0.0 else -math.inf
+        self._check_goal(x, y)
+
+    def _check_goal(self, x, y):
+        """End the run as reached when the centre is inside the goal's tolerance circle."""
         if self.outcome == RUNNING:
             goal = self.world.goal
             if math.hypot(x - goal.x, y - goal.y) <= goal.tolerance:

@@ -352,3 +352,32 @@ def test_ray_scene_reads_as_the_per_obstacle_reference(name):
                 inside += expected == -math.inf
         sim.step(0.0, 0.0)
     assert compared == 1200 and inside > 0
+
+
+def test_clearance_and_contacts_equal_an_exact_check_at_every_physics_step():
+    """The simulator skips its exact checks while the odometer says no obstacle can have come
+    closer than the least clearance so far; its least clearance and contact episodes must
+    still equal those of measuring every obstacle exactly after every physics step."""
+    from fuzzy_apf_nav.suites import clutter_world
+    world = clutter_world(4)
+    robot = RobotParams()
+    sim = Simulation(world, robot=robot, control_period=robot.physics_dt,
+                     stop_on_collision=False)
+    rng = np.random.default_rng(3)
+    voltages = (6.0, 6.0)
+    exact, inside, episodes = math.inf, False, 0
+    for step in range(6000):
+        if step % 150 == 0:                       # a new random drive every 0.75 s
+            voltages = tuple(rng.uniform(-4.0, 12.0, 2))
+        sim.step(*voltages)
+        x, y = sim.robot.x, sim.robot.y
+        clearance = min(geometry.signed_distance((x, y), o) for o in world.obstacles) \
+            - robot.radius
+        exact = min(exact, clearance)
+        if clearance < 0.0 and not inside:
+            episodes += 1
+        inside = clearance < 0.0
+        assert sim.min_clearance == exact, f'step {step}'
+        if sim.outcome != 'running':
+            break
+    assert sim.collisions == episodes and episodes > 0       # the drive does touch things

@@ -172,10 +172,10 @@ def smooth(grid, path, clearance=None):
         along = [clearance[grid.index(*v)] for v in path]
 
     def in_sight(k, far):
-        if not grid.segment_free(path[k], path[far]):
+        j, i = grid.segment_cells(path[k], path[far])
+        if not np.all(grid.free[j, i]):
             return False
-        return clearance is None or \
-            grid.segment_min(path[k], path[far], clearance) >= min(along[k:far + 1]) - 1e-9
+        return clearance is None or np.min(clearance[j, i]) >= min(along[k:far + 1]) - 1e-9
 
     out = [path[0]]
     k = 0
