@@ -113,6 +113,18 @@ def test_setpoint_behind_turns_the_tracker_way_even_near_obstacles():
     assert abs(v) < 0.2
 
 
+def test_setpoint_behind_turns_in_place_instead_of_driving_the_fuzzy_speed():
+    """Front free, right side touching, setpoint behind-right (a dynamic-suite collision):
+    the fuzzy rules ask for speed while turning left, away from the right side; with the
+    tracker's turn to the right that speed drove into the obstacle. Now: turn in place."""
+    step = CollisionAvoidanceStep(mode='fuzzy')
+    ranges = {'front': 1.0, 'left': 0.25, 'right': 0.06}
+    v, omega = step((0.4 * math.cos(-1.65), 0.4 * math.sin(-1.65)), 0.0, ranges)
+    fuzzy_speed, _, info = step.controller.command(ranges, -1.65, 0.4)
+    assert fuzzy_speed > 0.3 and info['collision_possibility'] > 0.9   # the fuzzy rules alone
+    assert v == 0.0 and omega < 0.0                   # in place, toward the setpoint
+
+
 def test_escape_detours_round_a_sensed_wall_and_returns_when_the_line_is_free():
     """A sensed wall across the straight line starts the detour at once; a free line ends it."""
     from fuzzy_apf_nav.core.escape import Escape, EscapeParams

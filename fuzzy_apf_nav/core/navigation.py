@@ -252,12 +252,14 @@ class CollisionAvoidanceStep:
         demand = min(1.0, speed / self.geometry.max_speed)
         v_fuzzy, omega_fuzzy, self.info = self.controller.command(ranges, angle_error, demand)
         weight = self.info['collision_possibility']
-        v = (1.0 - weight) * v + weight * v_fuzzy
         if abs(angle_error) <= 0.5 * math.pi:
+            v = (1.0 - weight) * v + weight * v_fuzzy
             omega = (1.0 - weight) * omega + weight * omega_fuzzy
-        # else the setpoint is behind: the robot turns toward it as the tracker says (turning
-        # in place cannot hit anything with a disc footprint); blended with a fuzzy turn the
-        # other way the two would cancel and the robot would stand still.
+        # else the setpoint is behind: the robot turns in place toward it as the tracker says
+        # (turning in place cannot hit anything with a disc footprint). Blended with a fuzzy
+        # turn the other way the two would cancel and the robot would stand still; and the
+        # fuzzy speed belongs to the fuzzy turn (away from the near side): driven with the
+        # tracker's turn instead, it ran the robot into what the fuzzy rules were avoiding.
         return float(v), float(omega)
 
 
