@@ -17,7 +17,7 @@ from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.fuzzy import build_control_system, FuzzyParams
 from fuzzy_apf_nav.core.fuzzy_fast import CompiledFuzzySystem, max_difference, reference_batch
 from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, nearest_per_sector,
-                                           PlannerStep, RobotGeometry)
+                                           PlannerStep, RobotGeometry, slide_heading)
 
 # scikit-fuzzy 0.5.0 calls np.maximum with a positional output array (deprecated in numpy 2).
 pytestmark = pytest.mark.filterwarnings('ignore:Passing more than 2 positional arguments')
@@ -180,3 +180,13 @@ def test_escape_params_refuse_values_naming_the_key(values, key):
     from fuzzy_apf_nav.core.escape import EscapeParams
     with pytest.raises(ValueError, match=key):
         EscapeParams(**values)
+
+
+def test_slide_drops_only_the_force_against_the_way():
+    """A force pointing back-left of the way (+x) slides to straight left; one with a forward
+    part, or exactly opposed, keeps its heading."""
+    assert slide_heading((-1.0, 1.0), (2.0, 0.0), 2.356) == pytest.approx(math.pi / 2)
+    assert slide_heading((-1.0, -0.2), (2.0, 0.0), 0.0) == pytest.approx(-math.pi / 2)
+    assert slide_heading((1.0, 1.0), (2.0, 0.0), 0.785) == 0.785       # not against: as is
+    assert slide_heading((-1.0, 0.0), (2.0, 0.0), 3.14) == 3.14        # exactly opposed
+    assert slide_heading((-1.0, 1.0), (0.0, 0.0), 2.356) == 2.356      # no way to go

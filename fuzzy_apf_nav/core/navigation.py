@@ -74,6 +74,9 @@ class PlannerConfig:
     Applied only with ``escape.enabled`` (``fuzzy_apf``); the baselines keep the paper's field.
     Off by default: gain 3 shortens ``paper_static`` (1.117 x shortest, no escape) but steers
     into a moving obstacle in ``paper_dynamic`` (docs/navigation.md).
+    ``path_slide``: while the escape follows a map path, the component of the force against
+    the way to the carrot is dropped (:func:`slide_heading`): the robot slides along a point
+    in front instead of turning back from its path and round again.
     ``passage_margin``: the passage rule of ``core/apf.py`` with a strip half as wide as the
     robot plus this margin (m): points beside the strip push sideways only. Applied only with
     ``escape.enabled`` (``fuzzy_apf``); negative: off.
@@ -83,6 +86,7 @@ class PlannerConfig:
     sectors: int = 16
     tangential: float = 0.0
     passage_margin: float = 0.1
+    path_slide: bool = True
     map: MapParams = field(default_factory=MapParams)
     escape: EscapeParams = field(default_factory=EscapeParams)
 
@@ -132,6 +136,28 @@ def true_obstacle_points(world, position, t):
         obstacles += list(bounds_walls(world.bounds))
     points = [geometry.closest_point(tuple(position), o) for o in obstacles]
     return np.array(points, dtype=float).reshape(-1, 2)
+
+
+def slide_heading(force, way, heading):
+    """Return the heading of ``force`` without its component against ``way`` (slide rule).
+
+    While the robot follows a map path, ``way`` points to the carrot. A force with a component
+    against it (a point in front pushing harder than the carrot pulls) would turn the robot
+    around; once turned, the point is behind it and no longer repels (``nearest_per_sector``),
+    the carrot pulls it round again, and the robot spins in place. Instead the backward
+    component is dropped: the robot slides along what pushes it, across the way. ``heading``
+    is returned unchanged when the force does not oppose the way, or is exactly opposed.
+    """
+    force = np.asarray(force, dtype=float)
+    way = np.asarray(way, dtype=float)
+    norm = float(np.hypot(way[0], way[1]))
+    if norm == 0.0 or float(force @ way) >= 0.0:
+        return heading
+    way = way / norm
+    side = force - float(force @ way) * way
+    if float(np.hypot(side[0], side[1])) <= 1e-9 * max(1.0, float(np.hypot(*force))):
+        return heading
+    return math.atan2(side[1], side[0])
 
 
 def with_tangential(plan, gain):
@@ -203,7 +229,11 @@ class PlannerStep:
             plan = with_tangential(plan, self.config.tangential)
         if self.escape.state == 'escape':
             speed = self.planner.speed(pose, goal, points)
-            plan = type(plan)(plan.heading, speed, plan.force, plan.attractive, plan.repulsive)
+            heading = plan.heading
+            if self.config.path_slide:
+                heading = slide_heading(plan.force, (self.target[0] - position[0],
+                                                     self.target[1] - position[1]), heading)
+            plan = type(plan)(heading, speed, plan.force, plan.attractive, plan.repulsive)
         self.last = plan
         return plan.speed * math.cos(plan.heading), plan.speed * math.sin(plan.heading)
 
