@@ -25,6 +25,7 @@ import subprocess
 import sys
 import time
 
+from fuzzy_apf_nav.core.navigation import CONTROLLERS
 from fuzzy_apf_nav.domain import release_domain_id, reserve_domain_id
 from fuzzy_apf_nav.resources import config_file
 from sim_world.world import load_world, WorldError
@@ -43,12 +44,6 @@ PARAMS_OVERLAYS = {'pid_controller': 'pid_gains'}
 GRAPH_UP_TIMEOUT = 120.0
 #: Wall seconds between the graph looking ready and the first tick (``RunSession.drive``).
 STARTUP_SETTLE = 3.0
-#: --controller -> (planner variant, fuzzy_controller mode)
-CONTROLLERS = {
-    'apf': ('apf', 'follow'),                   # classic APF, eq. 1-8, heading follower
-    'modified_apf': ('modified_apf', 'follow'),  # modified repulsion, eq. 9-12
-    'fuzzy_apf': ('modified_apf', 'fuzzy'),      # the paper's method: eq. 9-12 + fuzzy control
-}
 #: Subscriptions that must be matched before the first tick: topic -> number of subscribers.
 READY_SUBSCRIBERS = {
     '/odom': 3, '/range/front': 3, '/range/left': 3, '/range/right': 3,
@@ -272,9 +267,9 @@ class RunSession:
         if self.args.realtime is not None:
             sim_params.update(lockstep='false', real_time_factor=self.args.realtime)
         graph.start('simulator', sim_params)
-        variant, mode = CONTROLLERS[self.args.controller]
+        variant, mode, escape = CONTROLLERS[self.args.controller]
         graph.start('planner', {'goal_tolerance': self.world.goal.tolerance,
-                                'variant': variant, 'escape': str(mode == 'fuzzy').lower()})
+                                'variant': variant, 'escape': str(escape).lower()})
         graph.start('fuzzy_controller', {'mode': mode})
         graph.start('pid_controller', {})
         (run_dir / 'pids.json').write_text(
