@@ -121,12 +121,6 @@ def clearance_field(points, robot_xy, goal_xy, cell, window):
     return clearance, low[0], low[1]
 
 
-def map_grid(points, robot_xy, goal_xy, inflation, cell, window):
-    """Return a :class:`Grid` around robot and goal, blocked within ``inflation`` of a point."""
-    clearance, x0, y0 = clearance_field(points, robot_xy, goal_xy, cell, window)
-    return Grid(clearance > inflation, x0, y0, cell)
-
-
 def proximity_cost(clearance, squeeze, comfort, weight):
     """Return the price per metre of each cell: 1, plus up to ``weight`` near obstacles.
 
@@ -221,6 +215,16 @@ class Escape:
         gaps = [math.hypot(v[0] - position[0], v[1] - position[1]) for v in self.path]
         return [tuple(position)] + [tuple(v) for v in self.path[int(np.argmin(gaps)) + 1:]]
 
+    def _field(self, points, position, aim):
+        """Return ``(clearance, passable)``: the clearance field and its grid of open cells.
+
+        ``passable`` is free where the clearance exceeds ``squeeze``; a straight line keeps a
+        distance ``x`` from every point when ``passable.segment_min(a, b, clearance) > x``.
+        """
+        p = self.params
+        clearance, x0, y0 = clearance_field(points, position, aim, p.cell, p.window)
+        return clearance, Grid(clearance > p.squeeze, x0, y0, p.cell)
+
     def _search(self, passable, clearance, position, aim):
         """Return the cheapest smoothed path to ``aim`` through ``passable`` cells, or None.
 
@@ -245,6 +249,8 @@ class Escape:
         rho = math.hypot(goal_xy[0] - position[0], goal_xy[1] - position[1])
         if self.best_time is None or rho < self.best - p.progress:
             self._restart_record(rho, t)
+        aim = self._aim(position, goal_xy, rho)
+        field = None       # (clearance, passable grid), computed at most once per tick
         if self.state == 'apf':
             reason = None
             if rho > p.near_goal and t - self.best_time >= p.stall_time:
@@ -253,9 +259,9 @@ class Escape:
                     self._checked_at is None
                     or t - self._checked_at >= p.replan_period - 1e-9):
                 self._checked_at = t
-                aim = self._aim(position, goal_xy, rho)
-                grid = map_grid(points, position, aim, p.inflation, p.cell, p.window)
-                if not grid.segment_free(position, aim):
+                field = self._field(points, position, aim)
+                clearance, passable = field
+                if not passable.segment_min(position, aim, clearance) > p.inflation:
                     reason = 'detour'
             if reason is None:
                 return goal_xy
@@ -263,17 +269,15 @@ class Escape:
             self.entry_rho, self.entry_time, self.entry_reason = rho, t, reason
             self._planned_at = None
         if self._planned_at is None or t - self._planned_at >= p.replan_period - 1e-9:
-            aim = self._aim(position, goal_xy, rho)
-            clearance, x0, y0 = clearance_field(points, position, aim, p.cell, p.window)
-            roomy = Grid(clearance > p.inflation + p.exit_margin, x0, y0, p.cell)
-            passable = Grid(clearance > p.squeeze, x0, y0, p.cell)
+            clearance, passable = field or self._field(points, position, aim)
             if not self._path_still_free(passable, position):
                 path = self._search(passable, clearance, position, aim)
                 if path is not None or self.path is None:
                     self.path = path
             self._planned_at = t
             gained = self.entry_reason == 'detour' or rho <= self.entry_rho - p.exit_gain
-            if gained and roomy.segment_free(position, aim):
+            roomy = p.inflation + p.exit_margin
+            if gained and passable.segment_min(position, aim, clearance) > roomy:
                 self.reset()
                 self._restart_record(rho, t)
                 return goal_xy
