@@ -5,7 +5,9 @@ Two users:
 - the benchmark reference: :func:`shortest_path_length` on a world's true (static, time 0)
   obstacles, against which a run's path length is compared (issue: ``paper_static`` within
   1.10 x). ``python -m fuzzy_apf_nav.core.shortest_path WORLD`` prints it.
-- the escape behaviour (``core/escape.py``), on the planner's sensed obstacle map.
+- the escape behaviour (``core/escape.py``), on the planner's sensed obstacle map: there the
+  path is the *cheapest* one (:func:`cheapest_path`, cells priced by their clearance) and the
+  string pulling keeps the clearance of the stretch it replaces (``smooth(..., clearance)``).
 
 Method: an occupancy grid ``free[j, i]`` (cell centre farther than the robot radius plus a
 margin from every obstacle), A* over the 8-connected grid (octile costs, octile heuristic), then
