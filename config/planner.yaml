@@ -22,7 +22,7 @@ planner:
     map_clear_margin: 0.1
     map_placement: edges        # which ray of a cone a return is put on (docs/navigation.md)
     map_edge_tolerance: 0.05
-    map_free_memory: 10.0       # s a cell seen empty refuses a return placed in it
+    map_free_memory: 0.0        # s a cell seen empty refuses a return placed in it (0: off)
     escape: true
     escape_detour: true         # follow the map path when the line to the goal is blocked
     escape_stall_time: 3.0

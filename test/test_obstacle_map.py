@@ -96,17 +96,20 @@ def test_axis_placement_keeps_the_corridor_return_in_the_middle():
 
 
 def test_return_avoids_cells_seen_empty():
-    """A cell a cone saw empty a moment ago is refused: the return goes on the next free ray."""
+    """A cell a cone saw empty a moment ago is refused: the return goes on the next free ray.
+
+    The memory is off by default (docs/navigation.md says why); this is the opt-in behaviour.
+    """
     first = (0.0, 0.0, math.radians(15.0))        # its front cone: -15..45 deg, empty to 3 m
     origin = (0.2 * math.cos(first[2]), 0.2 * math.sin(first[2]))
-    grid = ObstacleMap()
+    grid = ObstacleMap(MapParams(free_memory=10.0))
     update(grid, first, math.inf, 0.0)
     update(grid, (0.0, 0.0, 0.0), 1.0, 0.05)                      # cone -30..30 deg, 1 m
     (x, y), = grid.points()
     assert math.hypot(x - 0.2, y) == pytest.approx(1.0)           # 1 m from the sensor
     bearing = math.degrees(math.atan2(y - origin[1], x - origin[0]))
     assert bearing < -15.0 or bearing > 45.0                      # outside what was seen empty
-    forgetful = ObstacleMap(MapParams(free_memory=0.0))
+    forgetful = ObstacleMap()
     update(forgetful, first, math.inf, 0.0)
     update(forgetful, (0.0, 0.0, 0.0), 1.0, 0.05)
     (x, y), = forgetful.points()

@@ -90,7 +90,11 @@ def return_offsets(readings, fov, tolerance):
 
 @dataclass(frozen=True)
 class MapParams:
-    """Parameters of :class:`ObstacleMap` (metres and seconds)."""
+    """Parameters of :class:`ObstacleMap` (metres and seconds).
+
+    ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place` (off by
+    default: it cost clutter worlds, docs/navigation.md).
+    """
 
     cell: float = 0.1
     ttl: float = 60.0
@@ -98,7 +102,7 @@ class MapParams:
     clear_margin: float = 0.1
     placement: str = 'edges'
     edge_tolerance: float = 0.05
-    free_memory: float = 10.0
+    free_memory: float = 0.0
     free_window: float = 40.0
     free_reach: float = 1.5
     associate: float = 0.3
