@@ -157,6 +157,7 @@ def test_recorder_refuses_an_existing_output(tmp_path, domain_id):
     ({'topics': ['/odom', '/cmd_vel'], 'topic_types': ['nav_msgs/msg/Odometry']}, 'parallel'),
     ({'topics': ['/x'], 'topic_types': ['no_such_msgs/msg/X']}, 'cannot import no_such_msgs'),
     ({'topics': ['/x'], 'topic_types': ['std_msgs/msg/NoSuchType']}, 'has no NoSuchType'),
+    ({'compresion': 'zstd'}, r'unknown parameter\(s\) compresion'),
 ])
 def test_recorder_refuses_bad_parameters(tmp_path, domain_id, overrides, reason):
     """Each bad parameter is refused with its reason, before any bag is created."""

@@ -47,6 +47,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 
 from fuzzy_apf_nav.bag import (
     BagError, BagWriter, COMPRESSIONS, normalize_msgtype, qos_profile_dict)
+from fuzzy_apf_nav.nodes.common import undeclared_overrides
 
 #: The graph's topics and their types (design card and architecture page).
 DEFAULT_TOPIC_TYPES = {
@@ -218,6 +219,10 @@ class Recorder(Node):
             integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)],
             read_only=True))
 
+        unknown = undeclared_overrides(self)
+        if unknown:
+            raise RecorderConfigError(f"unknown parameter(s) {', '.join(unknown)} "
+                                      '(misspelt key in a params file or -p?)')
         output = self.get_parameter('output').value
         if not output:
             raise RecorderConfigError('output: empty, give the bag folder to create')
