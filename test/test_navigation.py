@@ -125,6 +125,26 @@ def test_setpoint_behind_turns_in_place_instead_of_driving_the_fuzzy_speed():
     assert v == 0.0 and omega < 0.0                   # in place, toward the setpoint
 
 
+def test_stopped_by_the_fuzzy_rules_the_robot_turns_toward_the_setpoint():
+    """Setpoint just inside 90 degrees to the right, left side near (a traced clutter deadlock).
+
+    The fuzzy rules stop the robot and turn it left, away from the left side, past 90 degrees,
+    where the tracker turned it back right: it stood there for the rest of the run. Stopped,
+    the turn is now the tracker's (toward the setpoint); driving, the fuzzy turn keeps its share.
+    """
+    step = CollisionAvoidanceStep(mode='fuzzy')
+    ranges = {'front': 0.35, 'left': 0.5, 'right': 0.36}
+    error = -1.55
+    fuzzy_speed, fuzzy_turn, info = step.controller.command(ranges, error, 0.5)
+    assert fuzzy_speed < 0.05 and fuzzy_turn > 0.3 and info['collision_possibility'] > 0.7
+    v, omega = step((0.5 * math.cos(error), 0.5 * math.sin(error)), 0.0, ranges)
+    assert omega < -0.5 * step.max_omega                 # toward the setpoint, not away
+    assert v == pytest.approx(fuzzy_speed * info['collision_possibility']
+                              + (1 - info['collision_possibility']) * 0.5 * math.cos(error))
+    with pytest.raises(ValueError, match='turn_speed'):
+        CollisionAvoidanceStep(mode='fuzzy', turn_speed=0.0)
+
+
 def test_escape_detours_round_a_sensed_wall_and_returns_when_the_line_is_free():
     """A sensed wall across the straight line starts the detour at once; a free line ends it."""
     from fuzzy_apf_nav.core.escape import Escape, EscapeParams

@@ -249,10 +249,15 @@ class CollisionAvoidanceStep:
     largest ``possible`` degree of the three sensors, in [0, 1]) and ``(v_f, omega_f)`` the
     fuzzy command (72 rules on the ranges, the angle error and the speed demand),
     ``cmd = (1 - c) tracker + c (v_f, omega_f)``: a continuous hand-over, no switching.
+    The fuzzy turn's share of ``omega`` is further scaled by ``min(1, v_f / turn_speed)``: a
+    fuzzy turn steers a robot that drives; when the fuzzy rules stop it, the turn in place
+    (harmless with a disc footprint) is the tracker's, toward the setpoint. Without this, a
+    setpoint just inside 90 degrees with a side obstacle deadlocked: the fuzzy rules turned
+    the robot away past 90 degrees, the tracker turned it back, and it stood there.
     """
 
     def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=3.0,
-                 max_omega=4.0):
+                 max_omega=4.0, turn_speed=0.2):
         """Set up with membership parameters (``FuzzyParams``), the geometry and the mode."""
         if mode not in MODES:
             raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
@@ -260,6 +265,9 @@ class CollisionAvoidanceStep:
         self.mode = mode
         self.heading_gain = float(heading_gain)
         self.max_omega = float(max_omega)
+        if not (math.isfinite(turn_speed) and turn_speed > 0.0):
+            raise ValueError(f'turn_speed must be finite and > 0, got {turn_speed!r}')
+        self.turn_speed = float(turn_speed)
         self.controller = FuzzyCollisionController(
             fuzzy_params or FuzzyParams(), max_speed=self.geometry.max_speed,
             wheel_separation=self.geometry.wheel_separation) if mode == 'fuzzy' else None
@@ -284,7 +292,8 @@ class CollisionAvoidanceStep:
         weight = self.info['collision_possibility']
         if abs(angle_error) <= 0.5 * math.pi:
             v = (1.0 - weight) * v + weight * v_fuzzy
-            omega = (1.0 - weight) * omega + weight * omega_fuzzy
+            turn_weight = weight * min(1.0, max(0.0, v_fuzzy) / self.turn_speed)
+            omega = (1.0 - turn_weight) * omega + turn_weight * omega_fuzzy
         # else the setpoint is behind: the robot turns in place toward it as the tracker says
         # (turning in place cannot hit anything with a disc footprint). Blended with a fuzzy
         # turn the other way the two would cancel and the robot would stand still; and the
