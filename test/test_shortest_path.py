@@ -93,6 +93,6 @@ def test_paper_static_path_against_the_shortest(capsys):
     print(f"paper_static: fuzzy_apf {run['path_length_m']:.3f} m, shortest {shortest:.3f} m, "
           f"ratio {run['path_length_m'] / shortest:.3f}")
     assert run['outcome'] == 'reached'
-    assert run['path_length_m'] <= 1.10 * shortest      # 1.047 measured, docs/navigation.md
+    assert run['path_length_m'] <= 1.10 * shortest      # 1.048 measured, docs/navigation.md
     main(['paper_static'])
     assert 'shortest collision-free path' in capsys.readouterr().out
