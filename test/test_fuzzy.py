@@ -74,12 +74,11 @@ def test_table_is_mirror_symmetric_except_the_tie_breaks():
     ties = [RULES[i] for i in TIE_BREAK_ROWS]
     assert len(ties) == 6 and all(rule.front == 'possible' and rule.angle == 'Z'
                                   for rule in ties)
-    # Front only: turn left (Wr > Wl); boxed in: spin right as Table 3 #4 (Wr < Wl).
+    # All turn right (Wr < Wl), boxed in as Table 3 #4; the controller makes right the freer.
     for rule in ties:
         order = WHEEL_TERMS.index
-        if rule.left == 'not_possible':
-            assert order(rule.wr) > order(rule.wl)
-        else:
+        assert order(rule.wr) < order(rule.wl)
+        if rule.left == 'possible':
             assert (rule.wr, rule.wl) == ('BN', 'BP')
 
 
@@ -258,6 +257,45 @@ def test_free_and_on_heading_drives_both_wheels_forward_fast(controller):
     strongest = RULES[info['strongest_rule']]
     assert _key(strongest) == ('not_possible',) * 3 + ('Z', 'fast')
     assert info['firing'] == pytest.approx(1.0)
+
+
+def test_a_tie_turns_toward_the_freer_side(controller):
+    """Front close, setpoint straight ahead: the robot turns to the side with more room.
+
+    Left at 0.42 m (half ``possible``): "front only: tie" and "front and left: turn right"
+    fire about equally. With the ties turning left by convention (the old table) the two
+    cancelled (omega about 0, the robot stood still); now both turn right.
+    """
+    _, omega, info = controller.command({'front': 0.22, 'left': 0.42, 'right': 1.45}, 0.0, 0.41)
+    assert omega < -2.0 and info['mirrored'] is False
+    _, omega, info = controller.command({'front': 0.22, 'left': 1.45, 'right': 0.42}, 0.0, 0.41)
+    assert omega > 2.0 and info['mirrored'] is True
+    _, omega, _ = controller.command({'front': 0.2, 'left': 3.0, 'right': 3.0}, 0.0, 0.8)
+    _, omega_boxed, _ = controller.command({'front': 0.2, 'left': 0.2, 'right': 0.2}, 0.0, 0.1)
+    assert omega < -2.0 and omega_boxed < -2.0      # both alike: right, as Table 3 #4
+
+
+def test_mirroring_the_inputs_mirrors_the_command_and_names_the_real_rule(controller):
+    """Off the ties, swapping the sides and the angle's sign negates omega and keeps v."""
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        front, left, right = rng.uniform(0.0, 1.0, 3)
+        if abs(left - right) < 1e-6:
+            continue
+        error, demand = rng.uniform(-math.pi, math.pi), rng.uniform(0.0, 1.0)
+        v, omega, info = controller.command({'front': front, 'left': left, 'right': right},
+                                            error, demand)
+        v_m, omega_m, info_m = controller.command(
+            {'front': front, 'left': right, 'right': left}, -error, demand)
+        assert info['mirrored'] != info_m['mirrored']
+        assert v_m == pytest.approx(v, abs=1e-9) and omega_m == pytest.approx(-omega, abs=1e-9)
+    # The strongest rule is the one of the real inputs: left close, right clear.
+    _, _, info = controller.command({'front': 3.0, 'left': 0.1, 'right': 3.0}, 0.0, 0.5)
+    assert info['mirrored'] is False
+    _, _, info = controller.command({'front': 3.0, 'left': 3.0, 'right': 0.1}, 0.0, 0.5)
+    assert info['mirrored'] is True
+    rule = RULES[info['strongest_rule']]
+    assert (rule.left, rule.right) == ('not_possible', 'possible')
 
 
 def test_obstacle_ahead_makes_it_turn(controller):

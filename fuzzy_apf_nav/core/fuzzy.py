@@ -35,8 +35,9 @@ import skfuzzy as fuzz
 from skfuzzy import control as ctrl
 
 from fuzzy_apf_nav.core.fuzzy_fast import CompiledFuzzySystem, reference_evaluate
-from fuzzy_apf_nav.core.fuzzy_rules import (ANGLE_TERMS, POSSIBLE, NOT_POSSIBLE, RULES,
-                                            SPEED_TERMS, WHEEL_TERMS)
+from fuzzy_apf_nav.core.fuzzy_rules import (ANGLE_TERMS, mirror_inputs, MIRROR_INDEX,
+                                            NOT_POSSIBLE, POSSIBLE, RULES, SPEED_TERMS,
+                                            WHEEL_TERMS)
 from fuzzy_apf_nav.core.kinematics import wrap_angle
 
 SENSORS = ('front', 'left', 'right')
@@ -218,8 +219,13 @@ class FuzzyCollisionController:
         """
         inputs = self._inputs(ranges['front'], ranges['left'], ranges['right'], angle_error,
                               speed_demand)
+        mirrored = inputs['left'] > inputs['right']
+        if mirrored:        # the freer side on the right, where the tie rows turn
+            inputs = dict(zip(INPUT_NAMES, mirror_inputs(*(inputs[n] for n in INPUT_NAMES))))
         explanation = self.system.explain(**inputs)
         wr, wl = explanation.outputs['wr'], explanation.outputs['wl']
+        if mirrored:
+            wr, wl = wl, wr
         s = self.max_wheel_speed
         v = min(max(s * (wr + wl) / 2.0, -self.max_speed), self.max_speed)
         omega = min(max(s * (wr - wl) / self.wheel_separation, -self.max_omega), self.max_omega)
@@ -227,5 +233,6 @@ class FuzzyCollisionController:
         strongest = max(range(len(RULES)), key=lambda i: firing[rule_label(i)])
         possibility = max(explanation.memberships[(name, POSSIBLE)] for name in SENSORS)
         info = {'wr': wr, 'wl': wl, 'collision_possibility': possibility,
-                'strongest_rule': strongest, 'firing': firing[rule_label(strongest)]}
+                'strongest_rule': MIRROR_INDEX[strongest] if mirrored else strongest,
+                'firing': firing[rule_label(strongest)], 'mirrored': mirrored}
         return v, omega, info

@@ -121,10 +121,12 @@ def _decide(front, left, right, angle, speed):
             return ('SN', 'SP', 'Table 3 #5' if speed == 'fast' else 'derived',
                     'front blocked, goal to the right: spin right')
         if slow:
-            return ('SP', 'Z', 'derived',
-                    'front blocked, goal straight ahead: pivot left (tie broken to the left)')
-        return ('SP', 'SN', 'derived',
-                'front blocked, goal straight ahead: spin left (tie broken to the left)')
+            return ('Z', 'SP', 'derived',
+                    'front blocked, goal straight ahead: pivot right (tie: the right side, '
+                    'which the controller makes the freer one)')
+        return ('SN', 'SP', 'derived',
+                'front blocked, goal straight ahead: spin right (tie: the right side, which '
+                'the controller makes the freer one)')
     if front and left and not right:
         if slow:
             return ('Z', 'SP', 'Table 3 #3' if angle == 'Z' else 'derived',
@@ -140,7 +142,8 @@ def _decide(front, left, right, angle, speed):
         return ('BP', 'BN', 'derived',
                 'boxed in, goal to the left: spin left fast (mirror of #4)')
     source = 'Table 3 #4' if (angle, speed) == ('Z', 'slow') else 'derived'
-    tie = ' (tie broken to the right, as #4)' if angle == 'Z' else ''
+    tie = (' (tie: the right side as #4, which the controller makes the freer one)'
+           if angle == 'Z' else '')
     return 'BN', 'BP', source, 'boxed in: spin right fast' + tie
 
 
@@ -158,12 +161,20 @@ def _build_rules():
 #: The 72 rules, ordered front, left, right, angle, speed (last varies fastest).
 RULES = _build_rules()
 
-#: The rows whose input combination is its own mirror image but whose output is not: the
-#: direction of the turn is a convention (front only and on heading: left; boxed in and on
-#: heading: right, as Table 3 #4).
+#: The rows whose input combination is its own mirror image but whose output is not: front
+#: blocked and on heading, with both sides alike. All of them turn right (boxed in: as Table 3
+#: #4), and ``FuzzyCollisionController`` mirrors its inputs so that the right side is always
+#: the freer one (:func:`mirror_inputs`): every tie then turns toward more room, and two rows
+#: that fire together never turn opposite ways (a front-only tie turning left blended with
+#: "front and left blocked: turn right" cancelled, and the robot stood still).
 TIE_BREAK_ROWS = tuple(
     index for index, rule in enumerate(RULES)
     if rule.left == rule.right and rule.angle == 'Z' and rule.wr != rule.wl)
+
+
+def mirror_inputs(front, left, right, angle_error, speed_demand):
+    """Return the crisp inputs of the mirror image: left and right swapped, angle negated."""
+    return front, right, left, -angle_error, speed_demand
 
 
 def mirror_rule(rule):
@@ -173,6 +184,17 @@ def mirror_rule(rule):
     """
     return Rule(rule.front, rule.right, rule.left, ANGLE_MIRROR[rule.angle], rule.speed,
                 rule.wl, rule.wr, rule.source, rule.note)
+
+
+def _mirror_index():
+    """Return, per rule index, the index of the rule whose antecedents are its mirror image."""
+    index = {(r.front, r.left, r.right, r.angle, r.speed): i for i, r in enumerate(RULES)}
+    return tuple(index[(m.front, m.left, m.right, m.angle, m.speed)]
+                 for m in map(mirror_rule, RULES))
+
+
+#: ``MIRROR_INDEX[i]``: the rule that fires on the mirror image of the inputs rule ``i`` fires on.
+MIRROR_INDEX = _mirror_index()
 
 
 def paper_rows_cited(rule):
