@@ -6,6 +6,9 @@ fuzzy_controller:
     mode: fuzzy
     cmd_vel_stamped: false       # true: cmd_vel as TwistStamped (set pid_controller alike)
     input_timeout: 0.5          # an input older than this (simulated s) gives zero cmd_vel
+    heading_gain: 3.0           # tracker: omega = heading_gain x angle error (1/s)
+    max_omega: 4.0              # tracker's turn-rate limit (rad/s)
+    turn_speed: 0.2             # fuzzy speed (m/s) from which the fuzzy turn has its full share
     max_range: 3.0
     possible_full: 0.25
     possible_zero: 0.6

@@ -37,6 +37,8 @@ OBSTACLE_SOURCES = ('sensed', 'map')
 MODES = ('follow', 'fuzzy')
 #: Mount angles of the three cones in base_link (rad), as the simulator's defaults.
 DEFAULT_MOUNTS = {'front': 0.0, 'left': math.pi / 3, 'right': -math.pi / 3}
+#: Defaults of :class:`CollisionAvoidanceStep` (the fuzzy_controller node's parameters).
+HEADING_GAIN, MAX_OMEGA, TURN_SPEED = 3.0, 4.0, 0.2
 
 
 @dataclass
@@ -256,17 +258,24 @@ class CollisionAvoidanceStep:
     the robot away past 90 degrees, the tracker turned it back, and it stood there.
     """
 
-    def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=3.0,
-                 max_omega=4.0, turn_speed=0.2):
-        """Set up with membership parameters (``FuzzyParams``), the geometry and the mode."""
+    def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=HEADING_GAIN,
+                 max_omega=MAX_OMEGA, turn_speed=TURN_SPEED):
+        """Set up with membership parameters (``FuzzyParams``), the geometry and the mode.
+
+        ``heading_gain`` (1/s) and ``max_omega`` (rad/s) are the tracker's; ``turn_speed``
+        (m/s) the fuzzy speed from which the fuzzy turn has its full share. Each must be
+        finite and > 0.
+        """
         if mode not in MODES:
             raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
         self.geometry = geometry or RobotGeometry()
         self.mode = mode
+        for name, value in (('heading_gain', heading_gain), ('max_omega', max_omega),
+                            ('turn_speed', turn_speed)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f'{name} must be finite and > 0, got {value!r}')
         self.heading_gain = float(heading_gain)
         self.max_omega = float(max_omega)
-        if not (math.isfinite(turn_speed) and turn_speed > 0.0):
-            raise ValueError(f'turn_speed must be finite and > 0, got {turn_speed!r}')
         self.turn_speed = float(turn_speed)
         self.controller = FuzzyCollisionController(
             fuzzy_params or FuzzyParams(), max_speed=self.geometry.max_speed,

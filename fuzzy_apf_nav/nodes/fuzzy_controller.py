@@ -16,13 +16,16 @@ from sensor_msgs.msg import Range
 from rclpy.exceptions import ParameterException
 
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, MODES, SENSOR_NAMES
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, HEADING_GAIN, MAX_OMEGA,
+                                           MODES, SENSOR_NAMES, TURN_SPEED)
 from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
 from fuzzy_apf_nav.nodes.common import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
                                         RepeatablePublisher, StampedInputs)
 from fuzzy_apf_nav.nodes.planner import pose_from_odometry
 
 
+#: The CollisionAvoidanceStep parameters a running node takes on at once when set.
+LIVE_PARAMETERS = ('heading_gain', 'max_omega', 'turn_speed')
 #: Every FuzzyParams field: (description, low, high).
 FUZZY_PARAMETERS = {
     'max_range': ('upper end of the distance universe, the sensors\' max range (m)', 0.1, 20.0),
@@ -54,7 +57,17 @@ class FuzzyController(Node):
             fuzzy = FuzzyParams(**values)
         except ValueError as error:
             raise ParameterException(str(error), list(values)) from error
-        self.step = CollisionAvoidanceStep(fuzzy, mode=mode)
+        heading_gain = params.declare('heading_gain', HEADING_GAIN, 'turn-rate gain of the '
+                                      'setpoint tracker: omega = gain x angle error (1/s)',
+                                      low=0.01, high=100.0)
+        max_omega = params.declare('max_omega', MAX_OMEGA, "the tracker's turn-rate limit "
+                                   '(rad/s)', low=0.01, high=100.0)
+        turn_speed = params.declare('turn_speed', TURN_SPEED, 'fuzzy speed from which the '
+                                    'fuzzy turn has its full share; a robot the fuzzy rules '
+                                    'stop turns toward the setpoint (m/s)', low=0.001, high=10.0)
+        self.step = CollisionAvoidanceStep(fuzzy, mode=mode, heading_gain=heading_gain,
+                                           max_omega=max_omega, turn_speed=turn_speed)
+        self.add_post_set_parameters_callback(self.on_parameters_set)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
         self.stamped = params.declare(
@@ -74,6 +87,13 @@ class FuzzyController(Node):
         for name in SENSOR_NAMES:
             self.create_subscription(Range, f'range/{name}',
                                      lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
+
+    def on_parameters_set(self, parameters):
+        """Apply accepted changes of the tracker and hand-over parameters from the next tick."""
+        for parameter in parameters:
+            if parameter.name in LIVE_PARAMETERS:
+                setattr(self.step, parameter.name, float(parameter.value))
+                self.get_logger().info(f'{parameter.name} now {parameter.value}')
 
     def on_input(self, name, msg):
         """Store one input; command when setpoint, odometry and ranges of one tick are in."""
