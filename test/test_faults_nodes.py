@@ -160,6 +160,9 @@ def test_fuzzy_controller_takes_tracker_parameters_live_and_refuses_bad_ones():
             result = node.set_parameters([rclpy.parameter.Parameter(name, value=0.0)])[0]
             assert not result.successful and 'out of range' in result.reason
         assert (node.step.heading_gain, node.step.turn_speed) == (3.0, 0.2)
+        # The membership parameters are compiled at start: a change is refused, not ignored.
+        result = node.set_parameters([rclpy.parameter.Parameter('possible_zero', value=0.8)])[0]
+        assert not result.successful
 
 
 def test_fuzzy_controller_refuses_non_finite_odometry_and_setpoint():

@@ -143,6 +143,10 @@ def rule_label(index):
     return f'rule_{index:02d}'
 
 
+#: ``rule_label(i)`` of every rule, in the order of ``RULES``.
+RULE_LABELS = tuple(rule_label(i) for i in range(len(RULES)))
+
+
 class ReferenceController:
     """The scikit-fuzzy ``ControlSystemSimulation`` of the controller (slow; the reference)."""
 
@@ -230,9 +234,9 @@ class FuzzyCollisionController:
         v = min(max(s * (wr + wl) / 2.0, -self.max_speed), self.max_speed)
         omega = min(max(s * (wr - wl) / self.wheel_separation, -self.max_omega), self.max_omega)
         firing = explanation.firing
-        strongest = max(range(len(RULES)), key=lambda i: firing[rule_label(i)])
+        strongest = max(range(len(RULES)), key=lambda i: firing[RULE_LABELS[i]])
         possibility = max(explanation.memberships[(name, POSSIBLE)] for name in SENSORS)
         info = {'wr': wr, 'wl': wl, 'collision_possibility': possibility,
                 'strongest_rule': MIRROR_INDEX[strongest] if mirrored else strongest,
-                'firing': firing[rule_label(strongest)], 'mirrored': mirrored}
+                'firing': firing[RULE_LABELS[strongest]], 'mirrored': mirrored}
         return v, omega, info

@@ -51,7 +51,9 @@ class FuzzyController(Node):
         mode = params.declare('mode', 'fuzzy', 'fuzzy: the 72-rule collision controller of '
                               'section VII; follow: a plain heading/speed tracker (baselines)',
                               choices=MODES)
-        values = {name: params.declare(name, getattr(FuzzyParams, name), text, low=low, high=high)
+        # The fuzzy system is compiled once at start: its parameters are read-only.
+        values = {name: params.declare(name, getattr(FuzzyParams, name), text, low=low, high=high,
+                                       read_only=True)
                   for name, (text, low, high) in FUZZY_PARAMETERS.items()}
         try:
             fuzzy = FuzzyParams(**values)
