@@ -270,6 +270,8 @@ def test_a_tie_turns_toward_the_freer_side(controller):
     assert omega < -2.0 and info['mirrored'] is False
     _, omega, info = controller.command({'front': 0.22, 'left': 1.45, 'right': 0.42}, 0.0, 0.41)
     assert omega > 2.0 and info['mirrored'] is True
+    wr, wl = controller.wheel_outputs(0.22, 1.45, 0.42, 0.0, 0.41)     # mirrored there too
+    assert wr == pytest.approx(info['wr']) and wl == pytest.approx(info['wl']) and wr > wl
     _, omega, _ = controller.command({'front': 0.2, 'left': 3.0, 'right': 3.0}, 0.0, 0.8)
     _, omega_boxed, _ = controller.command({'front': 0.2, 'left': 0.2, 'right': 0.2}, 0.0, 0.1)
     assert omega < -2.0 and omega_boxed < -2.0      # both alike: right, as Table 3 #4

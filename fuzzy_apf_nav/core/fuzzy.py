@@ -194,38 +194,42 @@ class FuzzyCollisionController:
         self.control_system, self.system = compiled_system(self.params)
 
     def _inputs(self, front, left, right, angle_error, speed_demand):
-        """Sanitise the crisp inputs: REP 117 ranges, wrapped angle, clipped demand.
+        """Return the crisp inputs the rules see, and whether they are mirrored.
 
-        A NaN angle error or speed demand is treated as 0 (no turn, stop).
+        Sanitised: REP 117 ranges, wrapped angle, clipped demand; a NaN angle error or speed
+        demand is treated as 0 (no turn, stop). Mirrored (sides swapped, angle negated) when
+        the left reading is the larger, so that the right side, where the tie rows turn, is
+        the freer one; the caller then swaps ``wr`` and ``wl`` back.
         """
         max_range = self.params.max_range
         angle_error = float(angle_error)
         speed_demand = float(speed_demand)
-        return {'front': sanitize_range(front, max_range),
-                'left': sanitize_range(left, max_range),
-                'right': sanitize_range(right, max_range),
-                'angle_error': 0.0 if math.isnan(angle_error) else wrap_angle(angle_error),
-                'speed_demand': 0.0 if math.isnan(speed_demand)
-                else min(max(speed_demand, 0.0), 1.0)}
+        values = (sanitize_range(front, max_range), sanitize_range(left, max_range),
+                  sanitize_range(right, max_range),
+                  0.0 if math.isnan(angle_error) else wrap_angle(angle_error),
+                  0.0 if math.isnan(speed_demand) else min(max(speed_demand, 0.0), 1.0))
+        mirrored = values[1] > values[2]
+        if mirrored:
+            values = mirror_inputs(*values)
+        return dict(zip(INPUT_NAMES, values)), mirrored
 
     def wheel_outputs(self, front, left, right, angle_error, speed_demand):
         """Return the normalised wheel speeds ``(wr, wl)`` in [-1, 1]."""
-        outputs = self.system.evaluate(
-            **self._inputs(front, left, right, angle_error, speed_demand))
-        return outputs['wr'], outputs['wl']
+        inputs, mirrored = self._inputs(front, left, right, angle_error, speed_demand)
+        outputs = self.system.evaluate(**inputs)
+        wr, wl = outputs['wr'], outputs['wl']
+        return (wl, wr) if mirrored else (wr, wl)
 
     def command(self, ranges, angle_error, speed_demand):
         """Return ``(v, omega, info)`` for ranges ``{front, left, right}`` (m, REP 117).
 
         ``info`` holds ``wr``, ``wl``, ``collision_possibility`` (the largest ``possible``
-        degree over the three sensors), ``strongest_rule`` (index into ``RULES``) and its
-        ``firing`` strength.
+        degree over the three sensors), ``strongest_rule`` (index into ``RULES``, the rule of
+        the real inputs), its ``firing`` strength and ``mirrored`` (whether the rules saw the
+        mirror image, :meth:`_inputs`).
         """
-        inputs = self._inputs(ranges['front'], ranges['left'], ranges['right'], angle_error,
-                              speed_demand)
-        mirrored = inputs['left'] > inputs['right']
-        if mirrored:        # the freer side on the right, where the tie rows turn
-            inputs = dict(zip(INPUT_NAMES, mirror_inputs(*(inputs[n] for n in INPUT_NAMES))))
+        inputs, mirrored = self._inputs(ranges['front'], ranges['left'], ranges['right'],
+                                        angle_error, speed_demand)
         explanation = self.system.explain(**inputs)
         wr, wl = explanation.outputs['wr'], explanation.outputs['wl']
         if mirrored:
