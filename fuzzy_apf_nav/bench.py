@@ -280,6 +280,8 @@ def aggregate(records):
             'collision_rate': sum(1 for r in group if r['outcome'] == 'collided'
                                   or (r.get('collisions') or 0) > 0) / count,
             'timeout_rate': sum(1 for r in group if r['outcome'] == 'timeout') / count,
+            'stalled_rate': sum(1 for r in group if r['outcome'] == 'timeout'
+                                and r.get('stalled')) / count,
             'mean_time_s': _mean([r['time_to_goal_s'] for r in reached]),
             'mean_path_m': _mean([r['path_length_m'] for r in reached]),
             'mean_path_ratio': _mean([r['path_ratio'] for r in reached]),
@@ -298,7 +300,8 @@ def _cell(value, digits=2, percent=False):
 
 TABLE_COLUMNS = (('controller', 'controller'), ('family', 'family'), ('runs', 'runs'),
                  ('success', 'success_rate'), ('collision', 'collision_rate'),
-                 ('timeout', 'timeout_rate'), ('time s', 'mean_time_s'),
+                 ('timeout', 'timeout_rate'), ('of it stalled', 'stalled_rate'),
+                 ('time s', 'mean_time_s'),
                  ('path m', 'mean_path_m'), ('ratio', 'mean_path_ratio'),
                  ('min clr m', 'min_clearance_m'))
 

@@ -188,7 +188,9 @@ def write_docs(result, path):
              '0-99, 6 x 6 m, density 0.15, obstacle radius 0.15-0.4 m), `dynamic` (50 '
              'generated worlds, seeds 1000-1049, density 0.08, plus 3 discs crossing the '
              'start-goal line at 0.2-0.5 m/s). Generated worlds end in a timeout after '
-             '5 s + 4 x their straight start-goal distance at 1 m/s. Controllers: `apf` '
+             '5 s + 4 x their straight start-goal distance at 1 m/s, or earlier, *stalled*, '
+             'once the robot has stayed within 0.5 m of one point for 15 s (world key '
+             '`stall_time`; the column "of it stalled"). Controllers: `apf` '
              '(eq. 4-5), `modified_apf` (eq. 9-12), `fuzzy_apf` (the paper\'s method), `dwa` '
              '(a dynamic-window reference baseline on the same three cones, `core/dwa.py`).', '']
     if 'paper_static' in worlds:

@@ -9,7 +9,7 @@ messages and the world's geometry, and written as ``summary.json`` with the figu
   ``sim_world.geometry.signed_distance`` to any obstacle (moved to the pose's time) minus the
   robot radius;
 - ``time_to_goal_s``: the time of the first ``/odom`` within the goal tolerance (None if none);
-- ``sim_time_s``: the last ``/clock``; ``outcome`` and ``collisions``: the final
+- ``sim_time_s``: the last ``/clock``; ``outcome``, ``stalled`` and ``collisions``: the final
   ``/sim/status`` values (the simulator sees every physics step, the bag only the ticks).
 
 The simulator measures path and clearance at every physics step, so the bag's values agree
@@ -164,6 +164,7 @@ def bag_metrics(messages, world, robot_radius) -> dict:
                 if clocks else status.get('sim_time_s'))
     return {
         'outcome': status.get('outcome', 'unknown'),
+        'stalled': status.get('stalled'),
         'time_to_goal_s': time_to_goal(world, odom['t'], odom['x'], odom['y']),
         'path_length_m': path_length(odom['x'], odom['y']),
         'min_clearance_m': min_clearance(world, odom['t'], odom['x'], odom['y'], robot_radius),

@@ -14,7 +14,11 @@ runs (in a worker process), so a suite of a hundred generated worlds costs nothi
 
 Generated worlds get ``time_limit = TIME_LIMIT_BASE + TIME_LIMIT_FACTOR * d / v_max`` (``d`` the
 straight start-goal distance, ``v_max`` the robot's 1 m/s): four times the time of the straight
-line at full speed, so a stuck run ends as a timeout without spending minutes of simulation.
+line at full speed, so a stuck run ends as a timeout without spending minutes of simulation. They
+also get ``stall_time = STALL_TIME``: a robot that stays within ``stall_radius`` (0.5 m) of one
+point for 15 s ends as a stalled timeout there (``sim_world.simulation``). Over 260 recorded runs
+of the four controllers no run that later reached the goal or collided stood that long; it cuts
+about a quarter of the suites' simulated time (the baselines parked in local minima).
 """
 
 from dataclasses import dataclass, replace
@@ -37,6 +41,7 @@ CLUTTER_OPTIONS = {'density': 0.15, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0
 DYNAMIC_OPTIONS = {'density': 0.08, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0)}
 MOVERS = 3
 TIME_LIMIT_BASE, TIME_LIMIT_FACTOR, MAX_SPEED = 5.0, 4.0, 1.0
+STALL_TIME = 15.0
 
 
 @dataclass(frozen=True)
@@ -70,23 +75,23 @@ class WorldSpec:
         raise ValueError(f'unknown world kind {self.kind!r}')
 
 
-def capped_time_limit(world):
-    """Return ``world`` with the suites' time limit for its start-goal distance."""
+def with_suite_limits(world):
+    """Return ``world`` with the suites' time limit for its start-goal distance and stall time."""
     distance = math.hypot(world.goal.x - world.start.x, world.goal.y - world.start.y)
     limit = math.ceil(TIME_LIMIT_BASE + TIME_LIMIT_FACTOR * distance / MAX_SPEED)
-    return replace(world, time_limit=float(limit))
+    return replace(world, time_limit=float(limit), stall_time=STALL_TIME)
 
 
 def clutter_world(seed):
     """Return the ``clutter`` suite's world of ``seed``."""
     world = generate_world(seed, name=f'clutter_{seed}', **CLUTTER_OPTIONS)
-    return capped_time_limit(world)
+    return with_suite_limits(world)
 
 
 def dynamic_world(seed):
     """Return the ``dynamic`` suite's world of ``seed``: sparse clutter plus crossing movers."""
     world = generate_world(seed, name=f'dynamic_{seed}', **DYNAMIC_OPTIONS)
-    return capped_time_limit(add_crossing_movers(world, seed, MOVERS))
+    return with_suite_limits(add_crossing_movers(world, seed, MOVERS))
 
 
 def _starts_clear(obstacle, world, clearance):

@@ -5,14 +5,16 @@ from pathlib import Path
 
 from fuzzy_apf_nav.plots import plot_trajectory
 
-SUMMARY_KEYS = ('world', 'controller', 'outcome', 'time_to_goal_s', 'path_length_m',
+SUMMARY_KEYS = ('world', 'controller', 'outcome', 'stalled', 'time_to_goal_s', 'path_length_m',
                 'min_clearance_m', 'collisions', 'sim_time_s', 'wall_time_s')
 
 
 def parse_value(text):
-    """Turn a status value back into a number, None or text."""
+    """Turn a status value back into a number, a bool, None or text."""
     if text in ('None', 'none', ''):
         return None
+    if text in ('True', 'False'):
+        return text == 'True'
     for kind in (int, float):
         try:
             return kind(text)
@@ -57,6 +59,7 @@ def run_summary(world, run_dir, status, failure, wall_time, controller, domain_i
         'world': world.name,
         'controller': controller,
         'outcome': outcome,
+        'stalled': values.get('stalled'),
         'time_to_goal_s': values.get('time_to_goal_s'),
         'path_length_m': values.get('path_length_m'),
         'min_clearance_m': values.get('min_clearance_m'),

@@ -214,4 +214,7 @@ def world_to_dict(world):
         document['bounds'] = dict(world.bounds)
     if not world.stop_on_collision:
         document['stop_on_collision'] = False
+    if world.stall_time is not None:
+        document['stall_time'] = world.stall_time
+        document['stall_radius'] = world.stall_radius
     return document

@@ -11,7 +11,12 @@ are placed at the new simulated time and the events are checked, in this order:
   the run with outcome ``collided`` (unless the world says ``stop_on_collision: false`` or the
   constructor's ``stop_on_collision=False``; then contacts are only counted);
 - goal: the centre within ``goal.tolerance`` of the goal ends the run with ``reached``;
-- timeout: the simulated time reaching ``world.time_limit`` ends the run with ``timeout``.
+- timeout: the simulated time reaching ``world.time_limit`` ends the run with ``timeout``; so
+  does a stall, when the world sets ``stall_time``: the robot's centre has stayed within
+  ``world.stall_radius`` of an anchor point for ``stall_time`` seconds (the anchor moves to
+  the centre whenever the centre gets farther than that from it). Metric ``stalled`` tells
+  the two timeouts apart. A robot stuck in a local minimum, standing or rocking in place,
+  ends there instead of idling to the time limit.
 
 The run stops at the physics step of its event (so the final time may fall between control
 ticks); afterwards ``step`` does nothing. Everything is deterministic: no wall clock, and the
@@ -87,6 +92,8 @@ class Simulation:
         self.physics_steps = 0
         self.outcome = RUNNING
         self.time_to_goal = None
+        self.stalled = False
+        self._anchor = (world.start.x, world.start.y, 0.0)
         self.collisions = 0
         self.contacts = []
         self.min_clearance = math.inf
@@ -195,8 +202,22 @@ class Simulation:
             if math.hypot(x - goal.x, y - goal.y) <= goal.tolerance:
                 self.outcome = REACHED
                 self.time_to_goal = self.time
+            elif self._stalled_at(x, y):
+                self.outcome = TIMEOUT
+                self.stalled = True
             elif self.time >= self.world.time_limit - 1e-9:
                 self.outcome = TIMEOUT
+
+    def _stalled_at(self, x, y):
+        """Return True when the centre has stayed near its anchor for ``world.stall_time``."""
+        stall_time = self.world.stall_time
+        if stall_time is None:
+            return False
+        ax, ay, since = self._anchor
+        if math.hypot(x - ax, y - ay) > self.world.stall_radius:
+            self._anchor = (x, y, self.time)
+            return False
+        return self.time - since >= stall_time - 1e-9
 
     # ------------------------------------------------------------ accessors
 
@@ -269,10 +290,12 @@ class Simulation:
 
         ``min_clearance_m`` is the smallest robot-disc-to-obstacle gap seen at any physics step
         (negative once in contact, ``inf`` in a world without obstacles); ``time_to_goal_s`` is
-        ``None`` unless the goal was reached.
+        ``None`` unless the goal was reached; ``stalled`` is True when the run ended as a
+        ``timeout`` because the robot stalled (``world.stall_time``).
         """
         return {
             'outcome': self.outcome,
+            'stalled': self.stalled,
             'time_to_goal_s': self.time_to_goal,
             'path_length_m': self.robot.distance_travelled,
             'min_clearance_m': self.min_clearance,

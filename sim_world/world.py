@@ -33,6 +33,8 @@ from sim_world import geometry
 
 WORLDS_DIR = Path(__file__).resolve().parent / 'worlds'
 DEFAULT_TIME_LIMIT = 120.0
+#: How far (m) the robot may wander and still count as stalled (world key ``stall_radius``).
+DEFAULT_STALL_RADIUS = 0.5
 
 
 class WorldError(ValueError):
@@ -119,7 +121,11 @@ class Segment:
 
 @dataclass(frozen=True)
 class World:
-    """A scenario: start, goal, time limit (simulated seconds) and obstacles."""
+    """A scenario: start, goal, time limit (simulated seconds) and obstacles.
+
+    ``stall_time`` (s, None: never) ends a run as a timeout once the robot has stayed within
+    ``stall_radius`` (m) of one point for that long (a stuck run, ``sim_world.simulation``).
+    """
 
     name: str
     description: str
@@ -129,6 +135,8 @@ class World:
     obstacles: tuple
     bounds: dict = None
     stop_on_collision: bool = True
+    stall_time: float = None
+    stall_radius: float = DEFAULT_STALL_RADIUS
 
 
 # ---------------------------------------------------------------- obstacle motion in time
@@ -390,7 +398,8 @@ def world_from_dict(document, path='<memory>'):
     """Validate a parsed world document and return the ``World``; ``path`` names it in errors."""
     check = _Checker(path)
     check.mapping('', document, ('name', 'start', 'goal', 'obstacles'),
-                  ('description', 'time_limit', 'bounds', 'stop_on_collision'))
+                  ('description', 'time_limit', 'bounds', 'stop_on_collision', 'stall_time',
+                   'stall_radius'))
     name = document['name']
     if not isinstance(name, str) or not name:
         check.fail('name', 'a non-empty string', name)
@@ -406,6 +415,10 @@ def world_from_dict(document, path='<memory>'):
     time_limit = check.number('time_limit', document.get('time_limit', DEFAULT_TIME_LIMIT),
                               positive=True)
     stop_on_collision = check.flag('stop_on_collision', document.get('stop_on_collision', True))
+    stall_time = (check.number('stall_time', document['stall_time'], positive=True)
+                  if document.get('stall_time') is not None else None)
+    stall_radius = check.number('stall_radius',
+                                document.get('stall_radius', DEFAULT_STALL_RADIUS), positive=True)
     bounds = check.bounds(document['bounds']) if 'bounds' in document else None
     raw_obstacles = document['obstacles']
     if raw_obstacles is None:
@@ -426,7 +439,8 @@ def world_from_dict(document, path='<memory>'):
         obstacles += bounds_walls(bounds)
     return World(name=name, description=description, start=start, goal=goal,
                  time_limit=time_limit, obstacles=obstacles, bounds=bounds,
-                 stop_on_collision=stop_on_collision)
+                 stop_on_collision=stop_on_collision, stall_time=stall_time,
+                 stall_radius=stall_radius)
 
 
 # ---------------------------------------------------------------- files and names

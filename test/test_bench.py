@@ -26,6 +26,8 @@ def test_generated_worlds_are_reproducible_and_capped():
     world = suites.clutter_world(3)
     distance = math.hypot(world.goal.x - world.start.x, world.goal.y - world.start.y)
     assert world.time_limit == math.ceil(5.0 + 4.0 * distance)
+    assert (world.stall_time, world.stall_radius) == (15.0, 0.5)
+    assert suites.dynamic_world(1000).stall_time == 15.0
 
 
 def test_dynamic_worlds_have_crossing_movers_clear_of_the_start_and_a_free_path():
@@ -55,21 +57,22 @@ def test_parse_seeds():
 
 
 def _record(controller, outcome, time=None, path=None, clearance=0.5, ratio=None,
-            family='f', collisions=0):
+            family='f', collisions=0, stalled=False):
     return {'world': 'w', 'controller': controller, 'family': family, 'outcome': outcome,
             'time_to_goal_s': time, 'path_length_m': path, 'min_clearance_m': clearance,
-            'collisions': collisions, 'path_ratio': ratio}
+            'collisions': collisions, 'path_ratio': ratio, 'stalled': stalled}
 
 
 def test_aggregates_on_hand_made_records():
     records = [_record('a', 'reached', 10.0, 12.0, 0.4, 1.2),
                _record('a', 'reached', 20.0, 14.0, 0.2, 1.4),
-               _record('a', 'timeout', None, 3.0, 0.1),
+               _record('a', 'timeout', None, 3.0, 0.1, stalled=True),
                _record('a', 'collided', None, 2.0, -0.01, collisions=1),
                _record('b', 'reached', 5.0, 6.0, None, 1.0)]
     a, b = bench.aggregate(records)
     assert (a['controller'], a['family'], a['runs']) == ('a', 'f', 4)
     assert (a['success_rate'], a['collision_rate'], a['timeout_rate']) == (0.5, 0.25, 0.25)
+    assert (a['stalled_rate'], b['stalled_rate']) == (0.25, 0.0)
     assert a['mean_time_s'] == pytest.approx(15.0)
     assert a['mean_path_m'] == pytest.approx(13.0)
     assert a['mean_path_ratio'] == pytest.approx(1.3)

@@ -57,6 +57,7 @@ def test_report_metrics_equal_the_live_summary(live_run, report):
     _, live = live_run
     summary, _ = report
     assert summary['outcome'] == live['outcome'] == 'reached'
+    assert summary['stalled'] is live['stalled'] is False
     assert summary['world'] == live['world'] and summary['controller'] == live['controller']
     assert summary['collisions'] == live['collisions'] == 0
     assert summary['time_to_goal_s'] == pytest.approx(live['time_to_goal_s'], abs=1e-6)
@@ -65,8 +66,8 @@ def test_report_metrics_equal_the_live_summary(live_run, report):
     assert summary['path_length_m'] <= live['path_length_m']  # a chord never exceeds its arc
     assert summary['min_clearance_m'] == pytest.approx(live['min_clearance_m'], abs=0.01)
     assert summary['min_clearance_m'] >= live['min_clearance_m'] - 1e-9  # fewer samples
-    for key in ('outcome', 'time_to_goal_s', 'path_length_m', 'min_clearance_m', 'collisions',
-                'sim_time_s'):
+    for key in ('outcome', 'stalled', 'time_to_goal_s', 'path_length_m', 'min_clearance_m',
+                'collisions', 'sim_time_s'):
         assert summary['status'][key] == live[key], key  # the last /sim/status, verbatim
     assert summary['message_counts'] == live['message_counts']
 

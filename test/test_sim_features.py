@@ -1,5 +1,6 @@
 """Segments, walls, bouncing motion, noise, reset, the generator, ``world check`` and ``show``."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -153,6 +154,8 @@ def test_generated_worlds_are_seeded_valid_and_passable():
     assert first != generate_world(6, density=0.3, area=(8.0, 8.0))
     assert len(first.obstacles) > 20
     assert world_from_dict(world_to_dict(first)) == first
+    stalling = replace(first, stall_time=15.0, stall_radius=0.4)
+    assert world_from_dict(world_to_dict(stalling)) == stalling
     path = free_path(first)
     assert path is not None
     points = np.array(path)

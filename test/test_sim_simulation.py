@@ -18,14 +18,15 @@ P = RobotParams()
 FRONT, LEFT, RIGHT = default_sensors()
 
 
-def world(obstacles=(), start=(0.0, 0.0, 0.0), goal=(50.0, 0.0, 0.3), time_limit=120.0):
-    """Build a world from plain values through the validating loader."""
+def world(obstacles=(), start=(0.0, 0.0, 0.0), goal=(50.0, 0.0, 0.3), time_limit=120.0,
+          **keys):
+    """Build a world from plain values (and further world ``keys``) through the loader."""
     return world_from_dict({
         'name': 'test',
         'start': dict(zip(('x', 'y', 'yaw'), start)),
         'goal': dict(zip(('x', 'y', 'tolerance'), goal)),
         'time_limit': time_limit,
-        'obstacles': list(obstacles)})
+        'obstacles': list(obstacles), **keys})
 
 
 def circle(x, y, r, motion=None):
@@ -179,6 +180,48 @@ def test_timeout_at_the_time_limit():
     assert sim.time == pytest.approx(1.0)
     assert sim.metrics()['time_to_goal_s'] is None
     assert len(sim.trajectory) == 21
+
+
+def test_a_stall_ends_the_run_as_a_timeout_after_stall_time():
+    """Standing still: stalled timeout at stall_time; without the key, only time_limit ends it."""
+    sim = Simulation(world(time_limit=10.0, stall_time=1.5))
+    while sim.outcome == 'running':
+        sim.step(0.0, 0.0)
+    assert sim.outcome == 'timeout' and sim.metrics()['stalled'] is True
+    assert sim.time == pytest.approx(1.5)
+    plain = Simulation(world(time_limit=2.0))
+    while plain.outcome == 'running':
+        plain.step(0.0, 0.0)
+    assert plain.time == pytest.approx(2.0) and plain.metrics()['stalled'] is False
+
+
+def test_turning_in_place_stalls_and_driving_on_does_not():
+    """Spinning stays within the radius (stalls); a straight drive leaves it (times out)."""
+    spin = Simulation(world(time_limit=10.0, stall_time=2.0, stall_radius=0.3))
+    while spin.outcome == 'running':
+        spin.step(3.0, -3.0)
+    assert spin.metrics()['stalled'] and spin.time == pytest.approx(2.0)
+    assert math.hypot(*spin.pose()[:2]) < 0.3
+    drive = Simulation(world(time_limit=4.0, stall_time=2.0, stall_radius=0.3))
+    while drive.outcome == 'running':
+        drive.step(2.0, 2.0)
+    assert drive.outcome == 'timeout' and not drive.metrics()['stalled']
+    assert drive.time == pytest.approx(4.0)
+
+
+def test_the_stall_clock_restarts_when_the_robot_leaves_the_radius():
+    """Drive 2 s (over a metre), then stand: the stall comes 2 s after the robot settled."""
+    sim = Simulation(world(time_limit=20.0, stall_time=2.0, stall_radius=0.3))
+    for _ in range(40):
+        sim.step(6.0, 6.0)
+    while sim.outcome == 'running':
+        sim.step(0.0, 0.0)
+    assert sim.metrics()['stalled'] and math.hypot(*sim.pose()[:2]) > 1.0
+    end = np.array(sim.pose()[:2])
+    # the anchor lies within 0.3 m of the resting point, so it was set after the robot was
+    # last 0.6 m away from there, and no later than the robot came to rest (its coast is short)
+    last_far = max(t for t, x, y, _ in sim.trajectory if np.hypot(*(end - (x, y))) > 0.6)
+    assert last_far + 2.0 <= sim.time <= 2.0 + 2.0 + 0.5
 
 
 @pytest.mark.parametrize('offset, collides', [(-0.001, True), (0.001, False)])

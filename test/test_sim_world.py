@@ -86,8 +86,8 @@ def _delete(path):
 
 @pytest.mark.parametrize('change, message', [
     (_set(('colour',), 'red'), "w.yaml: colour: expected one of the keys name, start, goal, "
-     "obstacles, description, time_limit, bounds, stop_on_collision, got the unknown key "
-     "'colour'"),
+     "obstacles, description, time_limit, bounds, stop_on_collision, stall_time, stall_radius, "
+     "got the unknown key 'colour'"),
     (_delete(('name',)), 'w.yaml: name: expected a value, got nothing (the key is missing)'),
     (_delete(('start',)), 'w.yaml: start: expected a value, got nothing'),
     (_delete(('goal',)), 'w.yaml: goal: expected a value, got nothing'),
@@ -154,6 +154,10 @@ def _delete(path):
      'w.yaml: obstacles[0].motion.velocity: expected a point [x, y], got 1'),
     (_set(('stop_on_collision',), 'no'),
      "w.yaml: stop_on_collision: expected true or false, got 'no'"),
+    (_set(('stall_time',), 0), 'w.yaml: stall_time: expected a positive number, got 0'),
+    (_set(('stall_time',), 'soon'), "w.yaml: stall_time: expected a positive number, got 'soon'"),
+    (_set(('stall_radius',), -0.5),
+     'w.yaml: stall_radius: expected a positive number, got -0.5'),
     (_set(('bounds',), {'x_min': -1, 'x_max': 8, 'y_min': -1, 'y_max': 16, 'walls': 1}),
      'w.yaml: bounds.walls: expected true or false, got 1'),
     (_set(('obstacles', 2, 'motion', 'speed'), 0), 'w.yaml: obstacles[2].motion.speed: expected '
