@@ -79,6 +79,7 @@ import math
 
 import numpy as np
 
+from fuzzy_apf_nav.core.checks import check_fields
 from fuzzy_apf_nav.core.kinematics import wrap_angle
 
 #: Distances to an obstacle point below this (m) are evaluated at this value (force cap).
@@ -262,13 +263,8 @@ class APFParams:
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
-        positive = ('zeta', 'd0', 'n', 'max_speed', 'slow_radius', 'd_att')
-        for name in positive:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'APFParams.{name} must be finite and > 0, got {value!r}')
-        if not (math.isfinite(self.eta) and self.eta >= 0.0):
-            raise ValueError(f'APFParams.eta must be finite and >= 0, got {self.eta!r}')
+        check_fields(self, positive=('zeta', 'd0', 'n', 'max_speed', 'slow_radius', 'd_att'),
+                     non_negative=('eta',))
         if not (0.0 <= self.min_speed <= self.max_speed):
             raise ValueError(f'APFParams.min_speed must be in [0, max_speed={self.max_speed}],'
                              f' got {self.min_speed!r}')

@@ -37,6 +37,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
+from fuzzy_apf_nav.core.checks import check_fields
 from fuzzy_apf_nav.core.closed_loop import run_loop
 from fuzzy_apf_nav.core.navigation import RobotGeometry, SENSOR_NAMES
 from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
@@ -68,10 +69,8 @@ class DWAParams:
 
     def __post_init__(self):
         """Refuse non-positive limits and sample counts below 2."""
-        for name in ('max_accel', 'max_alpha', 'max_omega', 'horizon', 'rollout_dt',
-                     'clearance_cap', 'memory_ttl'):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f'DWAParams.{name} must be > 0, got {getattr(self, name)!r}')
+        check_fields(self, positive=('max_accel', 'max_alpha', 'max_omega', 'horizon',
+                                     'rollout_dt', 'clearance_cap', 'memory_ttl'))
         for name in ('v_samples', 'w_samples', 'arc_points'):
             if int(getattr(self, name)) < 2:
                 raise ValueError(f'DWAParams.{name} must be >= 2, got {getattr(self, name)!r}')

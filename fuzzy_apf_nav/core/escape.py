@@ -50,6 +50,7 @@ import math
 import numpy as np
 from scipy import ndimage
 
+from fuzzy_apf_nav.core.checks import check_fields
 from fuzzy_apf_nav.core.shortest_path import cheapest_path, Grid, smooth
 
 
@@ -80,18 +81,14 @@ class EscapeParams:
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
-        for name in ('stall_time', 'progress', 'near_goal', 'exit_gain', 'lookahead',
-                     'replan_period', 'inflation', 'cell', 'window', 'max_escape_time',
-                     'plan_reach', 'squeeze', 'comfort', 'route_width', 'commit_reach'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'EscapeParams.{name} must be finite and > 0, got {value!r}')
+        check_fields(self, positive=('stall_time', 'progress', 'near_goal', 'exit_gain',
+                                     'lookahead', 'replan_period', 'inflation', 'cell', 'window',
+                                     'max_escape_time', 'plan_reach', 'squeeze', 'comfort',
+                                     'route_width', 'commit_reach'),
+                     non_negative=('proximity_weight',))
         if not self.squeeze < self.comfort:
             raise ValueError('EscapeParams: squeeze must be below comfort, got '
                              f'{self.squeeze!r} and {self.comfort!r}')
-        if not (math.isfinite(self.proximity_weight) and self.proximity_weight >= 0.0):
-            raise ValueError('EscapeParams.proximity_weight must be finite and >= 0, got '
-                             f'{self.proximity_weight!r}')
         if not (math.isfinite(self.route_bias) and 0.0 <= self.route_bias < 1.0):
             raise ValueError('EscapeParams.route_bias must be in [0, 1), got '
                              f'{self.route_bias!r}')

@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from fuzzy_apf_nav.core.apf import APFParams, APFPlanner
+from fuzzy_apf_nav.core.checks import require_non_negative, require_positive
 from fuzzy_apf_nav.core.escape import Escape, EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyCollisionController, FuzzyParams
 from fuzzy_apf_nav.core.kinematics import wheels_to_body, wrap_angle
@@ -101,8 +102,7 @@ class PlannerConfig:
             raise ValueError(f'sectors must be >= 1, got {self.sectors!r}')
         if not math.isfinite(self.passage_margin):
             raise ValueError(f'passage_margin must be finite, got {self.passage_margin!r}')
-        if not (math.isfinite(self.tangential) and self.tangential >= 0.0):
-            raise ValueError(f'tangential must be finite and >= 0, got {self.tangential!r}')
+        require_non_negative('tangential', self.tangential)
 
 
 def nearest_per_sector(position, points, radius, sectors, ahead=None):
@@ -272,8 +272,7 @@ class CollisionAvoidanceStep:
         self.mode = mode
         for name, value in (('heading_gain', heading_gain), ('max_omega', max_omega),
                             ('turn_speed', turn_speed)):
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'{name} must be finite and > 0, got {value!r}')
+            require_positive(name, value)
         self.heading_gain = float(heading_gain)
         self.max_omega = float(max_omega)
         self.turn_speed = float(turn_speed)

@@ -42,6 +42,7 @@ import math
 
 import numpy as np
 
+from fuzzy_apf_nav.core.checks import check_fields
 from fuzzy_apf_nav.core.kinematics import range_to_point
 
 #: Points farther than this from the origin (m) are not mapped: their cell index overflows.
@@ -109,22 +110,12 @@ class MapParams:
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
-        for name in ('cell', 'ttl'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'MapParams.{name} must be finite and > 0, got {value!r}')
-        if not (math.isfinite(self.clear_margin) and self.clear_margin >= 0.0):
-            raise ValueError(f'MapParams.clear_margin must be >= 0, got {self.clear_margin!r}')
+        check_fields(self, positive=('cell', 'ttl'),
+                     non_negative=('clear_margin', 'edge_tolerance', 'free_memory',
+                                   'free_window', 'free_reach', 'associate'))
         if self.placement not in PLACEMENTS:
             raise ValueError(f'MapParams.placement must be one of {PLACEMENTS}, '
                              f'got {self.placement!r}')
-        if not (math.isfinite(self.edge_tolerance) and self.edge_tolerance >= 0.0):
-            raise ValueError('MapParams.edge_tolerance must be finite and >= 0, got '
-                             f'{self.edge_tolerance!r}')
-        for name in ('free_memory', 'free_window', 'free_reach', 'associate'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f'MapParams.{name} must be finite and >= 0, got {value!r}')
         if int(self.max_points) < 1:
             raise ValueError(f'MapParams.max_points must be >= 1, got {self.max_points!r}')
 

@@ -36,6 +36,7 @@ held only by the voltage limit), so they are kept as a reference, not as default
 import math
 from typing import NamedTuple
 
+from fuzzy_apf_nav.core.checks import require_positive
 from fuzzy_apf_nav.core.kinematics import body_to_wheels
 
 #: Hand-set velocity loop gains (Kp V/(m/s), Ki V/m, Kd V s^2/m) for the default motor model.
@@ -187,9 +188,7 @@ class WheelVelocityController:
         for name, value in (('dt', dt), ('max_voltage', max_voltage),
                             ('wheel_radius', wheel_radius),
                             ('wheel_separation', wheel_separation), ('motor_gain', motor_gain)):
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'WheelVelocityController.{name} must be finite and > 0, '
-                                 f'got {value!r}')
+            require_positive(f'WheelVelocityController.{name}', value)
         self.dt = float(dt)
         self.max_voltage = float(max_voltage)
         self.wheel_radius = float(wheel_radius)

@@ -1,0 +1,55 @@
+"""The shared range checks: every parameter class refuses a bad value by its name."""
+
+import math
+
+import pytest
+
+from fuzzy_apf_nav.core.apf import APFParams
+from fuzzy_apf_nav.core.checks import check_fields, require_non_negative, require_positive
+from fuzzy_apf_nav.core.dwa import DWAParams
+from fuzzy_apf_nav.core.escape import EscapeParams
+from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, PlannerConfig
+from fuzzy_apf_nav.core.obstacle_map import MapParams
+from fuzzy_apf_nav.core.pid import WheelVelocityController
+
+
+@pytest.mark.parametrize('value', [0.0, -1.0, math.nan, math.inf, '1', None])
+def test_require_positive_refuses_with_the_label_and_the_value(value):
+    with pytest.raises(ValueError, match=r'^gain must be finite and > 0, got '):
+        require_positive('gain', value)
+
+
+def test_require_non_negative_takes_zero_and_refuses_below():
+    require_non_negative('margin', 0.0)
+    require_non_negative('margin', 3)
+    with pytest.raises(ValueError, match=r'^margin must be finite and >= 0, got -0.1$'):
+        require_non_negative('margin', -0.1)
+
+
+def test_check_fields_names_the_class_and_field():
+    class Box:
+        size = 2.0
+        gap = -1.0
+    check_fields(Box(), positive=('size',))
+    with pytest.raises(ValueError, match=r'^Box\.gap must be finite and >= 0, got -1\.0$'):
+        check_fields(Box(), positive=('size',), non_negative=('gap',))
+
+
+@pytest.mark.parametrize('build, message', [
+    (lambda: APFParams(d0=math.nan), 'APFParams.d0 must be finite and > 0, got nan'),
+    (lambda: APFParams(eta=-1.0), 'APFParams.eta must be finite and >= 0, got -1.0'),
+    (lambda: EscapeParams(lookahead=0.0), 'EscapeParams.lookahead must be finite and > 0'),
+    (lambda: EscapeParams(proximity_weight=-2.0),
+     'EscapeParams.proximity_weight must be finite and >= 0'),
+    (lambda: MapParams(ttl=math.inf), 'MapParams.ttl must be finite and > 0, got inf'),
+    (lambda: MapParams(clear_margin=-0.1), 'MapParams.clear_margin must be finite and >= 0'),
+    (lambda: DWAParams(horizon=math.inf), 'DWAParams.horizon must be finite and > 0'),
+    (lambda: PlannerConfig(tangential=-1.0), 'tangential must be finite and >= 0'),
+    (lambda: CollisionAvoidanceStep(turn_speed=0.0), 'turn_speed must be finite and > 0'),
+    (lambda: WheelVelocityController((1, 0, 0), (1, 0, 0), dt=math.nan),
+     'WheelVelocityController.dt must be finite and > 0'),
+])
+def test_each_parameter_class_refuses_a_bad_value_by_name(build, message):
+    with pytest.raises(ValueError) as refused:
+        build()
+    assert str(refused.value).startswith(message)
