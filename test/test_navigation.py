@@ -192,6 +192,19 @@ def test_escape_keeps_its_path_past_a_far_block_and_repairs_a_near_one():
     assert min(grid_free) > EscapeParams().squeeze
 
 
+def test_the_carrot_is_lookahead_along_the_path_between_vertices():
+    """Pure pursuit: the carrot sits exactly ``lookahead`` along the polyline, not at the next
+    vertex beyond it (which, past a corner, would pull the robot across the corner)."""
+    from fuzzy_apf_nav.core.escape import carrot_on
+    corner = [(0.0, 0.0), (0.6, 0.0), (0.6, 3.0)]        # a right-angle bend 0.6 m ahead
+    assert carrot_on(corner, 1.0) == pytest.approx((0.6, 0.4))
+    assert carrot_on(corner, 0.3) == pytest.approx((0.3, 0.0))
+    assert carrot_on(corner, 0.6) == pytest.approx((0.6, 0.0))
+    assert carrot_on(corner, 10.0) == (0.6, 3.0)          # shorter than lookahead: its end
+    repeated = [(0.0, 0.0), (0.0, 0.0), (0.0, 2.0)]      # a zero-length first step is skipped
+    assert carrot_on(repeated, 0.5) == pytest.approx((0.0, 0.5))
+
+
 @pytest.mark.parametrize('values, key', [({'squeeze': 0.7}, 'squeeze'),
                                          ({'route_bias': 1.0}, 'route_bias'),
                                          ({'proximity_weight': -1.0}, 'proximity_weight'),

@@ -29,10 +29,12 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
   cost as the map grows, and a far return (whose place across its 60 degree cone is a
   guess) does not swap the route before the robot is near enough to see it well. A new
   search prices the cells within ``route_width`` of the old path ``1 - route_bias`` times
-  as much, so a block is driven round and the route kept. The carrot is the first path
-  vertex at least ``lookahead`` metres away along the path (the last vertex if the path is
-  shorter). No path (the map encloses the goal): the previous path stays, or without one
-  the carrot is the goal itself.
+  as much, so a block is driven round and the route kept. The carrot is the point
+  ``lookahead`` metres along the path from the robot (the path's end if it is shorter),
+  between vertices where it falls (pure pursuit): the line to it cuts a bend of the path by
+  little, where the first vertex beyond ``lookahead`` (as before) could lie past a corner and
+  pull the robot across the obstacle the corner goes round. No path (the map encloses the
+  goal): the previous path stays, or without one the carrot is the goal itself.
 - A goal farther than ``plan_reach`` (50 m) is planned toward through the point that far
   along the straight line, so the grid stays bounded.
 - **Exit** (``escape`` -> ``apf``): the straight line to the goal keeps ``inflation +
@@ -141,13 +143,15 @@ def near_path(grid, path, width):
 
 
 def carrot_on(path, lookahead):
-    """Return the first vertex of ``path`` at least ``lookahead`` along it (else the last)."""
+    """Return the point ``lookahead`` metres along polyline ``path`` (its end if shorter)."""
     travelled = 0.0
     for a, b in zip(path, path[1:]):
-        travelled += math.hypot(b[0] - a[0], b[1] - a[1])
-        if travelled >= lookahead:
-            return b
-    return path[-1]
+        step = math.hypot(b[0] - a[0], b[1] - a[1])
+        if step > 0.0 and travelled + step >= lookahead:
+            share = (lookahead - travelled) / step
+            return (a[0] + share * (b[0] - a[0]), a[1] + share * (b[1] - a[1]))
+        travelled += step
+    return tuple(path[-1])
 
 
 class Escape:
