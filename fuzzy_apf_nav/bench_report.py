@@ -170,8 +170,8 @@ def targets(result):
 
 def write_docs(result, path):
     """Write the benchmark page ``path`` and its figures (``figures/`` beside it)."""
-    from fuzzy_apf_nav.suites import TRAP_WORLDS
-    from sim_world.world import load_world
+    from fuzzy_apf_nav import suites
+    from sim_world.world import DEFAULT_STALL_RADIUS, load_world
     path = Path(path)
     figures = path.parent / 'figures'
     figures.mkdir(parents=True, exist_ok=True)
@@ -188,9 +188,11 @@ def write_docs(result, path):
              '0-99, 6 x 6 m, density 0.15, obstacle radius 0.15-0.4 m), `dynamic` (50 '
              'generated worlds, seeds 1000-1049, density 0.08, plus 3 discs crossing the '
              'start-goal line at 0.2-0.5 m/s). Generated worlds end in a timeout after '
-             '5 s + 4 x their straight start-goal distance at 1 m/s, or earlier, *stalled*, '
-             'once the robot has stayed within 0.5 m of one point for 15 s (world key '
-             '`stall_time`; the column "of it stalled"). Controllers: `apf` '
+             f'{suites.TIME_LIMIT_BASE:g} s + {suites.TIME_LIMIT_FACTOR:g} x their straight '
+             f'start-goal distance at {suites.MAX_SPEED:g} m/s, or earlier, *stalled*, once the '
+             f'robot has stayed within {DEFAULT_STALL_RADIUS:g} m of one point for '
+             f'{suites.STALL_TIME:g} s (world key `stall_time`; the column "of it stalled"). '
+             'Controllers: `apf` '
              '(eq. 4-5), `modified_apf` (eq. 9-12), `fuzzy_apf` (the paper\'s method), `dwa` '
              '(a dynamic-window reference baseline on the same three cones, `core/dwa.py`).', '']
     if 'paper_static' in worlds:
@@ -212,7 +214,7 @@ def write_docs(result, path):
                   '']
     if {'paper_static', 'paper_dynamic'} & worlds:
         parts += [EXPLANATIONS, '']
-    traps = [load_world(w) for w in TRAP_WORLDS if w in worlds]
+    traps = [load_world(w) for w in suites.TRAP_WORLDS if w in worlds]
     if traps:
         plot_traps(result, traps, figures / 'bench_traps.png')
         parts += ['## Local-minimum traps', '', '![paths in the trap worlds]'
