@@ -23,7 +23,6 @@ planner:
     map_placement: edges        # which ray of a cone a return is put on (docs/navigation.md)
     map_edge_tolerance: 0.05
     map_free_memory: 0.0        # s a cell seen empty refuses a return placed in it (0: off)
-    map_reassign: true          # a point seen through moves to another ray of its reading
     escape: true
     escape_detour: true         # follow the map path when the line to the goal is blocked
     escape_stall_time: 3.0

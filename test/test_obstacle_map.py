@@ -120,29 +120,3 @@ def test_new_map_parameters_are_checked():
     for bad in ({'placement': 'middle'}, {'edge_tolerance': -0.1}, {'free_memory': math.nan}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             MapParams(**bad)
-
-
-def test_a_cleared_point_moves_to_a_ray_of_its_arc_the_clearing_cone_leaves():
-    """Step 3: a reading says something is at its distance somewhere across its cone.
-
-    The first front reading (cone -30..30 deg from the sensor at (0.2, 0)) puts its point on
-    the axis. Turned 20 degrees left, the front cone (-10..50 deg) reads nothing: it sees
-    through the axis and the upper part of the old arc, so the point moves to the nearest ray
-    of the old arc it leaves (-7.5 deg), 1 m from the old sensor, instead of vanishing (as with
-    ``reassign`` off). Turned 20 degrees right, the cone sees through the rest of the arc, and
-    the point is gone: a moving obstacle leaves no trail.
-    """
-    for reassign in (True, False):
-        grid = ObstacleMap(MapParams(reassign=reassign))
-        update(grid, (0.0, 0.0, 0.0), 1.0, 0.0)
-        (x, y), = grid.points()
-        assert (x, y) == pytest.approx((1.2, 0.0))
-        update(grid, (0.0, 0.0, math.radians(20.0)), math.inf, 0.05)
-        if not reassign:
-            assert len(grid) == 0
-            continue
-        (x, y), = grid.points()
-        assert math.hypot(x - 0.2, y) == pytest.approx(1.0)
-        assert math.degrees(math.atan2(y, x - 0.2)) == pytest.approx(-7.5)
-        update(grid, (0.0, 0.0, math.radians(-20.0)), math.inf, 0.1)
-        assert len(grid) == 0

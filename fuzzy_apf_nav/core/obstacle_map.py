@@ -26,17 +26,6 @@ re-invoked every time the environment map is updated"). Each tick, for each of t
    (up to 30 degrees forward), and the front cone's return from the two walls of a corridor
    lands in its middle; their repulsion then pushes the robot back from a free way.
 
-3. **Reassign** (``reassign``, on by default): a point keeps the other candidate rays of the
-   reading that put it (every 7.5 degrees across its cone, nearest first). When a later cone
-   clears it, it moves to the first of them that cone leaves, instead of vanishing: the reading
-   said something was at that distance somewhere across its cone, and looking through one ray
-   of the arc says only that it was not there. The arc is narrowed reading by reading (the
-   classic pruning of a wide-beam sonar's arc) and the point is dropped once every ray of it
-   has been seen through: a moving obstacle still leaves no trail. Over clutter seeds 0-19
-   (in-process, fuzzy_apf) the share of map points within 2 m of the robot lying more than
-   0.15 m off any surface fell from 12 % to 8 %, and that of seen surface with no point within
-   0.25 m from 16 % to 13 %.
-
 Points not seen again for ``ttl`` seconds expire, and at most ``max_points`` are kept (the
 oldest go first), so memory is bounded. A moving obstacle leaves no lasting trail: the ray
 clears its old points as soon as a cone looks through them, and unseen ones expire. A static
@@ -105,8 +94,7 @@ class MapParams:
     """Parameters of :class:`ObstacleMap` (metres and seconds).
 
     ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place` (off by
-    default: it cost clutter worlds, docs/navigation.md). ``reassign`` False: a cleared point
-    is dropped instead of moved to another ray of its reading (step 3 of the module text).
+    default: it cost clutter worlds, docs/navigation.md).
     """
 
     cell: float = 0.1
@@ -119,7 +107,6 @@ class MapParams:
     free_window: float = 40.0
     free_reach: float = 1.5
     associate: float = 0.3
-    reassign: bool = True
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
@@ -143,19 +130,6 @@ def cone_points(pose, mount, offsets, robot_radius, distance):
     rays = bearing + np.asarray(offsets, dtype=float)
     return np.column_stack([x + robot_radius * math.cos(bearing) + distance * np.cos(rays),
                             y + robot_radius * math.sin(bearing) + distance * np.sin(rays)])
-
-
-def inside_cone(points, origin, bearing, half, reach):
-    """Return the mask of ``points`` that a cone's reading says are empty.
-
-    Those closer than ``reach`` to the sensor at ``origin`` and within ``half`` (rad) of the
-    cone's ``bearing``.
-    """
-    offsets = points - np.asarray(origin, dtype=float)
-    distances = np.hypot(offsets[:, 0], offsets[:, 1])
-    angles = np.arctan2(offsets[:, 1], offsets[:, 0]) - bearing
-    angles = (angles + math.pi) % (2.0 * math.pi) - math.pi
-    return (distances < reach) & (np.abs(angles) <= half)
 
 
 @lru_cache(maxsize=8)
@@ -249,21 +223,15 @@ class ObstacleMap:
             xy = xy[~seen]
         if not len(xy):         # every ray seen empty (a moving obstacle): the preferred one
             if preferred == 0.0:
-                return range_to_point(pose, mount, robot_radius, distance), None
-            point = cone_points(pose, mount, [preferred], robot_radius, distance)[0]
-            return tuple(point.tolist()), None
-        best = 0
+                return range_to_point(pose, mount, robot_radius, distance)
+            return tuple(cone_points(pose, mount, [preferred], robot_radius, distance)[0].tolist())
         if len(self._array) and self.params.associate > 0.0:
             gaps = np.min(np.hypot(xy[:, None, 0] - self._array[None, :, 0],
                                    xy[:, None, 1] - self._array[None, :, 1]), axis=1)
-            nearest = int(np.argmin(gaps))
-            if gaps[nearest] <= self.params.associate:
-                best = nearest
-        others = np.delete(xy, best, axis=0) if self.params.reassign else None
-        if others is not None:
-            order = np.argsort(np.hypot(*(others - xy[best]).T), kind='stable')
-            others = others[order]
-        return (float(xy[best, 0]), float(xy[best, 1])), others
+            best = int(np.argmin(gaps))
+            if gaps[best] <= self.params.associate:
+                return (float(xy[best, 0]), float(xy[best, 1]))
+        return (float(xy[0, 0]), float(xy[0, 1]))
 
     def update(self, pose, readings, t, robot_radius, fov, max_range):
         """Fold one tick of readings into the map; return True when the points changed.
@@ -293,12 +261,14 @@ class ObstacleMap:
             free_cones.append((origin, bearing, min(reach - p.clear_margin, p.free_reach)))
             if not self._cells:
                 continue
-            free = inside_cone(self._array, origin, bearing, half, reach - p.clear_margin)
+            offsets = self._array - origin
+            distances = np.hypot(offsets[:, 0], offsets[:, 1])
+            angles = np.arctan2(offsets[:, 1], offsets[:, 0]) - bearing
+            angles = (angles + math.pi) % (2.0 * math.pi) - math.pi
+            free = (distances < reach - p.clear_margin) & (np.abs(angles) <= half)
             if np.any(free):
                 for point in self._array[free]:
-                    entry = self._cells.pop(self._key(point), None)
-                    if entry is not None and entry[4] is not None:
-                        self._reassign(entry, origin, bearing, half, reach - p.clear_margin)
+                    self._cells.pop(self._key(point), None)
                 self._changed()
                 changed = True
         if self._free is not None and free_cones:
@@ -310,37 +280,23 @@ class ObstacleMap:
             if math.isnan(reading) or reading == math.inf:
                 continue
             distance = 0.0 if reading == -math.inf else min(reading, max_range)
-            point, others = self._place(pose, mount, offset, half, robot_radius, distance, t)
+            point = self._place(pose, mount, offset, half, robot_radius, distance, t)
             if not (abs(point[0]) < MAP_REACH and abs(point[1]) < MAP_REACH):
                 continue        # a pose so far out (or non-finite) that no cell can hold it
             key = self._key(point)
             entry = self._cells.get(key)
             hits = 1 if entry is None else entry[3] + 1
-            if entry is not None and entry[4] is not None and others is None:
-                others = entry[4]
-            self._cells[key] = [point[0], point[1], t, hits, others]
+            self._cells[key] = [point[0], point[1], t, hits]
             changed = True
         changed |= self._forget(t)
         if changed:
             self._changed()
         return changed
 
-    def _reassign(self, entry, origin, bearing, half, reach):
-        """Put a cleared point on the first of its other rays this cone leaves (step 3)."""
-        others = entry[4]
-        others = others[~inside_cone(others, origin, bearing, half, reach)]
-        if not len(others):
-            return
-        key = self._key(others[0])
-        if key in self._cells:
-            return
-        self._cells[key] = [float(others[0, 0]), float(others[0, 1]), entry[2], entry[3],
-                            others[1:] if len(others) > 1 else None]
-
     def _forget(self, t):
         """Drop expired and surplus points; return True if any went."""
         p = self.params
-        stale = [key for key, entry in self._cells.items() if t - entry[2] > p.ttl]
+        stale = [key for key, (_, _, seen, _) in self._cells.items() if t - seen > p.ttl]
         for key in stale:
             del self._cells[key]
         surplus = len(self._cells) - p.max_points

@@ -101,10 +101,7 @@ class Planner(Node):
                                           low=0.0, high=3.0),
             free_memory=params.declare('map_free_memory', MapParams.free_memory,
                                        'seconds a cell seen empty refuses a return placed in '
-                                       'it (s, 0: off)', low=0.0, high=3600.0),
-            reassign=params.declare('map_reassign', MapParams.reassign,
-                                    'a point a later cone sees through moves to another ray '
-                                    'of its reading instead of being dropped'))
+                                       'it (s, 0: off)', low=0.0, high=3600.0))
         escape = EscapeParams(
             enabled=params.declare('escape', True, 'local-minimum escape (docs/navigation.md)'),
             detour=params.declare('escape_detour', EscapeParams.detour,
