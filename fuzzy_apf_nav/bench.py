@@ -3,8 +3,9 @@
     fuzzy-apf-nav bench [--suite NAME | --worlds GLOB] [--seeds S] [--controllers a,b]
                         [--jobs N] [--backend inprocess|ros] [--json FILE] [--docs FILE]
 
-Worlds come from a suite (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, all), a glob
-of world YAML files, or a generated family with ``--seeds`` (``--suite clutter --seeds 0-9``).
+Worlds come from a suite (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, discs,
+all), a glob of world YAML files, or a generated family with ``--seeds`` (``--suite clutter
+--seeds 0-9``).
 Controllers: ``apf``, ``modified_apf``, ``fuzzy_apf`` (``core.closed_loop.run_world``) and the
 reference baseline ``dwa`` (``core.dwa.run_dwa_world``). Backend ``inprocess`` (default) runs the
 closed loop in worker processes, one task per (world, controller) over ``--jobs`` processes (all
@@ -361,7 +362,8 @@ def parse_args(argv):
     choice = parser.add_mutually_exclusive_group()
     choice.add_argument('--suite', choices=suites.SUITES, help='a suite (default paper)')
     choice.add_argument('--worlds', metavar='GLOB', help='world YAML files matching GLOB')
-    parser.add_argument('--seeds', help='with --suite clutter|dynamic: seeds, e.g. 0-9,20')
+    parser.add_argument('--seeds', help=f'with --suite {"|".join(suites.GENERATED)}: seeds, '
+                        'e.g. 0-9,20')
     parser.add_argument('--controllers', default=','.join(CONTROLLERS),
                         help=f'comma-separated, of {",".join(CONTROLLERS)} (default all)')
     parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
@@ -378,8 +380,8 @@ def parse_args(argv):
     if args.backend == 'ros' and 'dwa' in args.controllers:
         print('bench: dwa has no ROS node; left out of the ros backend', file=sys.stderr)
         args.controllers.remove('dwa')
-    if args.seeds and args.suite not in ('clutter', 'dynamic'):
-        parser.error('--seeds needs --suite clutter or --suite dynamic')
+    if args.seeds and args.suite not in suites.GENERATED:
+        parser.error(f'--seeds needs --suite {" or ".join(suites.GENERATED)}')
     return args
 
 

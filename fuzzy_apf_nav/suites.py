@@ -10,7 +10,11 @@ runs (in a worker process), so a suite of a hundred generated worlds costs nothi
 - ``dynamic``: 50 seeded generated worlds (seeds 1000..1049, sparser) with ``MOVERS`` discs
   added by :func:`add_crossing_movers`, each crossing the straight start-goal line forth and
   back;
-- ``all``: the four together.
+- ``discs``: 50 seeded worlds (seeds 0..49) of small discs only (radius 0.1-0.2 m, like a
+  field of posts: the kind of narrow, cluttered field of round obstacles the navigation is
+  judged on outside these suites); not part of ``all``, which keeps the bench under ten
+  minutes;
+- ``all``: ``paper``, ``traps``, ``clutter`` and ``dynamic`` together.
 
 Generated worlds get ``time_limit = TIME_LIMIT_BASE + TIME_LIMIT_FACTOR * d / v_max`` (``d`` the
 straight start-goal distance, ``v_max`` the robot's 1 m/s): four times the time of the straight
@@ -31,14 +35,20 @@ import numpy as np
 from sim_world.generator import free_path, generate_world, ROBOT_RADIUS, world_to_dict
 from sim_world.world import bounds_walls, Circle, load_world, Motion
 
-SUITES = ('paper', 'traps', 'clutter', 'dynamic', 'all')
+SUITES = ('paper', 'traps', 'clutter', 'dynamic', 'discs', 'all')
+ALL_SUITES = ('paper', 'traps', 'clutter', 'dynamic')
+#: Families generated from a seed (``WorldSpec.kind`` and ``--seeds``).
+GENERATED = ('clutter', 'dynamic', 'discs')
 PAPER_WORLDS = ('paper_static', 'paper_dynamic')
 TRAP_WORLDS = ('trap_collinear', 'trap_gnron', 'trap_u')
 CLUTTER_COUNT, CLUTTER_FIRST_SEED = 100, 0
 DYNAMIC_COUNT, DYNAMIC_FIRST_SEED = 50, 1000
+DISCS_COUNT, DISCS_FIRST_SEED = 50, 0
 #: generate_world options of the two generated families.
 CLUTTER_OPTIONS = {'density': 0.15, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0)}
 DYNAMIC_OPTIONS = {'density': 0.08, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0)}
+DISCS_OPTIONS = {'density': 0.12, 'size_range': (0.1, 0.2), 'area': (6.0, 6.0),
+                 'shapes': 'circles'}
 MOVERS = 3
 TIME_LIMIT_BASE, TIME_LIMIT_FACTOR, MAX_SPEED = 5.0, 4.0, 1.0
 STALL_TIME = 15.0
@@ -48,8 +58,8 @@ STALL_TIME = 15.0
 class WorldSpec:
     """One benchmark world: its ``family`` (aggregation group), ``kind``, source and seed.
 
-    ``kind`` is ``file`` (``source`` an installed world name or a YAML path), ``clutter`` or
-    ``dynamic`` (generated from ``seed``).
+    ``kind`` is ``file`` (``source`` an installed world name or a YAML path), or one of
+    ``GENERATED`` (generated from ``seed``).
     """
 
     family: str
@@ -72,6 +82,8 @@ class WorldSpec:
             return clutter_world(self.seed)
         if self.kind == 'dynamic':
             return dynamic_world(self.seed)
+        if self.kind == 'discs':
+            return discs_world(self.seed)
         raise ValueError(f'unknown world kind {self.kind!r}')
 
 
@@ -92,6 +104,12 @@ def dynamic_world(seed):
     """Return the ``dynamic`` suite's world of ``seed``: sparse clutter plus crossing movers."""
     world = generate_world(seed, name=f'dynamic_{seed}', **DYNAMIC_OPTIONS)
     return with_suite_limits(add_crossing_movers(world, seed, MOVERS))
+
+
+def discs_world(seed):
+    """Return the ``discs`` suite's world of ``seed``: a field of small round obstacles."""
+    world = generate_world(seed, name=f'discs_{seed}', **DISCS_OPTIONS)
+    return with_suite_limits(world)
 
 
 def _starts_clear(obstacle, world, clearance):
@@ -186,8 +204,11 @@ def suite(name):
     if name == 'dynamic':
         return [WorldSpec('dynamic', 'dynamic', seed=DYNAMIC_FIRST_SEED + k)
                 for k in range(DYNAMIC_COUNT)]
+    if name == 'discs':
+        return [WorldSpec('discs', 'discs', seed=DISCS_FIRST_SEED + k)
+                for k in range(DISCS_COUNT)]
     if name == 'all':
-        return [spec for part in SUITES[:-1] for spec in suite(part)]
+        return [spec for part in ALL_SUITES for spec in suite(part)]
     raise ValueError(f'unknown suite {name!r}; expected one of {SUITES}')
 
 
@@ -200,7 +221,7 @@ def glob_specs(pattern):
 
 
 def seeded_specs(family, seeds):
-    """Return the specs of a generated ``family`` (``clutter`` or ``dynamic``) for ``seeds``."""
-    if family not in ('clutter', 'dynamic'):
-        raise ValueError(f'seeds apply to clutter or dynamic, got {family!r}')
+    """Return the specs of a generated ``family`` (one of ``GENERATED``) for ``seeds``."""
+    if family not in GENERATED:
+        raise ValueError(f'seeds apply to {", ".join(GENERATED)}, got {family!r}')
     return [WorldSpec(family, family, seed=int(s)) for s in seeds]

@@ -25,6 +25,8 @@ from sim_world.world import (bounds_walls, Circle, extent, Goal, obstacles_at, P
 
 #: Default robot radius the free path is checked for (architecture table).
 ROBOT_RADIUS = 0.2
+#: Obstacle shapes of :func:`generate_world`.
+SHAPES = ('mixed', 'circles')
 
 
 def _grid(bounds, cell):
@@ -130,15 +132,18 @@ def _blocking_index(obstacles, start, goal):
 
 
 def generate_world(seed, density=0.15, size_range=(0.2, 0.6), area=(10.0, 10.0),
-                   robot_radius=ROBOT_RADIUS, margin=0.05, cell=0.1, name=None):
+                   robot_radius=ROBOT_RADIUS, margin=0.05, cell=0.1, name=None, shapes='mixed'):
     """Return a random cluttered ``World`` with a free path for a disc of ``robot_radius``.
 
     ``density`` is the fraction of the area covered by obstacle discs of the drawn sizes (the
     count is ``density * area / (pi * mean size^2)``); ``size_range`` bounds each obstacle's
     radius (m); ``area`` is ``(width, height)`` (m). Start ``(0.5, 0.5)`` facing the goal at
     ``(width - 0.5, height - 0.5)``; nothing is placed within ``1.0`` m of either. Bounds are the
-    area, with walls.
+    area, with walls. ``shapes``: ``mixed`` (circles and convex polygons, half each) or
+    ``circles`` (discs only: fields of round posts).
     """
+    if shapes not in SHAPES:
+        raise ValueError(f'generate_world: shapes must be one of {SHAPES}, got {shapes!r}')
     low, high = size_range
     if not (0.0 < low <= high) or not 0.0 <= density < 1.0:
         raise ValueError('generate_world: expected 0 < size low <= high and 0 <= density < 1, '
@@ -158,12 +163,14 @@ def generate_world(seed, density=0.15, size_range=(0.2, 0.6), area=(10.0, 10.0),
         if min(math.hypot(x - start.x, y - start.y), math.hypot(x - goal.x, y - goal.y)) \
                 < 1.0 + size + robot_radius:
             continue
-        obstacles.append(_random_obstacle(rng, x, y, size))
+        obstacles.append(Circle(center=(x, y), radius=size) if shapes == 'circles'
+                         else _random_obstacle(rng, x, y, size))
     bounds = {'x_min': 0.0, 'x_max': float(width), 'y_min': 0.0, 'y_max': float(height),
               'walls': True}
+    shaped = '' if shapes == 'mixed' else f', shapes={shapes!r}'
     world = World(name=name or f'generated_{seed}', description=(
         f'generate_world(seed={seed}, density={density}, size_range={tuple(size_range)}, '
-        f'area={tuple(area)})'), start=start, goal=goal,
+        f'area={tuple(area)}{shaped})'), start=start, goal=goal,
         time_limit=10.0 * (width + height), obstacles=tuple(obstacles), bounds=bounds)
     world = replace(world, obstacles=world.obstacles + bounds_walls(bounds))
     xs, ys = _grid(bounds, cell)

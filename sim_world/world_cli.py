@@ -36,6 +36,8 @@ def parse_args(argv):
                           metavar=('MIN', 'MAX'))
     generate.add_argument('--area', type=float, nargs=2, default=(10.0, 10.0),
                           metavar=('WIDTH', 'HEIGHT'))
+    generate.add_argument('--shapes', choices=('mixed', 'circles'), default='mixed',
+                          help='circles and polygons (mixed) or discs only')
     generate.add_argument('--out', help='YAML to write (default generated_<seed>.yaml)')
     return parser.parse_args(argv)
 
@@ -74,7 +76,7 @@ def main(argv=None):
         from sim_world.generator import generate_world, world_to_dict
         try:
             world = generate_world(args.seed, density=args.density, size_range=args.size,
-                                   area=args.area)
+                                   area=args.area, shapes=args.shapes)
         except ValueError as error:
             print(f'error: {error}', file=sys.stderr)
             return 2

@@ -13,7 +13,8 @@ from sim_world.world import world_from_dict
 
 def test_suites_have_their_sizes_and_families():
     sizes = {name: len(suites.suite(name)) for name in suites.SUITES}
-    assert sizes == {'paper': 2, 'traps': 3, 'clutter': 100, 'dynamic': 50, 'all': 155}
+    assert sizes == {'paper': 2, 'traps': 3, 'clutter': 100, 'dynamic': 50, 'discs': 50,
+                     'all': 155}
     assert {s.family for s in suites.suite('all')} == {'paper', 'traps', 'clutter', 'dynamic'}
     assert len({s.name for s in suites.suite('all')}) == 155
     with pytest.raises(ValueError):
@@ -28,6 +29,9 @@ def test_generated_worlds_are_reproducible_and_capped():
     assert world.time_limit == math.ceil(5.0 + 4.0 * distance)
     assert (world.stall_time, world.stall_radius) == (15.0, 0.5)
     assert suites.dynamic_world(1000).stall_time == 15.0
+    discs = suites.discs_world(7)
+    assert discs == suites.suite('discs')[7].build() and discs.stall_time == 15.0
+    assert [s.seed for s in bench.select_specs('discs', None, '3-4')] == [3, 4]
 
 
 def test_dynamic_worlds_have_crossing_movers_clear_of_the_start_and_a_free_path():

@@ -11,7 +11,8 @@ from sim_world.generator import free_path, generate_world, world_to_dict
 from sim_world.robot import DiffDriveRobot, RobotParams
 from sim_world.sensors import RangeSensorParams
 from sim_world.simulation import Simulation
-from sim_world.world import Drift, motion_offset, obstacle_at, Segment, world_from_dict
+from sim_world.world import (bounds_walls, Circle, Drift, load_world, motion_offset, obstacle_at,
+                             Segment, world_from_dict)
 from sim_world.world_cli import main as world_main
 
 WALL = Segment(start=(0.0, 0.0), end=(4.0, 0.0), thickness=0.2)
@@ -161,6 +162,24 @@ def test_generated_worlds_are_seeded_valid_and_passable():
     points = np.array(path)
     for obstacle in first.obstacles:
         assert np.all(geometry.signed_distances(points, obstacle) > 0.2)
+
+
+def test_circle_worlds_hold_discs_only_and_refuse_unknown_shapes(tmp_path, capsys):
+    """``shapes='circles'``: every obstacle but the bounds walls is a disc of the size range."""
+    world = generate_world(2, density=0.12, size_range=(0.1, 0.2), area=(6.0, 6.0),
+                           shapes='circles')
+    discs = [o for o in world.obstacles if o not in bounds_walls(world.bounds)]
+    assert len(discs) > 40
+    assert all(isinstance(o, Circle) and 0.1 <= o.radius <= 0.2 for o in discs)
+    assert 'circles' in world.description and free_path(world) is not None
+    mixed = generate_world(2, density=0.12, size_range=(0.1, 0.2), area=(6.0, 6.0))
+    assert any(not isinstance(o, Circle) for o in mixed.obstacles)
+    with pytest.raises(ValueError, match='shapes'):
+        generate_world(2, shapes='squares')
+    out = tmp_path / 'posts.yaml'
+    assert world_main(['generate', '2', '--shapes', 'circles', '--density', '0.12', '--size',
+                       '0.1', '0.2', '--area', '6', '6', '--out', str(out)]) == 0
+    assert load_world(str(out)).obstacles == world.obstacles
 
 
 def test_free_path_finds_none_through_a_closed_wall():
