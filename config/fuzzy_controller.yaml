@@ -9,6 +9,8 @@ fuzzy_controller:
     heading_gain: 3.0           # tracker: omega = heading_gain x angle error (1/s)
     max_omega: 4.0              # tracker's turn-rate limit (rad/s)
     turn_speed: 0.2             # fuzzy speed (m/s) from which the fuzzy turn has its full share
+    time_gap: 0.3               # fuzzy: v <= (range - contact_margin) / time_gap (s, 0: off)
+    contact_margin: 0.06        # m the speed bound keeps from what a cone reads
     max_range: 3.0
     possible_full: 0.25
     possible_zero: 0.6

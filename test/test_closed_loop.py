@@ -43,3 +43,13 @@ def test_escape_engages_in_the_u_and_ends():
 def test_unknown_controller_is_refused():
     with pytest.raises(KeyError):
         run_world(load_world('trap_gnron'), controller='dwa', max_ticks=1)
+
+
+@pytest.mark.parametrize('seed', [16, 45])
+def test_fuzzy_apf_does_not_hit_the_posts_it_hit_before_the_speed_bound(seed):
+    """Two ``discs`` worlds where fuzzy_apf drove into a post (contact_speed's docstring)."""
+    from fuzzy_apf_nav.bench import wheel_gains
+    from fuzzy_apf_nav.suites import discs_world
+    metrics = run_world(discs_world(seed), controller='fuzzy_apf',
+                        wheel_gains=wheel_gains()).metrics
+    assert metrics['collisions'] == 0 and metrics['min_clearance_m'] > 0.0

@@ -16,8 +16,9 @@ import pytest
 from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.fuzzy import build_control_system, FuzzyParams
 from fuzzy_apf_nav.core.fuzzy_fast import CompiledFuzzySystem, max_difference, reference_batch
-from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, nearest_per_sector,
-                                           PlannerStep, RobotGeometry, slide_heading)
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, contact_speed,
+                                           nearest_per_sector, PlannerStep, RobotGeometry,
+                                           slide_heading)
 
 # scikit-fuzzy 0.5.0 calls np.maximum with a positional output array (deprecated in numpy 2).
 pytestmark = pytest.mark.filterwarnings('ignore:Passing more than 2 positional arguments')
@@ -123,6 +124,39 @@ def test_setpoint_behind_turns_in_place_instead_of_driving_the_fuzzy_speed():
     fuzzy_speed, _, info = step.controller.command(ranges, -1.65, 0.4)
     assert fuzzy_speed > 0.3 and info['collision_possibility'] > 0.9   # the fuzzy rules alone
     assert v == 0.0 and omega < 0.0                   # in place, toward the setpoint
+
+
+def test_contact_speed_is_range_over_time_gap_and_closing_factor():
+    """Front cone: v <= (r - margin) / gap; side cones (60 deg mount, 30 deg half width):
+    the nearest ray is 30 deg off the heading, so the bound is divided by cos 30 deg."""
+    geometry = RobotGeometry()
+    free = {'front': math.inf, 'left': math.inf, 'right': math.nan}
+    assert contact_speed(free, geometry, 0.3) == math.inf
+    assert contact_speed(dict(free, front=0.36), geometry, 0.3, 0.06) == pytest.approx(1.0)
+    assert contact_speed(dict(free, left=0.3), geometry, 0.5) == pytest.approx(
+        0.3 / (0.5 * math.cos(math.radians(30.0))))
+    assert contact_speed(dict(free, right=-math.inf), geometry, 0.3) == 0.0   # REP 117: touching
+    assert contact_speed(dict(free, right=0.04), geometry, 0.3, 0.06) == 0.0
+    backward = RobotGeometry(mounts={'front': math.pi, 'left': 2.2, 'right': -2.2})
+    assert contact_speed({'front': 0.1, 'left': 0.1, 'right': 0.1}, backward, 0.3) == math.inf
+
+
+def test_a_post_on_the_goal_side_is_not_driven_into_at_the_fuzzy_speed():
+    """Recorded in discs_16: setpoint 88 deg left, a post 45 deg left at 0.07 m in the left
+    cone, front free. The rules for "goal left" and "obstacle left" cancel into straight on at
+    0.6 m/s, which hit the post; the range bound slows the robot to a crawl instead."""
+    ranges = {'front': 1.31, 'left': 0.07, 'right': 0.65}
+    desired = (0.27 * math.cos(math.radians(88.0)), 0.27 * math.sin(math.radians(88.0)))
+    unbounded = CollisionAvoidanceStep(mode='fuzzy', time_gap=0.0)
+    v_old, omega_old = unbounded(desired, 0.0, ranges)
+    assert v_old > 0.5 and abs(omega_old) < 0.1
+    v, omega = CollisionAvoidanceStep(mode='fuzzy')(desired, 0.0, ranges)
+    assert v == pytest.approx((0.07 - 0.06) / (0.3 * math.cos(math.radians(30.0))))
+    assert omega == omega_old
+    with pytest.raises(ValueError, match='time_gap'):
+        CollisionAvoidanceStep(time_gap=-1.0)
+    with pytest.raises(ValueError, match='contact_margin'):
+        CollisionAvoidanceStep(contact_margin=math.nan)
 
 
 def test_stopped_by_the_fuzzy_rules_the_robot_turns_toward_the_setpoint():

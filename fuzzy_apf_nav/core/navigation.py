@@ -40,6 +40,8 @@ MODES = ('follow', 'fuzzy')
 DEFAULT_MOUNTS = {'front': 0.0, 'left': math.pi / 3, 'right': -math.pi / 3}
 #: Defaults of :class:`CollisionAvoidanceStep` (the fuzzy_controller node's parameters).
 HEADING_GAIN, MAX_OMEGA, TURN_SPEED = 3.0, 4.0, 0.2
+#: Defaults of the speed bound of :func:`contact_speed` (s, m).
+TIME_GAP, CONTACT_MARGIN = 0.3, 0.06
 
 
 @dataclass
@@ -240,6 +242,33 @@ class PlannerStep:
         return plan.speed * math.cos(plan.heading), plan.speed * math.sin(plan.heading)
 
 
+def contact_speed(ranges, geometry, time_gap, margin=0.0):
+    """Return the highest forward speed that closes on no cone's return within ``time_gap``.
+
+    A return at range ``r`` in a cone mounted at ``m`` (width ``fov``) may lie anywhere across
+    the cone; driving forward at ``v`` closes on it at most at ``v cos(max(0, |m| - fov/2))``
+    (``v`` for the front cone, ``0.87 v`` for the side cones at 60 degrees). So
+    ``v <= (r - margin) / (time_gap cos(...))`` keeps the robot ``time_gap`` seconds from
+    coming within ``margin`` of what any cone sees. The margin is for what the cone's reading
+    overstates: a post touching the body between two cones is seen by neither cone's nearest
+    ray, only by rays that hit its side farther out. REP 117: ``-inf`` (closer than the
+    minimum range) counts as 0, ``+inf`` (nothing in range) and NaN (no valid reading) set no
+    bound, nor does a cone that looks backward (``|m| - fov/2 >= 90`` degrees). ``inf`` when
+    nothing bounds the speed.
+    """
+    cap = math.inf
+    for name in SENSOR_NAMES:
+        reading = float(ranges[name])
+        if math.isnan(reading) or reading == math.inf:
+            continue
+        nearest = max(0.0, abs(math.remainder(geometry.mounts[name], 2.0 * math.pi))
+                      - 0.5 * geometry.fov)
+        if nearest >= 0.5 * math.pi:
+            continue
+        cap = min(cap, max(0.0, reading - margin) / (time_gap * math.cos(nearest)))
+    return cap
+
+
 class CollisionAvoidanceStep:
     """One tick of ``cmd_vel`` from the setpoint: fuzzy control (section VII) or a tracker.
 
@@ -256,15 +285,21 @@ class CollisionAvoidanceStep:
     (harmless with a disc footprint) is the tracker's, toward the setpoint. Without this, a
     setpoint just inside 90 degrees with a side obstacle deadlocked: the fuzzy rules turned
     the robot away past 90 degrees, the tracker turned it back, and it stood there.
+    Last, in mode ``fuzzy``, ``v`` is capped by :func:`contact_speed` with ``time_gap`` (s;
+    0: off) and ``contact_margin`` (m): where the fuzzy rules for a goal on one side and an
+    obstacle on the same side cancel to "straight on, fast", the robot drove into a post at
+    45 degrees.
     """
 
     def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=HEADING_GAIN,
-                 max_omega=MAX_OMEGA, turn_speed=TURN_SPEED):
+                 max_omega=MAX_OMEGA, turn_speed=TURN_SPEED, time_gap=TIME_GAP,
+                 contact_margin=CONTACT_MARGIN):
         """Set up with membership parameters (``FuzzyParams``), the geometry and the mode.
 
         ``heading_gain`` (1/s) and ``max_omega`` (rad/s) are the tracker's; ``turn_speed``
         (m/s) the fuzzy speed from which the fuzzy turn has its full share. Each must be
-        finite and > 0.
+        finite and > 0. ``time_gap`` (s) and ``contact_margin`` (m), finite and >= 0, bound
+        the speed by the ranges (:func:`contact_speed`).
         """
         if mode not in MODES:
             raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
@@ -276,6 +311,10 @@ class CollisionAvoidanceStep:
         self.heading_gain = float(heading_gain)
         self.max_omega = float(max_omega)
         self.turn_speed = float(turn_speed)
+        require_non_negative('time_gap', time_gap)
+        require_non_negative('contact_margin', contact_margin)
+        self.time_gap = float(time_gap)
+        self.contact_margin = float(contact_margin)
         self.controller = FuzzyCollisionController(
             fuzzy_params or FuzzyParams(), max_speed=self.geometry.max_speed,
             wheel_separation=self.geometry.wheel_separation) if mode == 'fuzzy' else None
@@ -307,6 +346,8 @@ class CollisionAvoidanceStep:
         # turn the other way the two would cancel and the robot would stand still; and the
         # fuzzy speed belongs to the fuzzy turn (away from the near side): driven with the
         # tracker's turn instead, it ran the robot into what the fuzzy rules were avoiding.
+        if self.time_gap > 0.0:
+            v = min(v, contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin))
         return float(v), float(omega)
 
 

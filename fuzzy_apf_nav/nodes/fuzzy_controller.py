@@ -16,8 +16,9 @@ from sensor_msgs.msg import Range
 from rclpy.exceptions import ParameterException
 
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, HEADING_GAIN, MAX_OMEGA,
-                                           MODES, SENSOR_NAMES, TURN_SPEED)
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, CONTACT_MARGIN,
+                                           HEADING_GAIN, MAX_OMEGA, MODES, SENSOR_NAMES,
+                                           TIME_GAP, TURN_SPEED)
 from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
 from fuzzy_apf_nav.nodes.common import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
                                         RepeatablePublisher, StampedInputs)
@@ -25,7 +26,7 @@ from fuzzy_apf_nav.nodes.planner import pose_from_odometry
 
 
 #: The CollisionAvoidanceStep parameters a running node takes on at once when set.
-LIVE_PARAMETERS = ('heading_gain', 'max_omega', 'turn_speed')
+LIVE_PARAMETERS = ('heading_gain', 'max_omega', 'turn_speed', 'time_gap', 'contact_margin')
 #: Every FuzzyParams field: (description, low, high).
 FUZZY_PARAMETERS = {
     'max_range': ('upper end of the distance universe, the sensors\' max range (m)', 0.1, 20.0),
@@ -67,8 +68,15 @@ class FuzzyController(Node):
         turn_speed = params.declare('turn_speed', TURN_SPEED, 'fuzzy speed from which the '
                                     'fuzzy turn has its full share; a robot the fuzzy rules '
                                     'stop turns toward the setpoint (m/s)', low=0.001, high=10.0)
+        time_gap = params.declare('time_gap', TIME_GAP, 'mode fuzzy: forward speed at most '
+                                  'range / time_gap toward what any cone sees (s, 0: off)',
+                                  low=0.0, high=10.0)
+        contact_margin = params.declare('contact_margin', CONTACT_MARGIN, 'mode fuzzy: the '
+                                        'speed bound keeps this far from what a cone reads (m)',
+                                        low=0.0, high=1.0)
         self.step = CollisionAvoidanceStep(fuzzy, mode=mode, heading_gain=heading_gain,
-                                           max_omega=max_omega, turn_speed=turn_speed)
+                                           max_omega=max_omega, turn_speed=turn_speed,
+                                           time_gap=time_gap, contact_margin=contact_margin)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
