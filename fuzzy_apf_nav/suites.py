@@ -35,16 +35,19 @@ import numpy as np
 from sim_world.generator import free_path, generate_world, ROBOT_RADIUS, world_to_dict
 from sim_world.world import bounds_walls, Circle, load_world, Motion
 
-SUITES = ('paper', 'traps', 'clutter', 'dynamic', 'discs', 'all')
 ALL_SUITES = ('paper', 'traps', 'clutter', 'dynamic')
-#: Families generated from a seed (``WorldSpec.kind`` and ``--seeds``).
-GENERATED = ('clutter', 'dynamic', 'discs')
+SUITES = ALL_SUITES + ('discs', 'all')
 PAPER_WORLDS = ('paper_static', 'paper_dynamic')
 TRAP_WORLDS = ('trap_collinear', 'trap_gnron', 'trap_u')
 CLUTTER_COUNT, CLUTTER_FIRST_SEED = 100, 0
 DYNAMIC_COUNT, DYNAMIC_FIRST_SEED = 50, 1000
 DISCS_COUNT, DISCS_FIRST_SEED = 50, 0
-#: generate_world options of the two generated families.
+#: Families generated from a seed (``WorldSpec.kind``, ``--seeds``): (first seed, count) of
+#: each one's suite.
+GENERATED = {'clutter': (CLUTTER_FIRST_SEED, CLUTTER_COUNT),
+             'dynamic': (DYNAMIC_FIRST_SEED, DYNAMIC_COUNT),
+             'discs': (DISCS_FIRST_SEED, DISCS_COUNT)}
+#: generate_world options of the generated families.
 CLUTTER_OPTIONS = {'density': 0.15, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0)}
 DYNAMIC_OPTIONS = {'density': 0.08, 'size_range': (0.15, 0.4), 'area': (6.0, 6.0)}
 DISCS_OPTIONS = {'density': 0.12, 'size_range': (0.1, 0.2), 'area': (6.0, 6.0),
@@ -78,13 +81,9 @@ class WorldSpec:
         """Return the ``World`` of this spec."""
         if self.kind == 'file':
             return load_world(self.source)
-        if self.kind == 'clutter':
-            return clutter_world(self.seed)
-        if self.kind == 'dynamic':
-            return dynamic_world(self.seed)
-        if self.kind == 'discs':
-            return discs_world(self.seed)
-        raise ValueError(f'unknown world kind {self.kind!r}')
+        if self.kind not in WORLD_BUILDERS:
+            raise ValueError(f'unknown world kind {self.kind!r}')
+        return WORLD_BUILDERS[self.kind](self.seed)
 
 
 def with_suite_limits(world):
@@ -110,6 +109,10 @@ def discs_world(seed):
     """Return the ``discs`` suite's world of ``seed``: a field of small round obstacles."""
     world = generate_world(seed, name=f'discs_{seed}', **DISCS_OPTIONS)
     return with_suite_limits(world)
+
+
+#: The world of each generated family's seed (``WorldSpec.build``).
+WORLD_BUILDERS = {'clutter': clutter_world, 'dynamic': dynamic_world, 'discs': discs_world}
 
 
 def _starts_clear(obstacle, world, clearance):
@@ -198,15 +201,9 @@ def suite(name):
         return [WorldSpec('paper', 'file', w) for w in PAPER_WORLDS]
     if name == 'traps':
         return [WorldSpec('traps', 'file', w) for w in TRAP_WORLDS]
-    if name == 'clutter':
-        return [WorldSpec('clutter', 'clutter', seed=CLUTTER_FIRST_SEED + k)
-                for k in range(CLUTTER_COUNT)]
-    if name == 'dynamic':
-        return [WorldSpec('dynamic', 'dynamic', seed=DYNAMIC_FIRST_SEED + k)
-                for k in range(DYNAMIC_COUNT)]
-    if name == 'discs':
-        return [WorldSpec('discs', 'discs', seed=DISCS_FIRST_SEED + k)
-                for k in range(DISCS_COUNT)]
+    if name in GENERATED:
+        first, count = GENERATED[name]
+        return [WorldSpec(name, name, seed=first + k) for k in range(count)]
     if name == 'all':
         return [spec for part in ALL_SUITES for spec in suite(part)]
     raise ValueError(f'unknown suite {name!r}; expected one of {SUITES}')

@@ -14,6 +14,7 @@ import sys
 
 import yaml
 
+from sim_world.generator import SHAPES
 from sim_world.world import load_world, WorldError
 
 
@@ -36,7 +37,7 @@ def parse_args(argv):
                           metavar=('MIN', 'MAX'))
     generate.add_argument('--area', type=float, nargs=2, default=(10.0, 10.0),
                           metavar=('WIDTH', 'HEIGHT'))
-    generate.add_argument('--shapes', choices=('mixed', 'circles'), default='mixed',
+    generate.add_argument('--shapes', choices=SHAPES, default='mixed',
                           help='circles and polygons (mixed) or discs only')
     generate.add_argument('--out', help='YAML to write (default generated_<seed>.yaml)')
     return parser.parse_args(argv)
