@@ -29,3 +29,4 @@ planner:
     escape_progress: 0.25
     escape_exit_gain: 0.3
     escape_lookahead: 1.0
+    escape_unstick_time: 1.5    # s standing still in the escape before heading for the sub-goal

@@ -8,6 +8,7 @@ both APF baselines stay in the U.
 import pytest
 
 from fuzzy_apf_nav.core.closed_loop import run_world
+from fuzzy_apf_nav.core.navigation import PlannerConfig
 from sim_world.world import load_world
 
 WORLDS = ('paper_static', 'paper_dynamic', 'trap_collinear', 'trap_gnron', 'trap_u')
@@ -53,3 +54,18 @@ def test_fuzzy_apf_does_not_hit_the_posts_it_hit_before_the_speed_bound(seed):
     metrics = run_world(discs_world(seed), controller='fuzzy_apf',
                         wheel_gains=wheel_gains()).metrics
     assert metrics['collisions'] == 0 and metrics['min_clearance_m'] > 0.0
+
+
+def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
+    """``discs_44``: the forces balanced to a heading straight at a post 0.26 m ahead and the
+    robot stood there from 9 s to the end; heading for the carrot when stuck, it gets through."""
+    from fuzzy_apf_nav.bench import wheel_gains
+    from fuzzy_apf_nav.core.escape import EscapeParams
+    from fuzzy_apf_nav.suites import discs_world
+    world = discs_world(44)
+    stays = PlannerConfig(escape=EscapeParams(unstick_time=0.0))
+    before = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains(),
+                       planner_config=stays).metrics
+    assert before['outcome'] == 'timeout' and before['stalled']
+    after = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
+    assert after['outcome'] == 'reached' and after['collisions'] == 0

@@ -226,6 +226,42 @@ def test_escape_keeps_its_path_past_a_far_block_and_repairs_a_near_one():
     assert min(grid_free) > EscapeParams().squeeze
 
 
+def test_escape_reports_stuck_after_standing_still_and_not_while_moving():
+    """In the escape, ``unstick_time`` seconds within ``unstick_radius`` of one point set
+    ``stuck``; moving farther clears it, and ``unstick_time`` 0 never sets it."""
+    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
+    escape = Escape(EscapeParams(unstick_time=1.5, unstick_radius=0.05))
+    for k in range(30):                                  # 1.45 s, creeping 1 mm a tick
+        escape.target((0.001 * k, 0.0), (5.0, 0.0), wall, 0.05 * k)
+        assert escape.state == 'escape' and not escape.stuck
+    escape.target((0.03, 0.0), (5.0, 0.0), wall, 1.5)
+    assert escape.stuck                                  # 1.5 s within 5 cm
+    escape.target((0.1, 0.0), (5.0, 0.0), wall, 1.55)
+    assert not escape.stuck                              # moved: a new anchor
+    never = Escape(EscapeParams(unstick_time=0.0))
+    for k in range(100):
+        never.target((0.0, 0.0), (5.0, 0.0), wall, 0.05 * k)
+    assert never.state == 'escape' and not never.stuck
+
+
+def test_a_stuck_planner_heads_for_the_carrot_instead_of_the_force():
+    """A robot that stands still with a post close in front: once the escape reports it
+    stuck, the setpoint points at the carrot instead of along the APF force."""
+    step = PlannerStep()
+    ranges = {'front': 0.25, 'left': 0.5, 'right': 0.4}
+    headings = []
+    for k in range(200):
+        vx, vy = step((0.0, 0.0, 0.0), ranges, (5.0, 5.0, 0.3), 0.05 * k)
+        headings.append(math.atan2(vy, vx))
+        if step.escape.stuck:
+            break
+    assert step.escape.stuck and step.escape.state == 'escape'
+    carrot = math.atan2(step.target[1], step.target[0])
+    assert headings[-1] == pytest.approx(carrot)
+    assert abs(math.remainder(headings[-2] - carrot, 2 * math.pi)) > 0.05
+
+
 def test_the_carrot_is_lookahead_along_the_path_between_vertices():
     """Pure pursuit: the carrot sits exactly ``lookahead`` along the polyline, not at the next
     vertex beyond it (which, past a corner, would pull the robot across the corner)."""
@@ -242,7 +278,9 @@ def test_the_carrot_is_lookahead_along_the_path_between_vertices():
 @pytest.mark.parametrize('values, key', [({'squeeze': 0.7}, 'squeeze'),
                                          ({'route_bias': 1.0}, 'route_bias'),
                                          ({'proximity_weight': -1.0}, 'proximity_weight'),
-                                         ({'commit_reach': 0.0}, 'commit_reach')])
+                                         ({'commit_reach': 0.0}, 'commit_reach'),
+                                         ({'unstick_time': -1.0}, 'unstick_time'),
+                                         ({'unstick_radius': 0.0}, 'unstick_radius')])
 def test_escape_params_refuse_values_naming_the_key(values, key):
     from fuzzy_apf_nav.core.escape import EscapeParams
     with pytest.raises(ValueError, match=key):

@@ -44,6 +44,12 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
   needs a fresh ``stall_time`` without progress: the two rules cannot alternate tick by tick
   (no chattering). ``max_escape_time`` bounds one escape; after it the state returns to
   ``apf`` with a fresh record.
+- **Stuck** (``stuck``, read by the planner): in escape, the robot has stayed within
+  ``unstick_radius`` (0.05 m) of one point for ``unstick_time`` (1.5 s; 0: never). The APF
+  forces can balance to a heading the fuzzy controller will not drive (an obstacle close in
+  front, the setpoint straight at it); the planner then heads for the carrot itself
+  (``core/navigation.py``) until the robot has moved ``unstick_radius``: turned toward the
+  path, the cones look along it and the map is corrected where it was wrong.
 """
 
 from dataclasses import dataclass
@@ -80,14 +86,16 @@ class EscapeParams:
     route_width: float = 0.3
     commit_reach: float = 1.5
     exit_margin: float = 0.1
+    unstick_time: float = 1.5
+    unstick_radius: float = 0.05
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
         check_fields(self, positive=('stall_time', 'progress', 'near_goal', 'exit_gain',
                                      'lookahead', 'replan_period', 'inflation', 'cell', 'window',
                                      'max_escape_time', 'plan_reach', 'squeeze', 'comfort',
-                                     'route_width', 'commit_reach'),
-                     non_negative=('proximity_weight',))
+                                     'route_width', 'commit_reach', 'unstick_radius'),
+                     non_negative=('proximity_weight', 'unstick_time'))
         if not self.squeeze < self.comfort:
             raise ValueError('EscapeParams: squeeze must be below comfort, got '
                              f'{self.squeeze!r} and {self.comfort!r}')
@@ -174,6 +182,19 @@ class Escape:
         self.carrot = None
         self._planned_at = None
         self._checked_at = None
+        self.stuck = False
+        self._anchor = None
+
+    def _watch_stuck(self, position, t):
+        """Set ``stuck``: the robot has stayed within ``unstick_radius`` for ``unstick_time``."""
+        p = self.params
+        anchor = self._anchor
+        if anchor is None or math.hypot(position[0] - anchor[0],
+                                        position[1] - anchor[1]) > p.unstick_radius:
+            self._anchor = (position[0], position[1], t)
+            self.stuck = False
+        elif p.unstick_time > 0.0 and t - anchor[2] >= p.unstick_time:
+            self.stuck = True
 
     def _aim(self, position, goal_xy, rho):
         """Return the point the map path is searched to.
@@ -286,6 +307,7 @@ class Escape:
             self.reset()
             self._restart_record(rho, t)
             return goal_xy
+        self._watch_stuck(position, t)
         if self.path is None:
             self.carrot = tuple(goal_xy)
         else:

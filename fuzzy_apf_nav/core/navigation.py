@@ -81,7 +81,9 @@ class PlannerConfig:
     into a moving obstacle in ``paper_dynamic`` (docs/navigation.md).
     ``path_slide``: while the escape follows a map path, the component of the force against
     the way to the carrot is dropped (:func:`slide_heading`): the robot slides along a point
-    in front instead of turning back from its path and round again.
+    in front instead of turning back from its path and round again. While the escape
+    reports the robot ``stuck`` (``core/escape.py``), the heading is the way to the carrot
+    instead of the force's.
     ``passage_margin``: the passage rule of ``core/apf.py`` with a strip half as wide as the
     robot plus this margin (m): points beside the strip push sideways only. Applied only with
     ``escape.enabled`` (``fuzzy_apf``); negative: off.
@@ -234,7 +236,9 @@ class PlannerStep:
         if self.escape.state == 'escape':
             speed = self.planner.speed(pose, goal, points)
             heading = plan.heading
-            if self.config.path_slide:
+            if self.escape.stuck:
+                heading = math.atan2(self.target[1] - position[1], self.target[0] - position[0])
+            elif self.config.path_slide:
                 heading = slide_heading(plan.force, (self.target[0] - position[0],
                                                      self.target[1] - position[1]), heading)
             plan = type(plan)(heading, speed, plan.force, plan.attractive, plan.repulsive)

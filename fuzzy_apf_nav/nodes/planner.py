@@ -118,7 +118,11 @@ class Planner(Node):
                                      low=0.01, high=10.0),
             lookahead=params.declare('escape_lookahead', EscapeParams.lookahead,
                                      'distance of the sub-goal along the escape path (m)',
-                                     low=0.1, high=10.0))
+                                     low=0.1, high=10.0),
+            unstick_time=params.declare('escape_unstick_time', EscapeParams.unstick_time,
+                                        'seconds standing still in the escape before heading '
+                                        'for the sub-goal itself (s, 0: never)',
+                                        low=0.0, high=600.0))
         config = PlannerConfig(
             obstacle_source=source, map=map_params, escape=escape,
             sectors=params.declare('sectors', PlannerConfig.sectors,
