@@ -1,11 +1,11 @@
 """``fuzzy-apf-nav bench``: run suites of worlds against controllers, tabulate, publish.
 
-    fuzzy-apf-nav bench [--suite NAME | --worlds GLOB] [--seeds S] [--controllers a,b]
+    fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB] [--seeds S] [--controllers a,b]
                         [--jobs N] [--backend inprocess|ros] [--json FILE] [--docs FILE]
 
-Worlds come from a suite (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, discs,
-all), a glob of world YAML files, or a generated family with ``--seeds`` (``--suite clutter
---seeds 0-9``).
+Worlds come from suites (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, discs,
+all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files, or a
+generated family with ``--seeds`` (``--suite clutter --seeds 0-9``).
 Controllers: ``apf``, ``modified_apf``, ``fuzzy_apf`` (``core.closed_loop.run_world``) and the
 reference baseline ``dwa`` (``core.dwa.run_dwa_world``). Backend ``inprocess`` (default) runs the
 closed loop in worker processes, one task per (world, controller) over ``--jobs`` processes (all
@@ -84,13 +84,31 @@ def parse_seeds(text):
     return seeds
 
 
+def suite_names(text):
+    """Return the suite names of ``--suite``: comma-separated, each one of ``suites.SUITES``."""
+    names = [name.strip() for name in str(text).split(',') if name.strip()]
+    unknown = [name for name in names if name not in suites.SUITES]
+    if not names or unknown:
+        raise argparse.ArgumentTypeError(
+            f'unknown suite {", ".join(unknown) or repr(text)}; expected one or more of '
+            f'{", ".join(suites.SUITES)}, comma-separated')
+    return names
+
+
 def select_specs(suite=None, worlds=None, seeds=None):
-    """Return the world specs of the command line's choice."""
+    """Return the world specs of the command line's choice.
+
+    ``suite`` is a suite name or a list of them (their worlds in order, each world once).
+    """
     if worlds:
         return suites.glob_specs(worlds)
+    names = [suite] if isinstance(suite, str) else list(suite or ['paper'])
     if seeds:
-        return suites.seeded_specs(suite, parse_seeds(seeds))
-    return suites.suite(suite or 'paper')
+        if len(names) != 1:
+            raise ValueError(f'seeds apply to one suite, got {", ".join(names)}')
+        return suites.seeded_specs(names[0], parse_seeds(seeds))
+    specs = [spec for name in names for spec in suites.suite(name)]
+    return list(dict.fromkeys(specs))
 
 
 def make_tasks(specs, controllers):
@@ -360,7 +378,8 @@ def parse_args(argv):
     parser = argparse.ArgumentParser(prog='fuzzy-apf-nav bench',
                                      description=__doc__.split('\n\n')[0])
     choice = parser.add_mutually_exclusive_group()
-    choice.add_argument('--suite', choices=suites.SUITES, help='a suite (default paper)')
+    choice.add_argument('--suite', type=suite_names, metavar='NAME[,NAME]',
+                        help=f'suites, of {",".join(suites.SUITES)} (default paper)')
     choice.add_argument('--worlds', metavar='GLOB', help='world YAML files matching GLOB')
     parser.add_argument('--seeds', help=f'with --suite {"|".join(suites.GENERATED)}: seeds, '
                         'e.g. 0-9,20')
@@ -380,7 +399,8 @@ def parse_args(argv):
     if args.backend == 'ros' and 'dwa' in args.controllers:
         print('bench: dwa has no ROS node; left out of the ros backend', file=sys.stderr)
         args.controllers.remove('dwa')
-    if args.seeds and args.suite not in suites.GENERATED:
+    if args.seeds and (args.suite is None or len(args.suite) != 1
+                       or args.suite[0] not in suites.GENERATED):
         parser.error(f'--seeds needs --suite {" or ".join(suites.GENERATED)}')
     return args
 

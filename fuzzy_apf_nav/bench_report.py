@@ -194,7 +194,16 @@ def write_docs(result, path):
              f'{suites.STALL_TIME:g} s (world key `stall_time`; the column "of it stalled"). '
              'Controllers: `apf` '
              '(eq. 4-5), `modified_apf` (eq. 9-12), `fuzzy_apf` (the paper\'s method), `dwa` '
-             '(a dynamic-window reference baseline on the same three cones, `core/dwa.py`).', '']
+             '(a dynamic-window reference baseline on the same three cones, `core/dwa.py`).']
+    if any(r['family'] == 'discs' for r in result['records']):
+        first, count = suites.GENERATED['discs']
+        options = suites.DISCS_OPTIONS
+        parts += ['', f'Also `discs` (not part of `all`): {count} generated fields of posts, '
+                  f'seeds {first}-{first + count - 1}, {options["area"][0]:g} x '
+                  f'{options["area"][1]:g} m, discs of radius {options["size_range"][0]:g}-'
+                  f'{options["size_range"][1]:g} m at density {options["density"]:g}: narrow '
+                  'fields of small round obstacles, many gaps narrower than the robot.']
+    parts += ['']
     if 'paper_static' in worlds:
         static = load_world('paper_static')
         plot_paths(result, static, figures / 'bench_fig10_static.png',

@@ -1,5 +1,6 @@
 """Benchmarks: suite definitions, crossing movers, aggregation math, JSON schema, a tiny run."""
 
+import argparse
 import json
 import math
 
@@ -58,6 +59,22 @@ def test_parse_seeds():
     assert bench.parse_seeds('0-3,7, 9') == [0, 1, 2, 3, 7, 9]
     assert [s.name for s in bench.select_specs('clutter', seeds='5-6')] == \
         ['clutter_5', 'clutter_6']
+
+
+def test_suite_lists_join_suites_each_world_once_and_refuse_unknown_names():
+    """``--suite all,discs`` runs both; a world named twice runs once; unknown names and
+    ``--seeds`` with two suites are refused, naming what was expected."""
+    args = bench.parse_args(['--suite', 'all,discs'])
+    specs = bench.select_specs(args.suite, args.worlds, args.seeds)
+    assert len(specs) == 155 + 50 and specs[-1].name == 'discs_49'
+    assert bench.select_specs(['paper', 'all'])[:2] == bench.select_specs('paper')
+    assert len(bench.select_specs(['paper', 'all'])) == 155
+    with pytest.raises(SystemExit):
+        bench.parse_args(['--suite', 'paper,nope'])
+    with pytest.raises(argparse.ArgumentTypeError, match='nope.*comma-separated'):
+        bench.suite_names('paper,nope')
+    with pytest.raises(SystemExit):
+        bench.parse_args(['--suite', 'clutter,discs', '--seeds', '0-3'])
 
 
 def _record(controller, outcome, time=None, path=None, clearance=0.5, ratio=None,
