@@ -69,3 +69,18 @@ def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
     assert before['outcome'] == 'timeout' and before['stalled']
     after = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
     assert after['outcome'] == 'reached' and after['collisions'] == 0
+
+
+def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch):
+    """``discs_16``: between two posts the fuzzy rules steer straight on, the speed bound
+    stops the robot, and with the fuzzy turn's full share nothing turned it: it stood 3.3 m
+    from the start to the end. With the tracker's turn it gets through."""
+    from fuzzy_apf_nav.bench import wheel_gains
+    from fuzzy_apf_nav.core import navigation
+    from fuzzy_apf_nav.suites import discs_world
+    world = discs_world(16)
+    after = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
+    assert after['outcome'] == 'reached' and after['collisions'] == 0
+    monkeypatch.setattr(navigation, 'STRAIGHT_ON_TURN', 0.0)     # every fuzzy turn keeps it
+    before = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
+    assert before['outcome'] == 'timeout' and before['path_length_m'] < 3.5

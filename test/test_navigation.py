@@ -16,9 +16,9 @@ import pytest
 from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.fuzzy import build_control_system, FuzzyParams
 from fuzzy_apf_nav.core.fuzzy_fast import CompiledFuzzySystem, max_difference, reference_batch
-from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, contact_speed,
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, contact_speed, MAX_OMEGA,
                                            nearest_per_sector, PlannerStep, RobotGeometry,
-                                           slide_heading)
+                                           slide_heading, STRAIGHT_ON_TURN)
 
 # scikit-fuzzy 0.5.0 calls np.maximum with a positional output array (deprecated in numpy 2).
 pytestmark = pytest.mark.filterwarnings('ignore:Passing more than 2 positional arguments')
@@ -144,7 +144,9 @@ def test_contact_speed_is_range_over_time_gap_and_closing_factor():
 def test_a_post_on_the_goal_side_is_not_driven_into_at_the_fuzzy_speed():
     """Recorded in discs_16: setpoint 88 deg left, a post 45 deg left at 0.07 m in the left
     cone, front free. The rules for "goal left" and "obstacle left" cancel into straight on at
-    0.6 m/s, which hit the post; the range bound slows the robot to a crawl instead."""
+    0.6 m/s, which hit the post; the range bound slows the robot to a crawl instead, and with
+    the fuzzy rules steering straight on, the tracker turns it toward the setpoint (with the
+    fuzzy turn's full share it did not turn, and stood between two posts for good)."""
     ranges = {'front': 1.31, 'left': 0.07, 'right': 0.65}
     desired = (0.27 * math.cos(math.radians(88.0)), 0.27 * math.sin(math.radians(88.0)))
     unbounded = CollisionAvoidanceStep(mode='fuzzy', time_gap=0.0)
@@ -152,11 +154,24 @@ def test_a_post_on_the_goal_side_is_not_driven_into_at_the_fuzzy_speed():
     assert v_old > 0.5 and abs(omega_old) < 0.1
     v, omega = CollisionAvoidanceStep(mode='fuzzy')(desired, 0.0, ranges)
     assert v == pytest.approx((0.07 - 0.06) / (0.3 * math.cos(math.radians(30.0))))
-    assert omega == omega_old
+    assert omega > 0.75 * MAX_OMEGA                      # toward the setpoint
     with pytest.raises(ValueError, match='time_gap'):
         CollisionAvoidanceStep(time_gap=-1.0)
     with pytest.raises(ValueError, match='contact_margin'):
         CollisionAvoidanceStep(contact_margin=math.nan)
+
+
+def test_held_by_the_bound_a_fuzzy_turn_away_keeps_its_share():
+    """Recorded in clutter_180 (a wall beside the left sensor): the fuzzy rules turn right,
+    away from it, hard; held by the bound, the robot turns their way, not the tracker's (left,
+    toward the setpoint and the wall)."""
+    step = CollisionAvoidanceStep(mode='fuzzy')
+    ranges = {'front': 0.14, 'left': 0.03, 'right': 1.48}
+    error = math.radians(36.0)
+    _, fuzzy_turn, _ = step.controller.command(ranges, error, 0.32)
+    assert fuzzy_turn < -STRAIGHT_ON_TURN
+    v, omega = step((0.32 * math.cos(error), 0.32 * math.sin(error)), 0.0, ranges)
+    assert v == 0.0 and omega < -0.5
 
 
 def test_stopped_by_the_fuzzy_rules_the_robot_turns_toward_the_setpoint():

@@ -42,6 +42,8 @@ DEFAULT_MOUNTS = {'front': 0.0, 'left': math.pi / 3, 'right': -math.pi / 3}
 HEADING_GAIN, MAX_OMEGA, TURN_SPEED = 3.0, 4.0, 0.2
 #: Defaults of the speed bound of :func:`contact_speed` (s, m).
 TIME_GAP, CONTACT_MARGIN = 0.3, 0.06
+#: A fuzzy turn slower than this (rad/s) counts as "straight on" in the hand-over of the turn.
+STRAIGHT_ON_TURN = 0.5
 
 
 @dataclass
@@ -292,7 +294,13 @@ class CollisionAvoidanceStep:
     Last, in mode ``fuzzy``, ``v`` is capped by :func:`contact_speed` with ``time_gap`` (s;
     0: off) and ``contact_margin`` (m): where the fuzzy rules for a goal on one side and an
     obstacle on the same side cancel to "straight on, fast", the robot drove into a post at
-    45 degrees.
+    45 degrees. When the cap holds the robot below the fuzzy speed while the fuzzy rules
+    steer straight on (a turn below ``STRAIGHT_ON_TURN``), the fuzzy turn's share is that of
+    the capped speed: the rules drive "straight on" between two posts, the cap stops the
+    robot, and without the tracker's turn toward the setpoint it stood there for good. A
+    fuzzy turn away from the near side keeps its full share (handed to the tracker too, the
+    robot turned toward the setpoint and the near side, and crept into surfaces right beside
+    a sensor, outside its cone).
     """
 
     def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=HEADING_GAIN,
@@ -341,18 +349,19 @@ class CollisionAvoidanceStep:
         demand = min(1.0, speed / self.geometry.max_speed)
         v_fuzzy, omega_fuzzy, self.info = self.controller.command(ranges, angle_error, demand)
         weight = self.info['collision_possibility']
+        cap = (contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin)
+               if self.time_gap > 0.0 else math.inf)
         if abs(angle_error) <= 0.5 * math.pi:
             v = (1.0 - weight) * v + weight * v_fuzzy
-            turn_weight = weight * min(1.0, max(0.0, v_fuzzy) / self.turn_speed)
+            driven = v_fuzzy if abs(omega_fuzzy) >= STRAIGHT_ON_TURN else min(v_fuzzy, cap)
+            turn_weight = weight * min(1.0, max(0.0, driven) / self.turn_speed)
             omega = (1.0 - turn_weight) * omega + turn_weight * omega_fuzzy
         # else the setpoint is behind: the robot turns in place toward it as the tracker says
         # (turning in place cannot hit anything with a disc footprint). Blended with a fuzzy
         # turn the other way the two would cancel and the robot would stand still; and the
         # fuzzy speed belongs to the fuzzy turn (away from the near side): driven with the
         # tracker's turn instead, it ran the robot into what the fuzzy rules were avoiding.
-        if self.time_gap > 0.0:
-            v = min(v, contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin))
-        return float(v), float(omega)
+        return float(min(v, cap)), float(omega)
 
 
 class WheelControlStep:

@@ -67,7 +67,8 @@ class FuzzyController(Node):
                                    '(rad/s)', low=0.01, high=100.0)
         turn_speed = params.declare('turn_speed', TURN_SPEED, 'fuzzy speed from which the '
                                     'fuzzy turn has its full share; a robot the fuzzy rules '
-                                    'stop turns toward the setpoint (m/s)', low=0.001, high=10.0)
+                                    '(or the speed bound, the rules steering straight on) stop '
+                                    'turns toward the setpoint (m/s)', low=0.001, high=10.0)
         time_gap = params.declare('time_gap', TIME_GAP, 'mode fuzzy: forward speed at most '
                                   'range / time_gap toward what any cone sees (s, 0: off)',
                                   low=0.0, high=10.0)
