@@ -73,8 +73,8 @@ def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
 
 def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch):
     """``discs_16``: between two posts the fuzzy rules steer straight on, the speed bound
-    stops the robot, and with the fuzzy turn's full share nothing turned it: it stood 3.3 m
-    from the start to the end. With the tracker's turn it gets through."""
+    stops the robot, and with the fuzzy turn's full share nothing turned it: it stood still
+    after 3.3 m of path to the end. With the tracker's turn it gets through."""
     from fuzzy_apf_nav.bench import wheel_gains
     from fuzzy_apf_nav.core import navigation
     from fuzzy_apf_nav.suites import discs_world
