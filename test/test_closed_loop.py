@@ -7,8 +7,11 @@ both APF baselines stay in the U.
 
 import pytest
 
+from fuzzy_apf_nav.bench import wheel_gains
 from fuzzy_apf_nav.core.closed_loop import run_world
+from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.navigation import PlannerConfig
+from fuzzy_apf_nav.suites import discs_world
 from sim_world.world import load_world
 
 WORLDS = ('paper_static', 'paper_dynamic', 'trap_collinear', 'trap_gnron', 'trap_u')
@@ -46,28 +49,26 @@ def test_unknown_controller_is_refused():
         run_world(load_world('trap_gnron'), controller='dwa', max_ticks=1)
 
 
+def discs_metrics(seed, planner_config=None):
+    """Return the metrics of fuzzy_apf on ``discs_<seed>`` with the graph's PID gains."""
+    return run_world(discs_world(seed), controller='fuzzy_apf', wheel_gains=wheel_gains(),
+                     planner_config=planner_config).metrics
+
+
 @pytest.mark.parametrize('seed', [16, 45])
 def test_fuzzy_apf_does_not_hit_the_posts_it_hit_before_the_speed_bound(seed):
     """Two ``discs`` worlds where fuzzy_apf drove into a post (contact_speed's docstring)."""
-    from fuzzy_apf_nav.bench import wheel_gains
-    from fuzzy_apf_nav.suites import discs_world
-    metrics = run_world(discs_world(seed), controller='fuzzy_apf',
-                        wheel_gains=wheel_gains()).metrics
+    metrics = discs_metrics(seed)
     assert metrics['collisions'] == 0 and metrics['min_clearance_m'] > 0.0
 
 
 def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
     """``discs_44``: the forces balanced to a heading straight at a post 0.26 m ahead and the
     robot stood there from 9 s to the end; heading for the carrot when stuck, it gets through."""
-    from fuzzy_apf_nav.bench import wheel_gains
-    from fuzzy_apf_nav.core.escape import EscapeParams
-    from fuzzy_apf_nav.suites import discs_world
-    world = discs_world(44)
     stays = PlannerConfig(escape=EscapeParams(unstick_time=0.0))
-    before = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains(),
-                       planner_config=stays).metrics
+    before = discs_metrics(44, planner_config=stays)
     assert before['outcome'] == 'timeout' and before['stalled']
-    after = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
+    after = discs_metrics(44)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
 
 
@@ -75,12 +76,9 @@ def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch
     """``discs_16``: between two posts the fuzzy rules steer straight on, the speed bound
     stops the robot, and with the fuzzy turn's full share nothing turned it: it stood still
     after 3.3 m of path to the end. With the tracker's turn it gets through."""
-    from fuzzy_apf_nav.bench import wheel_gains
     from fuzzy_apf_nav.core import navigation
-    from fuzzy_apf_nav.suites import discs_world
-    world = discs_world(16)
-    after = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
+    after = discs_metrics(16)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
     monkeypatch.setattr(navigation, 'STRAIGHT_ON_TURN', 0.0)     # every fuzzy turn keeps it
-    before = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics
+    before = discs_metrics(16)
     assert before['outcome'] == 'timeout' and before['path_length_m'] < 3.5

@@ -221,12 +221,12 @@ class PlannerStep:
             return 0.0, 0.0
         position = (pose[0], pose[1])
         self.target = self.escape.target(position, (goal[0], goal[1]), self.map.points(), t)
+        way = (self.target[0] - position[0], self.target[1] - position[1])
         if self.config.obstacle_source == 'map':
             points = true_obstacle_points(self.world, position, t)
         else:
-            ahead = (self.target[0] - position[0], self.target[1] - position[1])
             points = nearest_per_sector(position, self.map.points(), self.planner.params.d0,
-                                        self.config.sectors, ahead)
+                                        self.config.sectors, way)
         self.obstacles = points
         half_width = None
         if self.config.escape.enabled and self.config.passage_margin >= 0.0:
@@ -239,10 +239,9 @@ class PlannerStep:
             speed = self.planner.speed(pose, goal, points)
             heading = plan.heading
             if self.escape.stuck:
-                heading = math.atan2(self.target[1] - position[1], self.target[0] - position[0])
+                heading = math.atan2(way[1], way[0])
             elif self.config.path_slide:
-                heading = slide_heading(plan.force, (self.target[0] - position[0],
-                                                     self.target[1] - position[1]), heading)
+                heading = slide_heading(plan.force, way, heading)
             plan = type(plan)(heading, speed, plan.force, plan.attractive, plan.repulsive)
         self.last = plan
         return plan.speed * math.cos(plan.heading), plan.speed * math.sin(plan.heading)
