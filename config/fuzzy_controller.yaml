@@ -11,6 +11,8 @@ fuzzy_controller:
     turn_speed: 0.2             # fuzzy speed (m/s) from which the fuzzy turn has its full share
     time_gap: 0.3               # fuzzy: v <= (range - contact_margin) / time_gap (s, 0: off)
     contact_margin: 0.06        # m the speed bound keeps from what a cone reads
+    floor_gap: 1.0              # fuzzy: v >= min(tracker, range / floor_gap) while no cone
+                                # reads within possible_full (s, 0: off)
     max_range: 3.0
     possible_full: 0.25
     possible_zero: 0.6

@@ -49,10 +49,16 @@ def test_unknown_controller_is_refused():
         run_world(load_world('trap_gnron'), controller='dwa', max_ticks=1)
 
 
-def discs_metrics(seed, planner_config=None):
+#: The speed floor off: the trajectories the tests below were recorded on (before the floor,
+#: which takes these worlds another way).
+NO_FLOOR = {'floor_gap': 0.0}
+
+
+def discs_metrics(seed, planner_config=None, avoidance_options=None):
     """Return the metrics of fuzzy_apf on ``discs_<seed>`` with the graph's PID gains."""
     return run_world(discs_world(seed), controller='fuzzy_apf', wheel_gains=wheel_gains(),
-                     planner_config=planner_config).metrics
+                     planner_config=planner_config,
+                     avoidance_options=avoidance_options).metrics
 
 
 @pytest.mark.parametrize('seed', [16, 45])
@@ -62,23 +68,36 @@ def test_fuzzy_apf_does_not_hit_the_posts_it_hit_before_the_speed_bound(seed):
     assert metrics['collisions'] == 0 and metrics['min_clearance_m'] > 0.0
 
 
+def test_fuzzy_apf_with_the_speed_floor_gets_through_a_field_it_crawled_in():
+    """``discs_160``: without the speed floor the fuzzy rules slowed the robot beside each post
+    and it wandered 12.8 m to the time limit (34 s); with it, the robot reaches the goal in
+    about half that time, touching nothing."""
+    before = discs_metrics(160, avoidance_options=NO_FLOOR)
+    assert before['outcome'] == 'timeout'
+    after = discs_metrics(160)
+    assert after['outcome'] == 'reached' and after['collisions'] == 0
+    assert after['sim_time_s'] < 0.6 * before['sim_time_s']
+
+
 def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
     """``discs_44``: the forces balanced to a heading straight at a post 0.26 m ahead and the
     robot stood there from 9 s to the end; heading for the carrot when stuck, it gets through."""
     stays = PlannerConfig(escape=EscapeParams(unstick_time=0.0))
-    before = discs_metrics(44, planner_config=stays)
+    before = discs_metrics(44, planner_config=stays, avoidance_options=NO_FLOOR)
     assert before['outcome'] == 'timeout' and before['stalled']
-    after = discs_metrics(44)
+    after = discs_metrics(44, avoidance_options=NO_FLOOR)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
 
 
 def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch):
     """``discs_16``: between two posts the fuzzy rules steer straight on, the speed bound
     stops the robot, and with the fuzzy turn's full share nothing turned it: it stood still
-    after 3.3 m of path to the end. With the tracker's turn it gets through."""
+    after 3.3 m of path to the end (where it was recorded; the last bits of the libraries'
+    floating point differ between CPUs, and on others the run wanders to the time limit
+    instead). With the tracker's turn it gets through."""
     from fuzzy_apf_nav.core import navigation
-    after = discs_metrics(16)
+    after = discs_metrics(16, avoidance_options=NO_FLOOR)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
     monkeypatch.setattr(navigation, 'STRAIGHT_ON_TURN', 0.0)     # every fuzzy turn keeps it
-    before = discs_metrics(16)
-    assert before['outcome'] == 'timeout' and before['path_length_m'] < 3.5
+    before = discs_metrics(16, avoidance_options=NO_FLOOR)
+    assert before['outcome'] == 'timeout'

@@ -161,6 +161,32 @@ def test_a_post_on_the_goal_side_is_not_driven_into_at_the_fuzzy_speed():
         CollisionAvoidanceStep(contact_margin=math.nan)
 
 
+def test_a_return_in_the_possible_band_slows_the_robot_no_lower_than_the_floor():
+    """Setpoint 60 degrees left at 0.8 m/s (tracker speed 0.4), a post 0.4 m off in the right
+    cone, front free: the fuzzy rules turn left and slow to 0.15 m/s; the floor keeps
+    ``min(0.4, (0.4 - 0.06) / (1 s cos 30 deg))``. Closer than ``possible_full`` (0.25 m) the
+    fuzzy rules alone set the speed, and the floor never exceeds the tracker's speed."""
+    heading = math.radians(60.0)
+
+    def setpoint(speed):
+        return speed * math.cos(heading), speed * math.sin(heading)
+
+    beside = {'front': math.inf, 'left': math.inf, 'right': 0.4}
+    v_rules, _ = CollisionAvoidanceStep(mode='fuzzy', floor_gap=0.0)(setpoint(0.8), 0.0, beside)
+    floor = (0.4 - 0.06) / (1.0 * math.cos(math.radians(30.0)))
+    assert v_rules < floor - 0.2                        # the rules alone crawl past the post
+    v, _ = CollisionAvoidanceStep(mode='fuzzy')(setpoint(0.8), 0.0, beside)
+    assert v == pytest.approx(floor)
+    near = dict(beside, right=0.2)
+    assert CollisionAvoidanceStep(mode='fuzzy')(setpoint(0.8), 0.0, near) == \
+        CollisionAvoidanceStep(mode='fuzzy', floor_gap=0.0)(setpoint(0.8), 0.0, near)
+    tracker = 0.2 * math.cos(heading)
+    assert CollisionAvoidanceStep(mode='fuzzy')(setpoint(0.2), 0.0, beside)[0] == \
+        pytest.approx(tracker)
+    with pytest.raises(ValueError, match='floor_gap'):
+        CollisionAvoidanceStep(floor_gap=-0.5)
+
+
 def test_held_by_the_bound_a_fuzzy_turn_away_keeps_its_share():
     """Recorded in clutter_180 (a wall beside the left sensor): the fuzzy rules turn right,
     away from it, hard; held by the bound, the robot turns their way, not the tracker's (left,
@@ -180,8 +206,9 @@ def test_stopped_by_the_fuzzy_rules_the_robot_turns_toward_the_setpoint():
     The fuzzy rules stop the robot and turn it left, away from the left side, past 90 degrees,
     where the tracker turned it back right: it stood there for the rest of the run. Stopped,
     the turn is now the tracker's (toward the setpoint); driving, the fuzzy turn keeps its share.
+    The blend is checked without the speed floor (tested on its own above).
     """
-    step = CollisionAvoidanceStep(mode='fuzzy')
+    step = CollisionAvoidanceStep(mode='fuzzy', floor_gap=0.0)
     ranges = {'front': 0.35, 'left': 0.5, 'right': 0.36}
     error = -1.55
     fuzzy_speed, fuzzy_turn, info = step.controller.command(ranges, error, 0.5)

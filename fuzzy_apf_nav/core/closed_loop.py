@@ -76,7 +76,7 @@ def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
 
 def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
               robot=None, max_ticks=None, controller='fuzzy_apf', planner_config=None,
-              wheel_gains=None):
+              wheel_gains=None, avoidance_options=None):
     """Run ``world`` to its outcome in-process; return a :class:`LoopRecord`.
 
     ``controller`` is one of ``CONTROLLERS`` (``apf``, ``modified_apf``, ``fuzzy_apf``): it
@@ -86,7 +86,9 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     by the controller). ``wheel_gains`` (velocity kp, ki, kd, angle kp, ki, kd) are the PID
     gains; the graph's pid_controller loads config/pid_gains.yaml over its defaults, so pass
     ``fuzzy_apf_nav.tune_pid.load_gains(...)`` of that file to run as the graph does (None: the
-    ``core.pid`` defaults).
+    ``core.pid`` defaults). ``avoidance_options`` (a dict) are keyword arguments of
+    ``CollisionAvoidanceStep`` (``time_gap``, ``floor_gap``, ...: the fuzzy_controller node's
+    parameters of the same names).
     """
     variant, mode, escape = CONTROLLERS[controller]
     apf_params = replace(apf_params or APFParams(), variant=variant)
@@ -94,7 +96,8 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     config = replace(config, escape=replace(config.escape, enabled=escape))
     geometry = RobotGeometry.of_robot(robot or RobotParams())
     planner = PlannerStep(apf_params, geometry, config, world=world)
-    avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode)
+    avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode,
+                                       **(avoidance_options or {}))
     goal = (world.goal.x, world.goal.y, world.goal.tolerance)
 
     def command(pose, ranges, t):

@@ -42,6 +42,8 @@ DEFAULT_MOUNTS = {'front': 0.0, 'left': math.pi / 3, 'right': -math.pi / 3}
 HEADING_GAIN, MAX_OMEGA, TURN_SPEED = 3.0, 4.0, 0.2
 #: Defaults of the speed bound of :func:`contact_speed` (s, m).
 TIME_GAP, CONTACT_MARGIN = 0.3, 0.06
+#: Default time gap (s) of the speed floor of :class:`CollisionAvoidanceStep`.
+FLOOR_GAP = 1.0
 #: A fuzzy turn slower than this (rad/s) counts as "straight on" in the hand-over of the turn.
 STRAIGHT_ON_TURN = 0.5
 
@@ -304,13 +306,14 @@ class CollisionAvoidanceStep:
 
     def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=HEADING_GAIN,
                  max_omega=MAX_OMEGA, turn_speed=TURN_SPEED, time_gap=TIME_GAP,
-                 contact_margin=CONTACT_MARGIN):
+                 contact_margin=CONTACT_MARGIN, floor_gap=FLOOR_GAP):
         """Set up with membership parameters (``FuzzyParams``), the geometry and the mode.
 
         ``heading_gain`` (1/s) and ``max_omega`` (rad/s) are the tracker's; ``turn_speed``
         (m/s) the fuzzy speed from which the fuzzy turn has its full share. Each must be
         finite and > 0. ``time_gap`` (s) and ``contact_margin`` (m), finite and >= 0, bound
-        the speed by the ranges (:func:`contact_speed`).
+        the speed by the ranges (:func:`contact_speed`); ``floor_gap`` (s, finite and >= 0;
+        0: off) is the time gap of the speed floor.
         """
         if mode not in MODES:
             raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
@@ -326,8 +329,11 @@ class CollisionAvoidanceStep:
         require_non_negative('contact_margin', contact_margin)
         self.time_gap = float(time_gap)
         self.contact_margin = float(contact_margin)
+        require_non_negative('floor_gap', floor_gap)
+        self.floor_gap = float(floor_gap)
+        self.fuzzy_params = fuzzy_params or FuzzyParams()
         self.controller = FuzzyCollisionController(
-            fuzzy_params or FuzzyParams(), max_speed=self.geometry.max_speed,
+            self.fuzzy_params, max_speed=self.geometry.max_speed,
             wheel_separation=self.geometry.wheel_separation) if mode == 'fuzzy' else None
         self.info = None
 
@@ -351,8 +357,10 @@ class CollisionAvoidanceStep:
         cap = (contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin)
                if self.time_gap > 0.0 else math.inf)
         if abs(angle_error) <= 0.5 * math.pi:
-            v = (1.0 - weight) * v + weight * v_fuzzy
+            floor = self._speed_floor(v, ranges)
+            v = max((1.0 - weight) * v + weight * v_fuzzy, floor)
             driven = v_fuzzy if abs(omega_fuzzy) >= STRAIGHT_ON_TURN else min(v_fuzzy, cap)
+            driven = max(driven, floor)
             turn_weight = weight * min(1.0, max(0.0, driven) / self.turn_speed)
             omega = (1.0 - turn_weight) * omega + turn_weight * omega_fuzzy
         # else the setpoint is behind: the robot turns in place toward it as the tracker says
@@ -361,6 +369,17 @@ class CollisionAvoidanceStep:
         # fuzzy speed belongs to the fuzzy turn (away from the near side): driven with the
         # tracker's turn instead, it ran the robot into what the fuzzy rules were avoiding.
         return float(min(v, cap)), float(omega)
+
+    def _speed_floor(self, tracker_speed, ranges):
+        """Return the speed floor of the class text (-inf when off or a cone reads too close)."""
+        if self.floor_gap <= 0.0:
+            return -math.inf
+        for name in SENSOR_NAMES:
+            reading = float(ranges[name])
+            if reading < self.fuzzy_params.possible_full:     # -inf too; NaN compares False
+                return -math.inf
+        return min(tracker_speed, contact_speed(ranges, self.geometry, self.floor_gap,
+                                                self.contact_margin))
 
 
 class WheelControlStep:

@@ -16,7 +16,7 @@ from sensor_msgs.msg import Range
 from rclpy.exceptions import ParameterException
 
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, CONTACT_MARGIN,
+from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, CONTACT_MARGIN, FLOOR_GAP,
                                            HEADING_GAIN, MAX_OMEGA, MODES, SENSOR_NAMES,
                                            TIME_GAP, TURN_SPEED)
 from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
@@ -26,7 +26,8 @@ from fuzzy_apf_nav.nodes.planner import pose_from_odometry
 
 
 #: The CollisionAvoidanceStep parameters a running node takes on at once when set.
-LIVE_PARAMETERS = ('heading_gain', 'max_omega', 'turn_speed', 'time_gap', 'contact_margin')
+LIVE_PARAMETERS = ('heading_gain', 'max_omega', 'turn_speed', 'time_gap', 'contact_margin',
+                   'floor_gap')
 #: Every FuzzyParams field: (description, low, high).
 FUZZY_PARAMETERS = {
     'max_range': ('upper end of the distance universe, the sensors\' max range (m)', 0.1, 20.0),
@@ -75,9 +76,14 @@ class FuzzyController(Node):
         contact_margin = params.declare('contact_margin', CONTACT_MARGIN, 'mode fuzzy: the '
                                         'speed bound keeps this far from what a cone reads (m)',
                                         low=0.0, high=1.0)
+        floor_gap = params.declare('floor_gap', FLOOR_GAP, 'mode fuzzy: while no cone reads '
+                                   'within possible_full, the speed stays at least the '
+                                   "tracker's, up to range / floor_gap (s, 0: off)",
+                                   low=0.0, high=10.0)
         self.step = CollisionAvoidanceStep(fuzzy, mode=mode, heading_gain=heading_gain,
                                            max_omega=max_omega, turn_speed=turn_speed,
-                                           time_gap=time_gap, contact_margin=contact_margin)
+                                           time_gap=time_gap, contact_margin=contact_margin,
+                                           floor_gap=floor_gap)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
