@@ -402,6 +402,15 @@ def parse_args(argv):
     if args.seeds and (args.suite is None or len(args.suite) != 1
                        or args.suite[0] not in suites.GENERATED):
         parser.error(f'--seeds needs --suite {" or ".join(suites.GENERATED)}')
+    for option in ('json', 'docs'):     # before the runs: a bad path must not lose them
+        path = getattr(args, option)
+        if path:
+            try:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+            except OSError as error:
+                parser.error(f'--{option} {path}: cannot make its folder ({error.strerror})')
+            if Path(path).is_dir():
+                parser.error(f'--{option} {path}: is a folder, expected a file name')
     return args
 
 

@@ -135,10 +135,20 @@ def _empty_world(tmp_path, name, goal_x):
     return path
 
 
+def test_an_output_path_that_cannot_be_written_is_refused_before_the_runs(tmp_path, capsys):
+    """A --json or --docs under a file, or naming a folder, stops the bench at once."""
+    (tmp_path / 'plain').write_text('')
+    for option, path in (('--json', tmp_path / 'plain' / 'out.json'),
+                         ('--docs', tmp_path / 'plain' / 'b.md'), ('--json', tmp_path)):
+        with pytest.raises(SystemExit):
+            bench.parse_args(['--suite', 'paper', option, str(path)])
+        assert option in capsys.readouterr().err
+
+
 def test_a_tiny_bench_runs_end_to_end(tmp_path, capsys):
     _empty_world(tmp_path, 'short_a', 2.0)
     _empty_world(tmp_path, 'short_b', 2.5)
-    out, docs = tmp_path / 'out.json', tmp_path / 'docs' / 'benchmarks.md'
+    out, docs = tmp_path / 'runs' / 'out.json', tmp_path / 'docs' / 'benchmarks.md'
     code = bench.main(['--worlds', str(tmp_path / 'short_*.yaml'), '--controllers',
                        'fuzzy_apf,dwa', '--jobs', '2', '--json', str(out), '--docs', str(docs)])
     assert code == 0
