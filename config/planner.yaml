@@ -11,6 +11,7 @@ planner:
     max_speed: 1.0
     min_speed: 0.1
     slow_radius: 1.0
+    obstacle_slow_radius: 0.6   # m from the nearest obstacle point where slowing starts
     goal_tolerance: 0.3
     marker_every: 2             # the APF force on /markers every k-th tick (0: never)
     obstacle_source: sensed     # 'map' reads the world file's true obstacles (needs 'world')

@@ -255,14 +255,14 @@ def test_planner_heads_to_goal_in_free_space():
 
 
 def test_planner_turns_away_from_a_sensed_obstacle_and_slows():
-    """An obstacle ahead-left bends the heading right and scales the speed by d/d0."""
+    """An obstacle ahead-left bends the heading right and scales the speed by d / 0.6 m."""
     planner = APFPlanner(APFParams(variant='apf'))
     # Goal straight ahead (+x), obstacle point ahead-left: heading bends to the right.
-    setpoint = planner.plan((0.0, 0.0, 0.0), (10.0, 0.0, 0.3), [[0.6, 0.3]])
+    setpoint = planner.plan((0.0, 0.0, 0.0), (10.0, 0.0, 0.3), [[0.4, 0.2]])
     assert setpoint.heading < 0.0
-    d = math.hypot(0.6, 0.3)
-    assert setpoint.speed == pytest.approx(d / APFParams().d0)
-    expected = apf.total_force([0, 0], [10, 0], [[0.6, 0.3]], planner.params)[0]
+    d = math.hypot(0.4, 0.2)
+    assert setpoint.speed == pytest.approx(d / APFParams().obstacle_slow_radius)
+    expected = apf.total_force([0, 0], [10, 0], [[0.4, 0.2]], planner.params)[0]
     np.testing.assert_allclose(setpoint.force, expected)
     assert setpoint.heading == pytest.approx(math.atan2(expected[1], expected[0]))
 
@@ -285,6 +285,21 @@ def test_planner_speed_profile_near_goal():
     assert planner.plan((0.8, 0.0, 0.0), goal, []).speed == pytest.approx(0.5)
     assert planner.plan((0.35, 0.0, 0.0), goal, []).speed == pytest.approx(0.1)   # floor
     assert planner.plan((5.0, 0.0, 0.0), goal, []).speed == pytest.approx(1.0)
+
+
+def test_planner_speed_falls_within_the_obstacle_slow_radius():
+    """Far from the goal: full speed beyond ``obstacle_slow_radius`` (0.6 m) of the nearest
+    point, ``max_speed d_min / 0.6`` within it, and never below ``min_speed``."""
+    planner = APFPlanner()
+    goal = (10.0, 0.0, 0.3)
+    assert planner.speed((0.0, 0.0, 0.0), goal, [[0.0, 0.7]]) == pytest.approx(1.0)
+    assert planner.speed((0.0, 0.0, 0.0), goal, [[0.0, 0.3], [0.0, -0.9]]) == \
+        pytest.approx(0.5)
+    assert planner.speed((0.0, 0.0, 0.0), goal, [[0.05, 0.0]]) == pytest.approx(0.1)
+    wider = APFPlanner(APFParams(obstacle_slow_radius=1.2))
+    assert wider.speed((0.0, 0.0, 0.0), goal, [[0.0, 0.3]]) == pytest.approx(0.25)
+    with pytest.raises(ValueError, match='obstacle_slow_radius'):
+        APFParams(obstacle_slow_radius=0.0)
 
 
 def test_planner_keeps_yaw_when_force_vanishes():

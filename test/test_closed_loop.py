@@ -8,6 +8,7 @@ both APF baselines stay in the U.
 import pytest
 
 from fuzzy_apf_nav.bench import wheel_gains
+from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.closed_loop import run_world
 from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.navigation import PlannerConfig
@@ -52,26 +53,35 @@ def test_unknown_controller_is_refused():
 #: The speed floor off: the trajectories the tests below were recorded on (before the floor,
 #: which takes these worlds another way).
 NO_FLOOR = {'floor_gap': 0.0}
+#: The speed law they were recorded with: slowing from d0 (1 m) of the nearest point.
+RECORDED_SPEED_LAW = APFParams(obstacle_slow_radius=1.0)
 
 
-def discs_metrics(seed, planner_config=None, avoidance_options=None):
-    """Return the metrics of fuzzy_apf on ``discs_<seed>`` with the graph's PID gains."""
-    return run_world(discs_world(seed), controller='fuzzy_apf', wheel_gains=wheel_gains(),
-                     planner_config=planner_config,
+def discs_metrics(seed, planner_config=None, avoidance_options=None,
+                  apf_params=RECORDED_SPEED_LAW):
+    """Return the metrics of fuzzy_apf on ``discs_<seed>`` with the graph's PID gains.
+
+    The tests that use it pin a mechanism on a recorded trajectory, so the speed law is by
+    default the one they were recorded with (``RECORDED_SPEED_LAW``).
+    """
+    return run_world(discs_world(seed), apf_params=apf_params, controller='fuzzy_apf',
+                     wheel_gains=wheel_gains(), planner_config=planner_config,
                      avoidance_options=avoidance_options).metrics
 
 
 @pytest.mark.parametrize('seed', [16, 45])
 def test_fuzzy_apf_does_not_hit_the_posts_it_hit_before_the_speed_bound(seed):
-    """Two ``discs`` worlds where fuzzy_apf drove into a post (contact_speed's docstring)."""
-    metrics = discs_metrics(seed)
-    assert metrics['collisions'] == 0 and metrics['min_clearance_m'] > 0.0
+    """Two ``discs`` worlds where fuzzy_apf drove into a post (contact_speed's docstring),
+    with the speed law of the recording and with today's."""
+    for speed_law in (RECORDED_SPEED_LAW, APFParams()):
+        metrics = discs_metrics(seed, apf_params=speed_law)
+        assert metrics['collisions'] == 0 and metrics['min_clearance_m'] > 0.0
 
 
 def test_fuzzy_apf_with_the_speed_floor_gets_through_a_field_it_crawled_in():
     """``discs_160``: without the speed floor the fuzzy rules slowed the robot beside each post
     and it wandered 12.8 m to the time limit (34 s); with it, the robot reaches the goal in
-    about half that time, touching nothing."""
+    about half that time, touching nothing (both with the speed law of the recording)."""
     before = discs_metrics(160, avoidance_options=NO_FLOOR)
     assert before['outcome'] == 'timeout'
     after = discs_metrics(160)

@@ -246,9 +246,11 @@ class APFParams:
     distance of an obstacle point (m); ``n``: goal-distance exponent of eq. 9;
     ``max_speed``: speed far from goal and obstacles (m/s); ``min_speed``: floor of the
     speed while outside the goal tolerance (m/s); ``slow_radius``: width of the linear speed
-    ramp outside the goal tolerance (m); ``d_att``: distance beyond which the attraction is
-    conic and the modified repulsion's goal factor is capped (m); ``variant``: one of
-    :data:`VARIANTS`. Invalid values raise ``ValueError`` naming the field.
+    ramp outside the goal tolerance (m); ``obstacle_slow_radius``: distance of the nearest
+    obstacle point below which the speed falls linearly (m); ``d_att``: distance beyond
+    which the attraction is conic and the modified repulsion's goal factor is capped (m);
+    ``variant``: one of :data:`VARIANTS`. Invalid values raise ``ValueError`` naming the
+    field.
     """
 
     zeta: float = 1.0
@@ -258,12 +260,14 @@ class APFParams:
     max_speed: float = 1.0
     min_speed: float = 0.1
     slow_radius: float = 1.0
+    obstacle_slow_radius: float = 0.6
     d_att: float = 2.0
     variant: str = 'modified_apf'
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
-        check_fields(self, positive=('zeta', 'd0', 'n', 'max_speed', 'slow_radius', 'd_att'),
+        check_fields(self, positive=('zeta', 'd0', 'n', 'max_speed', 'slow_radius',
+                                     'obstacle_slow_radius', 'd_att'),
                      non_negative=('eta',))
         if not (0.0 <= self.min_speed <= self.max_speed):
             raise ValueError(f'APFParams.min_speed must be in [0, max_speed={self.max_speed}],'
@@ -320,8 +324,14 @@ class APFPlanner:
 
         rho <= tol:  speed = 0
         otherwise:   v_goal = max_speed * min(1, (rho - tol) / slow_radius)
-                     v_obs  = max_speed * min(1, d_min / d0)
+                     v_obs  = max_speed * min(1, d_min / obstacle_slow_radius)
                      speed  = max(min_speed, min(v_goal, v_obs))
+
+    ``obstacle_slow_radius`` (0.6 m) is shorter than the repulsion's ``d0`` (1 m): the robot
+    slows for what is within 0.4 m of its rim, and closer in the fuzzy controller and the
+    range bound of ``core/navigation.py`` slow it further. With ``d0`` as the radius, as
+    before, it drove through the moving obstacles' crossing at half speed and was hit more
+    often (docs/navigation.md, "Speed along the path").
 
     The ramp ``v_goal`` alone would reach 0 at the tolerance circle and approach it only
     asymptotically; the floor ``min_speed`` makes the robot enter it, and because
@@ -348,7 +358,7 @@ class APFPlanner:
         points = _as_points(obstacle_points)
         if len(points):
             d_min = float(np.min(np.hypot(*(points - q).T)))
-            v_obs = p.max_speed * min(1.0, d_min / p.d0)
+            v_obs = p.max_speed * min(1.0, d_min / p.obstacle_slow_radius)
         else:
             v_obs = p.max_speed
         return max(p.min_speed, min(v_goal, v_obs))

@@ -64,6 +64,10 @@ class Planner(Node):
             slow_radius=params.declare('slow_radius', APFParams.slow_radius,
                                        'distance to the goal where slowing starts (m)',
                                        low=0.0, high=50.0),
+            obstacle_slow_radius=params.declare(
+                'obstacle_slow_radius', APFParams.obstacle_slow_radius,
+                'distance of the nearest obstacle point where slowing starts (m)',
+                low=0.01, high=20.0),
         )
         self.tolerance = params.declare('goal_tolerance', 0.3,
                                         'distance to the goal counted as reached (m)',
