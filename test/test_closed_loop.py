@@ -50,19 +50,21 @@ def test_unknown_controller_is_refused():
         run_world(load_world('trap_gnron'), controller='dwa', max_ticks=1)
 
 
-#: The speed floor off: the trajectories the tests below were recorded on (before the floor,
-#: which takes these worlds another way).
+#: The settings the trajectories of the tests below were recorded with: the speed floor off
+#: and the speed law slowing from d0 (1 m) of the nearest point. Today's defaults take these
+#: worlds other ways.
 NO_FLOOR = {'floor_gap': 0.0}
-#: The speed law they were recorded with: slowing from d0 (1 m) of the nearest point.
 RECORDED_SPEED_LAW = APFParams(obstacle_slow_radius=1.0)
+#: The fuzzy controller at today's defaults (the speed floor on).
+TODAYS_AVOIDANCE = {}
 
 
-def discs_metrics(seed, planner_config=None, avoidance_options=None,
+def discs_metrics(seed, planner_config=None, avoidance_options=NO_FLOOR,
                   apf_params=RECORDED_SPEED_LAW):
     """Return the metrics of fuzzy_apf on ``discs_<seed>`` with the graph's PID gains.
 
-    The tests that use it pin a mechanism on a recorded trajectory, so the speed law is by
-    default the one they were recorded with (``RECORDED_SPEED_LAW``).
+    The tests that use it pin a mechanism on a recorded trajectory, so the speed floor and
+    the speed law are by default those it was recorded with.
     """
     return run_world(discs_world(seed), apf_params=apf_params, controller='fuzzy_apf',
                      wheel_gains=wheel_gains(), planner_config=planner_config,
@@ -74,7 +76,7 @@ def test_fuzzy_apf_does_not_hit_the_posts_it_hit_before_the_speed_bound(seed):
     """Two ``discs`` worlds where fuzzy_apf drove into a post (contact_speed's docstring),
     with the speed law of the recording and with today's."""
     for speed_law in (RECORDED_SPEED_LAW, APFParams()):
-        metrics = discs_metrics(seed, apf_params=speed_law)
+        metrics = discs_metrics(seed, avoidance_options=TODAYS_AVOIDANCE, apf_params=speed_law)
         assert metrics['collisions'] == 0 and metrics['min_clearance_m'] > 0.0
 
 
@@ -82,9 +84,9 @@ def test_fuzzy_apf_with_the_speed_floor_gets_through_a_field_it_crawled_in():
     """``discs_160``: without the speed floor the fuzzy rules slowed the robot beside each post
     and it wandered 12.8 m to the time limit (34 s); with it, the robot reaches the goal in
     about half that time, touching nothing (both with the speed law of the recording)."""
-    before = discs_metrics(160, avoidance_options=NO_FLOOR)
+    before = discs_metrics(160)
     assert before['outcome'] == 'timeout'
-    after = discs_metrics(160)
+    after = discs_metrics(160, avoidance_options=TODAYS_AVOIDANCE)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
     assert after['sim_time_s'] < 0.6 * before['sim_time_s']
 
@@ -93,9 +95,9 @@ def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
     """``discs_44``: the forces balanced to a heading straight at a post 0.26 m ahead and the
     robot stood there from 9 s to the end; heading for the carrot when stuck, it gets through."""
     stays = PlannerConfig(escape=EscapeParams(unstick_time=0.0))
-    before = discs_metrics(44, planner_config=stays, avoidance_options=NO_FLOOR)
+    before = discs_metrics(44, planner_config=stays)
     assert before['outcome'] == 'timeout' and before['stalled']
-    after = discs_metrics(44, avoidance_options=NO_FLOOR)
+    after = discs_metrics(44)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
 
 
@@ -106,8 +108,8 @@ def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch
     floating point differ between CPUs, and on others the run wanders to the time limit
     instead). With the tracker's turn it gets through."""
     from fuzzy_apf_nav.core import navigation
-    after = discs_metrics(16, avoidance_options=NO_FLOOR)
+    after = discs_metrics(16)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
     monkeypatch.setattr(navigation, 'STRAIGHT_ON_TURN', 0.0)     # every fuzzy turn keeps it
-    before = discs_metrics(16, avoidance_options=NO_FLOOR)
+    before = discs_metrics(16)
     assert before['outcome'] == 'timeout'
