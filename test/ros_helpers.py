@@ -250,6 +250,27 @@ class RosTestNode:
                 return bool(predicate())
             self.spin_once(interval_sec)
 
+    def call(self, client, request, timeout_sec: float = 60.0, resend_sec: float = 5.0):
+        """Call an idempotent service through ``client``; return the response (None: none).
+
+        The request is sent again every ``resend_sec`` until one answer arrives. A service
+        can take a request before its reply writer has matched this client's reply reader;
+        rmw_fastrtps then waits 100 ms and drops the reply ("client will not receive
+        response"). That happened with six nodes starting at once on two cores. Only use
+        this for requests that may be served twice (parameter reads and sets).
+        """
+        deadline = time.monotonic() + timeout_sec
+        if not self.spin_until(client.service_is_ready, timeout_sec):
+            return None
+        futures = []
+        while time.monotonic() < deadline:
+            futures.append(client.call_async(request))
+            answered = self.spin_until(lambda: any(f.done() for f in futures),
+                                       min(resend_sec, max(0.0, deadline - time.monotonic())))
+            if answered:
+                return next(f for f in futures if f.done()).result()
+        return None
+
     def __exit__(self, exc_type, exc, traceback):
         """Destroy node and executor, shut the context down, restore the environment."""
         try:

@@ -64,11 +64,10 @@ def _value(parameter_value):
 def _call(ros, service_type, name, request, timeout=60.0):
     """Call service ``name`` from the test node; return the response."""
     client = ros.node.create_client(service_type, name)
-    assert ros.spin_until(client.service_is_ready, timeout), f'{name}: no service'
-    future = client.call_async(request)
-    assert ros.spin_until(future.done, timeout), f'{name}: no answer'
+    response = ros.call(client, request, timeout)
+    assert response is not None, f'{name}: no service or no answer within {timeout} s'
     ros.node.destroy_client(client)
-    return future.result()
+    return response
 
 
 def read_declared(ros, node: str) -> dict:

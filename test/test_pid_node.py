@@ -53,9 +53,9 @@ def set_parameter(ros, client, name, value):
     request = SetParameters.Request()
     request.parameters = [Parameter(name=name, value=ParameterValue(
         type=ParameterType.PARAMETER_DOUBLE, double_value=value))]
-    future = client.call_async(request)
-    assert ros.spin_until(future.done, 10.0), 'no answer from set_parameters'
-    return future.result().results[0]
+    response = ros.call(client, request, timeout_sec=10.0)
+    assert response is not None, 'no answer from set_parameters'
+    return response.results[0]
 
 
 def test_gains_from_params_file_then_changed_live(ros_processes, tmp_path):
