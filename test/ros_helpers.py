@@ -257,7 +257,8 @@ class RosTestNode:
         can take a request before its reply writer has matched this client's reply reader;
         rmw_fastrtps then waits 100 ms and drops the reply ("client will not receive
         response"). That happened with six nodes starting at once on two cores. Only use
-        this for requests that may be served twice (parameter reads and sets).
+        this for requests that may be served twice: parameter reads and sets, and the
+        simulator's pause, resume and reset (a second reset only publishes tick 0 again).
         """
         deadline = time.monotonic() + timeout_sec
         if not self.spin_until(client.service_is_ready, timeout_sec):

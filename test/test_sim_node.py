@@ -56,10 +56,10 @@ class SimulatorProbe:
             and self.ros.node.count_publishers('/odom') > 0, timeout)
 
     def call(self, name):
-        """Call ``/sim/<name>`` and return the response."""
-        future = self.clients[name].call_async(self.trigger.Request())
-        assert self.ros.spin_until(future.done, 10.0), f'/sim/{name} did not answer'
-        return future.result()
+        """Call ``/sim/<name>`` and return the response (sent again if no reply comes)."""
+        response = self.ros.call(self.clients[name], self.trigger.Request(), timeout_sec=10.0)
+        assert response is not None, f'/sim/{name} did not answer'
+        return response
 
     def send(self, t, u_left, u_right):
         """Publish a wheel command stamped ``t`` seconds."""
