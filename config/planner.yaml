@@ -15,6 +15,7 @@ planner:
     goal_tolerance: 0.3
     marker_every: 2             # the APF force on /markers every k-th tick (0: never)
     obstacle_source: sensed     # 'map' reads the world file's true obstacles (needs 'world')
+    escape_source: sensed       # 'map': the escape plans through the true obstacles (needs 'world')
     sectors: 16
     passage_margin: 0.1         # points beside the robot's straight run push sideways only
     map_cell: 0.1

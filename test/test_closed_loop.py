@@ -5,6 +5,8 @@ baselines stop in front of the collinear obstacle, classic APF stops short of th
 both APF baselines stay in the U.
 """
 
+import math
+
 import pytest
 
 from fuzzy_apf_nav.bench import wheel_gains
@@ -113,3 +115,20 @@ def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch
     monkeypatch.setattr(navigation, 'STRAIGHT_ON_TURN', 0.0)     # every fuzzy turn keeps it
     before = discs_metrics(16)
     assert before['outcome'] == 'timeout'
+
+
+def test_fuzzy_apf_planning_its_escape_on_the_true_obstacles_crosses_a_field_it_wandered_in():
+    """``escape_source: map`` (comparison only): discs_18 reached, no contact, a short path.
+
+    With the sensed map the robot wandered 10 m there without reaching (the bench's discs
+    suite, at the defaults); with the same loop planning its escape through the true outlines
+    it reaches in 24 s over 8.1 m (the straight line is 7.07 m). docs/navigation.md has the
+    sweep this stands for.
+    """
+    world = discs_world(18)
+    record = run_world(world, wheel_gains=wheel_gains(),
+                       planner_config=PlannerConfig(escape_source='map'))
+    metrics = record.metrics
+    assert metrics['outcome'] == 'reached' and metrics['collisions'] == 0
+    straight = math.hypot(world.goal.x - world.start.x, world.goal.y - world.start.y)
+    assert metrics['path_length_m'] < 1.4 * straight

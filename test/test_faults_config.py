@@ -78,10 +78,14 @@ def test_cli_malformed_world_exit_2(tmp_path):
     ('fuzzy_apf_nav.nodes.planner',
      'planner:\n  ros__parameters:\n    min_speed: 2.0\n    max_speed: 1.0\n',
      'min_speed'),
+    ('fuzzy_apf_nav.nodes.planner',
+     'planner:\n  ros__parameters:\n    escape_source: map\n',
+     'parameter world'),
 ])
 def test_bad_params_file_refused_at_start(ros_processes, tmp_path, module, params_file,
                                           expected):
-    """Unknown key, min_range >= max_range, min_speed > max_speed: exit 2 naming the key."""
+    """Unknown key, min_range >= max_range, min_speed > max_speed, escape_source map without
+    a world: exit 2 naming the key."""
     path = tmp_path / 'bad.yaml'
     path.write_text(params_file)
     node = ros_processes(module, ros_args=['--params-file', str(path)])

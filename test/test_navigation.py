@@ -337,3 +337,65 @@ def test_slide_drops_only_the_force_against_the_way():
     assert slide_heading((1.0, 1.0), (2.0, 0.0), 0.785) == 0.785       # not against: as is
     assert slide_heading((-1.0, 0.0), (2.0, 0.0), 3.14) == 3.14        # exactly opposed
     assert slide_heading((-1.0, 1.0), (0.0, 0.0), 2.356) == 2.356      # no way to go
+
+
+def test_true_surface_points_lie_on_every_surface_and_nowhere_else():
+    """escape_source map: points within spacing/2 of each surface, and none missing a surface."""
+    from sim_world import geometry
+    from sim_world.world import Circle, Polygon, Segment
+    from fuzzy_apf_nav.core.navigation import true_surface_points
+
+    shapes = [Circle(center=(1.0, 2.0), radius=0.15),
+              Polygon(points=((3.0, 0.0), (4.0, 0.0), (4.0, 0.5), (3.0, 0.5))),
+              Segment(start=(-2.0, -1.0), end=(2.0, -1.0))]
+    spacing = 0.05
+    points = true_surface_points(shapes, spacing)
+    distance = np.min([np.abs(geometry.signed_distances(points, s)) for s in shapes], axis=0)
+    assert np.all(distance <= 0.5 * spacing + 1e-12)
+    angles = np.linspace(0.0, 2.0 * math.pi, 72, endpoint=False)
+    rim = np.column_stack([1.0 + 0.15 * np.cos(angles), 2.0 + 0.15 * np.sin(angles)])
+    samples = np.concatenate([rim, [[3.5, 0.0], [4.0, 0.25], [3.0, 0.4], [0.0, -1.0]]])
+    gaps = np.min(np.hypot(*(samples[:, None, :] - points[None, :, :]).transpose(2, 0, 1)),
+                  axis=1)
+    assert np.all(gaps <= spacing)
+    assert true_surface_points([], spacing).shape == (0, 2)
+
+
+def test_escape_source_is_checked_and_map_needs_the_world():
+    """A wrong escape_source is refused by name; 'map' without the world too."""
+    from fuzzy_apf_nav.core.navigation import PlannerConfig
+
+    with pytest.raises(ValueError, match='escape_source'):
+        PlannerConfig(escape_source='oracle')
+    with pytest.raises(ValueError, match="escape_source 'map' needs the world"):
+        PlannerStep(config=PlannerConfig(escape_source='map'))
+
+
+def test_escape_source_map_plans_through_the_true_obstacles_at_the_tick_time():
+    """The escape's points are the sensed map by default, the true surfaces with 'map'."""
+    from dataclasses import replace
+    from sim_world import geometry
+    from fuzzy_apf_nav import suites
+    from fuzzy_apf_nav.core.navigation import PlannerConfig
+
+    world = suites.dynamic_world(1000)
+    movers = [o for o in world.obstacles if o.motion is not None]
+    assert movers
+    sensed = PlannerStep(config=PlannerConfig(), world=world)
+    assert sensed.escape_points(0.0) is sensed.map.points()
+    oracle = PlannerStep(config=PlannerConfig(escape_source='map'), world=world)
+    from sim_world.world import obstacles_at
+    for t in (0.0, 4.0):
+        points = oracle.escape_points(t)
+        now = obstacles_at(world.obstacles, t)
+        distance = np.min([np.abs(geometry.signed_distances(points, o)) for o in now], axis=0)
+        walls = np.min(np.abs([points[:, 0] - world.bounds['x_min'],
+                               points[:, 0] - world.bounds['x_max'],
+                               points[:, 1] - world.bounds['y_min'],
+                               points[:, 1] - world.bounds['y_max']]), axis=0)
+        assert np.all(np.minimum(distance, walls) <= 0.025 + 1e-9), t
+        for mover in obstacles_at(movers, t):      # each mover is where it is at time t
+            assert np.any(np.abs(geometry.signed_distances(points, mover)) <= 0.025)
+    static = replace(world, obstacles=tuple(o for o in world.obstacles if o.motion is None))
+    assert len(PlannerStep(config=PlannerConfig(escape_source='map'),
+                           world=static).escape_points(0.0)) < len(oracle.escape_points(0.0))

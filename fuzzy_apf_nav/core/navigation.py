@@ -91,9 +91,14 @@ class PlannerConfig:
     ``passage_margin``: the passage rule of ``core/apf.py`` with a strip half as wide as the
     robot plus this margin (m): points beside the strip push sideways only. Applied only with
     ``escape.enabled`` (``fuzzy_apf``); negative: off.
+    ``escape_source``: the points the escape searches its path through: ``sensed`` (the
+    obstacle map, the default) or ``map`` (the surfaces of the world's true obstacles at the
+    tick's time, :func:`true_surface_points`; for comparison only, it needs the world). It
+    measures what the sensed map's errors cost the escape (docs/navigation.md).
     """
 
     obstacle_source: str = 'sensed'
+    escape_source: str = 'sensed'
     sectors: int = 16
     tangential: float = 0.0
     passage_margin: float = 0.1
@@ -103,9 +108,10 @@ class PlannerConfig:
 
     def __post_init__(self):
         """Refuse unknown sources and sector counts below 1."""
-        if self.obstacle_source not in OBSTACLE_SOURCES:
-            raise ValueError(f'obstacle_source must be one of {OBSTACLE_SOURCES}, '
-                             f'got {self.obstacle_source!r}')
+        for name in ('obstacle_source', 'escape_source'):
+            if getattr(self, name) not in OBSTACLE_SOURCES:
+                raise ValueError(f'{name} must be one of {OBSTACLE_SOURCES}, '
+                                 f'got {getattr(self, name)!r}')
         if int(self.sectors) < 1:
             raise ValueError(f'sectors must be >= 1, got {self.sectors!r}')
         if not math.isfinite(self.passage_margin):
@@ -146,6 +152,26 @@ def true_obstacle_points(world, position, t):
         obstacles += list(bounds_walls(world.bounds))
     points = [geometry.closest_point(tuple(position), o) for o in obstacles]
     return np.array(points, dtype=float).reshape(-1, 2)
+
+
+def true_surface_points(obstacles, spacing=0.05):
+    """Return grid points (every ``spacing``) within ``spacing / 2`` of the obstacles' surfaces.
+
+    The escape's stand-in for a perfect map (``PlannerConfig.escape_source: map``): the path
+    is searched from points as the sensed map gives them, here placed where the surfaces are.
+    """
+    from sim_world import geometry
+    from sim_world.world import extent
+    chunks = [np.zeros((0, 2))]
+    for obstacle in obstacles:
+        x_min, x_max, y_min, y_max = extent(obstacle)
+        xs = np.arange(x_min - spacing, x_max + 1.5 * spacing, spacing)
+        ys = np.arange(y_min - spacing, y_max + 1.5 * spacing, spacing)
+        grid_x, grid_y = np.meshgrid(xs, ys)
+        points = np.column_stack([grid_x.ravel(), grid_y.ravel()])
+        near = np.abs(geometry.signed_distances(points, obstacle)) <= 0.5 * spacing
+        chunks.append(points[near])
+    return np.concatenate(chunks)
 
 
 def slide_heading(force, way, heading):
@@ -195,14 +221,17 @@ class PlannerStep:
     def __init__(self, apf_params=None, geometry=None, config=None, world=None):
         """Set up with APF parameters, robot geometry, a :class:`PlannerConfig` (and a world).
 
-        ``world`` is used, and required, only with ``obstacle_source: map``.
+        ``world`` is used, and required, only with ``obstacle_source`` or ``escape_source``
+        ``map``.
         """
         self.geometry = geometry or RobotGeometry()
         self.planner = APFPlanner(apf_params or APFParams())
         self.config = config or PlannerConfig()
-        if self.config.obstacle_source == 'map' and world is None:
-            raise ValueError("obstacle_source 'map' needs the world")
+        for name in ('obstacle_source', 'escape_source'):
+            if getattr(self.config, name) == 'map' and world is None:
+                raise ValueError(f"{name} 'map' needs the world")
         self.world = world
+        self._static_surface = None
         self.map = ObstacleMap(self.config.map)
         self.escape = Escape(self.config.escape)
         self.last = None
@@ -222,7 +251,7 @@ class PlannerStep:
             self.escape.reset()
             return 0.0, 0.0
         position = (pose[0], pose[1])
-        self.target = self.escape.target(position, (goal[0], goal[1]), self.map.points(), t)
+        self.target = self.escape.target(position, (goal[0], goal[1]), self.escape_points(t), t)
         way = (self.target[0] - position[0], self.target[1] - position[1])
         if self.config.obstacle_source == 'map':
             points = true_obstacle_points(self.world, position, t)
@@ -247,6 +276,20 @@ class PlannerStep:
             plan = type(plan)(heading, speed, plan.force, plan.attractive, plan.repulsive)
         self.last = plan
         return plan.speed * math.cos(plan.heading), plan.speed * math.sin(plan.heading)
+
+    def escape_points(self, t):
+        """Return the points the escape plans through at time ``t`` (``escape_source``)."""
+        if self.config.escape_source == 'sensed':
+            return self.map.points()
+        from sim_world.world import bounds_walls, obstacles_at
+        world = self.world
+        if self._static_surface is None:
+            static = [o for o in world.obstacles if o.motion is None]
+            if world.bounds and world.bounds.get('walls'):
+                static += list(bounds_walls(world.bounds))
+            self._static_surface = true_surface_points(static)
+        moving = obstacles_at([o for o in world.obstacles if o.motion is not None], t)
+        return np.concatenate([self._static_surface, true_surface_points(moving)])
 
 
 def contact_speed(ranges, geometry, time_gap, margin=0.0):

@@ -83,8 +83,12 @@ class Planner(Node):
                                 'obstacles the APF sees: sensed (the map of range returns) or '
                                 'map (the world file\'s true obstacles, comparison only)',
                                 choices=OBSTACLE_SOURCES)
+        escape_source = params.declare('escape_source', PlannerConfig.escape_source,
+                                       'points the escape plans through: sensed (the map of '
+                                       'range returns) or map (the world file\'s true '
+                                       'obstacles, comparison only)', choices=OBSTACLE_SOURCES)
         world_file = params.declare('world', '', 'world name or YAML file; used and required '
-                                    'only with obstacle_source map')
+                                    'only with obstacle_source or escape_source map')
         map_params = MapParams(
             cell=params.declare('map_cell', MapParams.cell, 'obstacle map cell size (m)',
                                 low=0.01, high=1.0),
@@ -128,7 +132,7 @@ class Planner(Node):
                                         'for the sub-goal itself (s, 0: never)',
                                         low=0.0, high=600.0))
         config = PlannerConfig(
-            obstacle_source=source, map=map_params, escape=escape,
+            obstacle_source=source, escape_source=escape_source, map=map_params, escape=escape,
             sectors=params.declare('sectors', PlannerConfig.sectors,
                                    'angular sectors for the nearest map points', low=1,
                                    high=360),
@@ -137,9 +141,13 @@ class Planner(Node):
                                           'run push sideways only (m, negative: off)',
                                           low=-1.0, high=3.0))
         world = None
-        if source == 'map':
-            from sim_world.world import load_world
-            world = load_world(world_file)
+        if 'map' in (source, escape_source):
+            from sim_world.world import load_world, WorldError
+            try:
+                world = load_world(world_file)
+            except WorldError as error:
+                raise ValueError(f'parameter world (needed by obstacle_source or escape_source '
+                                 f'map): {error}') from error
         self.step = PlannerStep(apf, config=config, world=world)
         self.goal = None
         self.faults = EpisodeLog(self.get_logger())
