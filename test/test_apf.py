@@ -126,6 +126,10 @@ def test_conic_attraction_is_continuous_at_d_att():
     # Far away the magnitude is held at zeta d_att; inside it is eq. 2 exactly.
     np.testing.assert_allclose(apf.attractive_force([30.0, 40.0], goal, 1.5, 2.0),
                                [-1.5 * 2.0 * 0.6, -1.5 * 2.0 * 0.8])
+    # ... even at the end of the float range (the fuzz of the planner node hit an overflow).
+    with np.errstate(over='raise'):
+        np.testing.assert_allclose(apf.attractive_force([6e307, 8e307], goal, 1.5, 2.0),
+                                   [-1.5 * 2.0 * 0.6, -1.5 * 2.0 * 0.8])
     np.testing.assert_allclose(apf.attractive_force([1.0, 1.0], goal, 1.5, 2.0), [-1.5, -1.5])
 
 

@@ -162,7 +162,7 @@ def attractive_force(q, goal, zeta, d_att=math.inf):
     rho = float(np.hypot(offset[0], offset[1]))
     if rho <= d_att:
         return -zeta * offset
-    return -zeta * d_att * offset / rho
+    return -zeta * d_att * (offset / rho)     # the unit vector first: no overflow far away
 
 
 def repulsive_potential(q, obstacle_points, eta, d0):
