@@ -91,3 +91,18 @@ def test_bad_params_file_refused_at_start(ros_processes, tmp_path, module, param
     node = ros_processes(module, ros_args=['--params-file', str(path)])
     assert node.wait(90.0) == 2, node.output()
     assert 'refused' in node.output() and expected in node.output()
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('source', ['obstacle_source', 'escape_source'])
+def test_planner_with_a_map_source_and_its_world_starts(ros_processes, source):
+    """obstacle_source or escape_source map with a world: the planner loads it and comes up."""
+    from ros_helpers import RosTestNode
+
+    node = ros_processes('fuzzy_apf_nav.nodes.planner',
+                         params={source: 'map', 'world': 'paper_dynamic'})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        assert ros.spin_until(
+            lambda: ros.node.count_publishers('/apf/desired_velocity') > 0, 60.0), \
+            node.output()
+    assert node.is_running() and 'refused' not in node.output()
