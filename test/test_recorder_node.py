@@ -229,27 +229,28 @@ def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
 
 
 def test_recorder_keeps_up_with_a_fast_reliable_stream(tmp_path, domain_id):
-    """2000 messages/s for 1 s from a depth-50 reliable publisher are all recorded, in order.
+    """1000 messages/s for 2 s from a depth-200 reliable publisher are all recorded, in order.
 
-    A keep-last reliable writer overwrites what the reader has not taken after 50 samples (25
-    ms of the stream), so this holds only if the recorder takes messages faster than they come
-    (rclpy's single-threaded executor managed about 2000 of 5000 at 5000/s here; the events
-    executor all). The rate is ten times what the whole graph publishes (about ten topics at
-    20 Hz) and half what the recorder took on a slow day of this 2-core VM (3174 of 4000 at
-    4000/s, with a depth of 10).
+    A keep-last reliable writer overwrites what the reader has not taken after 200 samples
+    (0.2 s of the stream), so this holds only if the recorder takes messages faster than they
+    come and never stalls for 0.2 s (rclpy's single-threaded executor managed about 2000 of
+    5000 at 5000/s here; the events executor all). The rate is five times what the whole graph
+    publishes (about ten topics at 20 Hz). Faster or shallower, it measured the machine: 2000/s
+    with a depth of 50 (25 ms) lost 37 of 2000 in a fresh-clone run, 4000/s with a depth of 10
+    lost 826 of 4000; the publisher's busy wait holds one of the two cores.
     """
     import time
 
     from geometry_msgs.msg import Twist
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    count, rate = 2000, 2000.0
+    count, rate = 2000, 1000.0
     bag_path = tmp_path / 'bag'
     recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'fast.log',
                               params={'output': str(bag_path), 'topics': ['/cmd_vel']})
     with recorder, RosTestNode(domain_id, 'fast_test_publisher') as ros:
         twist_pub = ros.node.create_publisher(
-            Twist, '/cmd_vel', QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+            Twist, '/cmd_vel', QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
         assert ros.spin_until(lambda: twist_pub.get_subscription_count() >= 1, 20.0)
         assert recorder.wait_for_output('/cmd_vel: 1 publisher(s) matched', 20.0)
         start = time.monotonic()
