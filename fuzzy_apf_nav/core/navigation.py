@@ -281,13 +281,11 @@ class PlannerStep:
         """Return the points the escape plans through at time ``t`` (``escape_source``)."""
         if self.config.escape_source == 'sensed':
             return self.map.points()
-        from sim_world.world import bounds_walls, obstacles_at
+        from sim_world.world import obstacles_at
         world = self.world
-        if self._static_surface is None:
-            static = [o for o in world.obstacles if o.motion is None]
-            if world.bounds and world.bounds.get('walls'):
-                static += list(bounds_walls(world.bounds))
-            self._static_surface = true_surface_points(static)
+        if self._static_surface is None:      # the bounds walls are among world.obstacles
+            self._static_surface = true_surface_points(
+                [o for o in world.obstacles if o.motion is None])
         moving = obstacles_at([o for o in world.obstacles if o.motion is not None], t)
         return np.concatenate([self._static_surface, true_surface_points(moving)])
 
