@@ -373,8 +373,8 @@ def test_escape_source_is_checked_and_map_needs_the_world():
 
 def test_escape_source_map_plans_through_the_true_obstacles_at_the_tick_time():
     """The escape's points are the sensed map by default, the true surfaces with 'map'."""
-    from dataclasses import replace
     from sim_world import geometry
+    from sim_world.world import obstacles_at
     from fuzzy_apf_nav import suites
     from fuzzy_apf_nav.core.navigation import PlannerConfig
 
@@ -384,18 +384,13 @@ def test_escape_source_map_plans_through_the_true_obstacles_at_the_tick_time():
     sensed = PlannerStep(config=PlannerConfig(), world=world)
     assert sensed.escape_points(0.0) is sensed.map.points()
     oracle = PlannerStep(config=PlannerConfig(escape_source='map'), world=world)
-    from sim_world.world import obstacles_at
     for t in (0.0, 4.0):
         points = oracle.escape_points(t)
-        now = obstacles_at(world.obstacles, t)
+        now = obstacles_at(world.obstacles, t)      # the bounds walls among them
         distance = np.min([np.abs(geometry.signed_distances(points, o)) for o in now], axis=0)
-        walls = np.min(np.abs([points[:, 0] - world.bounds['x_min'],
-                               points[:, 0] - world.bounds['x_max'],
-                               points[:, 1] - world.bounds['y_min'],
-                               points[:, 1] - world.bounds['y_max']]), axis=0)
-        assert np.all(np.minimum(distance, walls) <= 0.025 + 1e-9), t
+        assert np.all(distance <= 0.025 + 1e-9), t
         for mover in obstacles_at(movers, t):      # each mover is where it is at time t
             assert np.any(np.abs(geometry.signed_distances(points, mover)) <= 0.025)
-    static = replace(world, obstacles=tuple(o for o in world.obstacles if o.motion is None))
     assert len(PlannerStep(config=PlannerConfig(escape_source='map'),
-                           world=static).escape_points(0.0)) < len(oracle.escape_points(0.0))
+                           world=suites.static_part(world)).escape_points(0.0)) \
+        < len(oracle.escape_points(0.0))
