@@ -38,6 +38,13 @@ NODES = {
     'pid_controller': ('fuzzy_apf_nav.nodes.pid_controller', True),
     'recorder': ('fuzzy_apf_nav.nodes.recorder', True),
 }
+#: Parameters the launcher sets itself, from the world and ``--controller``: not for ``--set``.
+LAUNCHER_OWNED = {
+    'simulator': ('world', 'start_paused'),
+    'planner': ('goal_tolerance', 'variant', 'escape', 'world'),
+    'fuzzy_controller': ('mode',),
+    'recorder': ('output', 'custom_data'),
+}
 #: Node -> a second params file layered over its own when present (a later file wins).
 PARAMS_OVERLAYS = {'pid_controller': 'pid_gains'}
 #: Wall seconds for every node to start and discover the others (slow on a loaded machine).
@@ -260,18 +267,25 @@ class RunSession:
         world_file = self.args.world
         if Path(world_file).is_file():
             world_file = str(Path(world_file).resolve())
-        graph.start('recorder', {
-            'output': str(run_dir / 'bag'),
-            'custom_data': f"['world={world_file}', 'controller={self.args.controller}']"})
+        overrides = {}
+        for node_name, name, value in self.args.overrides:
+            overrides.setdefault(node_name, {})[name] = value
+
+        def start(name, params):
+            graph.start(name, {**params, **overrides.get(name, {})})
+
+        notes = [f'world={world_file}', f'controller={self.args.controller}'] + [
+            f'{n}.{k}={v}' for n, k, v in self.args.overrides]
+        start('recorder', {'output': str(run_dir / 'bag'), 'custom_data': json.dumps(notes)})
         sim_params = {'world': world_file, 'start_paused': 'true'}
         if self.args.realtime is not None:
             sim_params.update(lockstep='false', real_time_factor=self.args.realtime)
-        graph.start('simulator', sim_params)
+        start('simulator', sim_params)
         variant, mode, escape = CONTROLLERS[self.args.controller]
-        graph.start('planner', {'goal_tolerance': self.world.goal.tolerance,
-                                'variant': variant, 'escape': str(escape).lower()})
-        graph.start('fuzzy_controller', {'mode': mode})
-        graph.start('pid_controller', {})
+        start('planner', {'goal_tolerance': self.world.goal.tolerance, 'world': world_file,
+                          'variant': variant, 'escape': str(escape).lower()})
+        start('fuzzy_controller', {'mode': mode})
+        start('pid_controller', {})
         (run_dir / 'pids.json').write_text(
             json.dumps({'launcher': os.getpid(), **graph.pids()}, indent=2) + '\n')
 
@@ -351,8 +365,33 @@ class RunSession:
         extra = {'failed_node': None, 'exit_code': None}
         if self.dead_node and not self.interrupted:
             extra = {'failed_node': self.dead_node[0], 'exit_code': self.dead_node[1]}
+        extra['parameters'] = {f'{node}.{name}': value
+                               for node, name, value in self.args.overrides}
         return run_summary(self.world, run_dir, self.status, failure, wall_time,
                            controller=self.args.controller, domain_id=domain, extra=extra)
+
+
+def node_parameter(text):
+    """Parse a ``--set`` value ``NODE.NAME=VALUE``; return ``(node, name, value)``.
+
+    Refused (argparse reports the message): no ``=`` or no ``.`` before it, a node the graph
+    does not run, an empty name or value, ``use_sim_time`` or a parameter the launcher sets
+    from the world and ``--controller`` (``LAUNCHER_OWNED``). The node itself checks the value
+    and refuses it at start with a message naming the parameter (the run then ends
+    ``failed``, with that node as ``failed_node``).
+    """
+    target, sep, value = text.partition('=')
+    node, dot, name = target.partition('.')
+    if not sep or not dot:
+        raise argparse.ArgumentTypeError(f'expected NODE.NAME=VALUE, got {text!r}')
+    if node not in NODES:
+        raise argparse.ArgumentTypeError(f'node {node!r} is not one of {", ".join(NODES)}')
+    if not name or not value.strip():
+        raise argparse.ArgumentTypeError(f'expected a parameter name and a value, got {text!r}')
+    if name == 'use_sim_time' or name in LAUNCHER_OWNED.get(node, ()):
+        raise argparse.ArgumentTypeError(
+            f'{node}.{name} is set by the launcher (from the world and --controller)')
+    return node, name, value
 
 
 def parse_args(argv=None):
@@ -370,6 +409,10 @@ def parse_args(argv=None):
                         help='ROS domain of the run (default: one no other run here holds)')
     parser.add_argument('--wall-timeout', type=float, default=600.0,
                         help='give up after this many wall seconds (default 600)')
+    parser.add_argument('--set', dest='overrides', action='append', default=[],
+                        type=node_parameter, metavar='NODE.NAME=VALUE',
+                        help='set one node parameter over its params file, e.g. '
+                             'planner.escape_source=map (repeatable)')
     return parser.parse_args(argv)
 
 

@@ -1,0 +1,77 @@
+"""``fuzzy-apf-nav run --set NODE.NAME=VALUE`` through the whole graph.
+
+Two launcher runs of ``paper_static``: one with ``--set planner.escape_source=map`` (the graph
+must then drive exactly the in-process loop with ``PlannerConfig(escape_source='map')``, whose
+path differs from the default one), one with a value the planner refuses (the run must end
+``failed`` with the planner as ``failed_node``, the planner's log naming the key). A key the
+launcher owns is refused before any node starts (exit 2).
+"""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from fuzzy_apf_nav.bag import read_metadata
+from fuzzy_apf_nav.core.closed_loop import run_world
+from fuzzy_apf_nav.core.navigation import PlannerConfig
+from fuzzy_apf_nav.resources import config_file
+from fuzzy_apf_nav.tune_pid import load_gains
+from ros_helpers import release_domain_id, reserve_domain_id, ros_env
+from sim_world.world import load_world
+
+pytestmark = [pytest.mark.ros, pytest.mark.e2e]
+
+
+def launch(tmp_path, name, *options):
+    """Run ``fuzzy-apf-nav run paper_static`` with ``options``; return (result, run folder)."""
+    run_dir = tmp_path / name
+    domain_id = reserve_domain_id()
+    try:
+        result = subprocess.run(
+            [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', 'paper_static', '--run-dir',
+             str(run_dir), '--wall-timeout', '300', *options],
+            env=ros_env(tmp_path, domain_id), capture_output=True, text=True, timeout=420)
+    finally:
+        release_domain_id(domain_id)
+    return result, run_dir
+
+
+def test_a_set_parameter_drives_the_graph_as_the_same_setting_drives_the_loop(tmp_path):
+    """escape_source map: same path as in-process to 1 mm, not the default path."""
+    result, run_dir = launch(tmp_path, 'map', '--set', 'planner.escape_source=map')
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert summary['parameters'] == {'planner.escape_source': 'map'}
+    world, gains = load_world('paper_static'), load_gains(config_file('pid_gains'))
+    with_map = run_world(world, wheel_gains=gains,
+                         planner_config=PlannerConfig(escape_source='map')).metrics
+    default = run_world(world, wheel_gains=gains).metrics
+    assert summary['path_length_m'] == pytest.approx(with_map['path_length_m'], abs=1e-3)
+    assert abs(with_map['path_length_m'] - default['path_length_m']) > 0.1
+    custom = read_metadata(run_dir / 'bag')['custom_data']
+    assert custom['planner.escape_source'] == 'map' and custom['controller'] == 'fuzzy_apf'
+
+
+def test_a_value_the_node_refuses_fails_the_run_naming_the_key(tmp_path):
+    """The planner exits 2 at start; the launcher stops the rest and says which node."""
+    result, run_dir = launch(tmp_path, 'bad', '--set', 'planner.escape_source=oracle')
+    assert result.returncode == 1, result.stdout + result.stderr
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert summary['outcome'] == 'failed' and summary['failed_node'] == 'planner'
+    assert summary['exit_code'] == 2
+    assert 'escape_source' in (run_dir / 'logs' / 'planner.log').read_text()
+
+
+@pytest.mark.parametrize('text, expected', [
+    ('planner.variant=apf', 'planner.variant is set by the launcher'),
+    ('navigator.d0=1', "node 'navigator' is not one of"),
+    ('planner.d0', 'expected NODE.NAME=VALUE'),
+])
+def test_a_key_the_launcher_owns_or_cannot_place_is_refused_before_any_node(tmp_path, text,
+                                                                            expected):
+    """Exit 2 from the command line; no run folder is made."""
+    result, run_dir = launch(tmp_path, 'refused', '--set', text)
+    assert result.returncode == 2 and expected in result.stderr, result.stderr
+    assert not run_dir.exists()
