@@ -1,7 +1,8 @@
 """``fuzzy-apf-nav bench``: run suites of worlds against controllers, tabulate, publish.
 
     fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB] [--seeds S] [--controllers a,b]
-                        [--jobs N] [--backend inprocess|ros] [--json FILE] [--docs FILE]
+                        [--jobs N] [--backend inprocess|ros] [--set NODE.NAME=VALUE]...
+                        [--json FILE] [--docs FILE]
 
 Worlds come from suites (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, discs,
 all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files, or a
@@ -11,6 +12,10 @@ reference baseline ``dwa`` (``core.dwa.run_dwa_world``). Backend ``inprocess`` (
 closed loop in worker processes, one task per (world, controller) over ``--jobs`` processes (all
 cores by default); ``ros`` runs each world through the launcher (``fuzzy-apf-nav run``, a full
 ROS graph per run, each reserving its own domain), ``dwa`` excepted (it has no node).
+``--set NODE.NAME=VALUE`` sets a node parameter over its params file for every run but
+``dwa``'s: passed to each launcher run with ``ros``, mapped onto the loop's dataclasses in-process
+(``fuzzy_apf_nav.node_settings``; e.g. ``--set planner.escape_source=map``, the comparison with
+a perfect map of docs/navigation.md).
 
 Each world also gets one reference task: the length of its shortest collision-free path for the
 robot's disc (``core.shortest_path``, static obstacles at t = 0). A run's ``path_ratio`` is its
@@ -34,7 +39,11 @@ import sys
 import tempfile
 import time
 
+from functools import partial
+
 from fuzzy_apf_nav import suites
+from fuzzy_apf_nav.launcher import node_parameter
+from fuzzy_apf_nav.node_settings import loop_settings
 from fuzzy_apf_nav.summary import SUMMARY_KEYS
 
 CONTROLLERS = ('apf', 'modified_apf', 'fuzzy_apf', 'dwa')
@@ -150,22 +159,24 @@ def wheel_gains():
     return load_gains(config_file('pid_gains'))
 
 
-def inprocess_run(world, controller):
+def inprocess_run(world, controller, overrides=()):
     """Run ``world`` with ``controller`` in-process; return (metrics, poses [(t, x, y), ...]).
 
     Every controller drives through the PID gains the graph loads (``wheel_gains``), so the
-    in-process and ``ros`` backends measure the same robot.
+    in-process and ``ros`` backends measure the same robot. ``overrides`` are the ``--set``
+    triples (node, name, value); ``dwa`` ignores them.
     """
     if controller == 'dwa':
         from fuzzy_apf_nav.core.dwa import run_dwa_world
         record = run_dwa_world(world, wheel_gains=wheel_gains())
     else:
         from fuzzy_apf_nav.core.closed_loop import run_world
-        record = run_world(world, controller=controller, wheel_gains=wheel_gains())
+        record = run_world(world, controller=controller, wheel_gains=wheel_gains(),
+                           **loop_settings(overrides))
     return record.metrics, [(p[0], p[1], p[2]) for p in record.poses]
 
 
-def ros_run(spec, world, controller):
+def ros_run(spec, world, controller, overrides=()):
     """Run ``world`` through the launcher (a full ROS graph); return (summary, poses)."""
     import yaml
     from fuzzy_apf_nav.summary import odometry_path
@@ -177,6 +188,8 @@ def ros_run(spec, world, controller):
         runs_dir = Path(scratch) / 'runs'
         command = [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', source,
                    '--controller', controller, '--runs-dir', str(runs_dir)]
+        for node, name, value in overrides:
+            command += ['--set', f'{node}.{name}={value}']
         subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                        check=False)
         found = sorted(runs_dir.glob('*/summary.json'))
@@ -190,17 +203,20 @@ def ros_run(spec, world, controller):
         return summary, [(None, x, y) for x, y in zip(xs, ys)]
 
 
-def run_task(task, backend='inprocess'):
-    """Run one task; return ``(task kind, spec, controller, result dict)``."""
+def run_task(task, backend='inprocess', overrides=()):
+    """Run one task; return ``(task kind, spec, controller, result dict)``.
+
+    ``overrides``: the ``--set`` triples (node, name, value) of every run.
+    """
     kind, spec, controller = task
     if kind == 'reference':
         return kind, spec, controller, reference_task(spec)
     world = _world(spec)
     started = time.perf_counter()
     if backend == 'ros':
-        metrics, poses = ros_run(spec, world, controller)
+        metrics, poses = ros_run(spec, world, controller, overrides)
     else:
-        metrics, poses = inprocess_run(world, controller)
+        metrics, poses = inprocess_run(world, controller, overrides)
     record = {key: metrics.get(key) for key in SUMMARY_KEYS}
     record.update(world=spec.name, controller=controller, family=spec.family, seed=spec.seed,
                   backend=backend)
@@ -211,19 +227,9 @@ def run_task(task, backend='inprocess'):
     return kind, spec, controller, {'record': record, 'trace': trace}
 
 
-def _run_inprocess(task):
-    """Pool entry point of the in-process backend."""
-    return run_task(task, 'inprocess')
-
-
-def _run_ros(task):
-    """Pool entry point of the ROS backend."""
-    return run_task(task, 'ros')
-
-
-def run_tasks(tasks, jobs, backend='inprocess', progress=None):
+def run_tasks(tasks, jobs, backend='inprocess', progress=None, overrides=()):
     """Run ``tasks`` over ``jobs`` processes (in this process when 1); yield their results."""
-    entry = _run_ros if backend == 'ros' else _run_inprocess
+    entry = partial(run_task, backend=backend, overrides=tuple(overrides))
     if jobs <= 1:
         results = map(entry, tasks)
         pool = None
@@ -388,6 +394,10 @@ def parse_args(argv):
     parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
                         help='worker processes (default: all cores)')
     parser.add_argument('--backend', choices=BACKENDS, default='inprocess')
+    parser.add_argument('--set', dest='overrides', action='append', default=[],
+                        type=node_parameter, metavar='NODE.NAME=VALUE',
+                        help='a node parameter for every run (repeatable), e.g. '
+                             'planner.escape_source=map')
     parser.add_argument('--json', metavar='FILE', help='write records and aggregates here')
     parser.add_argument('--docs', metavar='FILE',
                         help='write the benchmark page here (figures beside it, figures/)')
@@ -399,6 +409,13 @@ def parse_args(argv):
     if args.backend == 'ros' and 'dwa' in args.controllers:
         print('bench: dwa has no ROS node; left out of the ros backend', file=sys.stderr)
         args.controllers.remove('dwa')
+    if args.overrides and args.backend == 'inprocess':
+        try:
+            loop_settings(args.overrides)
+        except ValueError as error:
+            parser.error(str(error))
+    if args.overrides and 'dwa' in args.controllers:
+        print('bench: --set does not apply to dwa (it has no node parameters)', file=sys.stderr)
     if args.seeds and (args.suite is None or len(args.suite) != 1
                        or args.suite[0] not in suites.GENERATED):
         parser.error(f'--seeds needs --suite {" or ".join(suites.GENERATED)}')
@@ -423,7 +440,7 @@ def main(argv=None):
     started = time.monotonic()
     progress = Progress(len(tasks), label=f'bench {len(specs)} worlds')
     records, traces, references = collect(run_tasks(tasks, max(1, args.jobs), args.backend,
-                                                    progress))
+                                                    progress, args.overrides))
     aggregates = aggregate(records)
     wall = time.monotonic() - started
     print(format_table(aggregates))

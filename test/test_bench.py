@@ -161,3 +161,25 @@ def test_a_tiny_bench_runs_end_to_end(tmp_path, capsys):
     assert {a['controller'] for a in result['aggregates']} == {'fuzzy_apf', 'dwa'}
     assert 'short_a' in capsys.readouterr().out
     assert '## Aggregates' in docs.read_text()
+
+
+def test_set_changes_the_in_process_runs_and_is_recorded(tmp_path):
+    """``--set planner.escape_source=map`` reaches the loop: discs_18, which times out after
+    10 m at the defaults (docs/navigation.md), is crossed on a short path."""
+    out = tmp_path / 'out.json'
+    code = bench.main(['--suite', 'discs', '--seeds', '18', '--controllers', 'fuzzy_apf',
+                       '--jobs', '1', '--set', 'planner.escape_source=map', '--json', str(out)])
+    result = json.loads(out.read_text())
+    assert code == 0 and '--set planner.escape_source=map' in result['command']
+    record, = result['records']
+    assert record['outcome'] == 'reached' and record['path_ratio'] < 1.4, record
+
+
+def test_set_is_refused_before_the_runs_naming_the_key(capsys):
+    """A parameter the node lacks, or one --controller sets, stops the bench at once."""
+    for text, expected in (('planner.squeeze=0.2', 'planner.squeeze'),
+                           ('planner.variant=apf', 'planner.variant'),
+                           ('planner', 'NODE.NAME=VALUE')):
+        with pytest.raises(SystemExit):
+            bench.parse_args(['--suite', 'paper', '--set', text])
+        assert expected in capsys.readouterr().err

@@ -1,0 +1,124 @@
+"""Node parameters by name, applied to the in-process loop (``bench --set``).
+
+The graph's nodes take their settings as ROS parameters (README, "Parameters"); the in-process
+loop takes dataclasses. This module maps the first onto the second, by the nodes' naming rule,
+so that one ``NODE.NAME=VALUE`` means the same on both backends:
+
+- ``planner.NAME``: a field of ``APFParams`` (``d0``, ``eta``, ...), a scalar field of
+  ``PlannerConfig`` (``escape_source``, ``sectors``, ...), ``map_X`` the field ``X`` of
+  ``MapParams``, ``escape_X`` the field ``X`` of ``EscapeParams``. ``variant`` and ``escape``
+  (on/off) belong to ``--controller``.
+- ``fuzzy_controller.NAME``: a keyword of ``CollisionAvoidanceStep`` (``time_gap``,
+  ``floor_gap``, ...) or a field of ``FuzzyParams`` (``possible_full``, ...); ``mode``
+  belongs to ``--controller``.
+
+Only names the node's params file holds (``config/NODE.yaml``, every parameter the node
+declares) are taken, so a name the node would refuse is refused here too. A value is read as
+YAML, as ``-p NAME:=VALUE`` reads it, then converted to the type of the field's default; the
+dataclasses check the ranges. Anything else is refused with a message naming the key.
+"""
+
+from dataclasses import fields, replace
+import inspect
+
+import yaml
+
+from fuzzy_apf_nav.core.apf import APFParams
+from fuzzy_apf_nav.core.escape import EscapeParams
+from fuzzy_apf_nav.core.fuzzy import FuzzyParams
+from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, PlannerConfig
+from fuzzy_apf_nav.core.obstacle_map import MapParams
+from fuzzy_apf_nav.resources import config_file
+
+#: Parameters that ``--controller`` sets (not settable by name).
+CONTROLLER_OWNED = {'planner': ('variant', 'escape'), 'fuzzy_controller': ('mode',)}
+#: Keywords of ``CollisionAvoidanceStep`` that are node parameters of the same name: defaults.
+AVOIDANCE_DEFAULTS = {
+    name: p.default for name, p in inspect.signature(CollisionAvoidanceStep).parameters.items()
+    if p.default is not inspect.Parameter.empty
+    and name not in ('fuzzy_params', 'geometry', 'mode')}
+
+
+def _defaults(cls):
+    return {f.name: f.default for f in fields(cls)
+            if isinstance(f.default, (bool, int, float, str))}
+
+
+def convert(key, text, default):
+    """Return ``text`` (YAML) as the type of ``default``; ValueError naming ``key`` if not."""
+    try:
+        value = yaml.safe_load(text) if isinstance(text, str) else text
+    except yaml.YAMLError as error:
+        raise ValueError(f'{key}: not a YAML value ({error})') from error
+    kind = type(default)
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ValueError(f'{key}: expected true or false, got {text!r}')
+        return value
+    if kind is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if kind is int and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if kind is str and isinstance(value, str):
+        return value
+    article = 'an' if kind is int else 'a'
+    raise ValueError(f'{key}: expected {article} {kind.__name__}, got {text!r}')
+
+
+def declared_names(node):
+    """Return the parameter names of ``node``'s params file (``config/NODE.yaml``)."""
+    document = yaml.safe_load(config_file(node).read_text()) or {}
+    return set((document.get(node) or {}).get('ros__parameters') or {})
+
+
+def loop_settings(overrides):
+    """Return run_world keywords for ``overrides`` [(node, name, text), ...].
+
+    The result holds ``apf_params``, ``planner_config``, ``fuzzy_params`` and
+    ``avoidance_options`` (only those the overrides touch). ValueError, naming ``NODE.NAME``,
+    for a parameter the in-process loop has no counterpart for, one that ``--controller``
+    owns, or a value of the wrong type or outside its range.
+    """
+    groups = {'apf': {}, 'config': {}, 'map': {}, 'escape': {}, 'fuzzy': {}, 'avoidance': {}}
+    tables = {'apf': _defaults(APFParams), 'config': _defaults(PlannerConfig),
+              'map': _defaults(MapParams), 'escape': _defaults(EscapeParams),
+              'fuzzy': _defaults(FuzzyParams)}
+    for node, name, text in overrides:
+        key = f'{node}.{name}'
+        if node in ('planner', 'fuzzy_controller') and name not in declared_names(node):
+            raise ValueError(f'{key}: node {node} has no parameter {name!r}')
+        if name in CONTROLLER_OWNED.get(node, ()):
+            raise ValueError(f'{key} is set by --controller')
+        if node == 'planner':
+            for group, prefix in (('apf', ''), ('config', ''), ('map', 'map_'),
+                                  ('escape', 'escape_')):
+                field_name = name[len(prefix):] if name.startswith(prefix) else None
+                if field_name in tables[group]:
+                    groups[group][field_name] = convert(key, text, tables[group][field_name])
+                    break
+            else:
+                raise ValueError(f'{key}: not a planner parameter of the in-process loop')
+        elif node == 'fuzzy_controller' and name in AVOIDANCE_DEFAULTS:
+            groups['avoidance'][name] = convert(key, text, AVOIDANCE_DEFAULTS[name])
+        elif node == 'fuzzy_controller' and name in tables['fuzzy']:
+            groups['fuzzy'][name] = convert(key, text, tables['fuzzy'][name])
+        else:
+            raise ValueError(f'{key}: the in-process loop has no such parameter '
+                             '(--backend ros passes any node parameter)')
+    settings = {}
+    try:
+        if groups['apf']:
+            settings['apf_params'] = APFParams(**groups['apf'])
+        if groups['config'] or groups['map'] or groups['escape']:
+            base = PlannerConfig()
+            settings['planner_config'] = replace(
+                base, map=replace(base.map, **groups['map']),
+                escape=replace(base.escape, **groups['escape']), **groups['config'])
+        if groups['fuzzy']:
+            settings['fuzzy_params'] = FuzzyParams(**groups['fuzzy'])
+        if groups['avoidance']:
+            CollisionAvoidanceStep(**groups['avoidance'])        # checks the values
+            settings['avoidance_options'] = groups['avoidance']
+    except ValueError as error:
+        raise ValueError(f'--set: {error}') from error
+    return settings

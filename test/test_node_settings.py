@@ -1,0 +1,84 @@
+"""``--set NODE.NAME=VALUE`` on the in-process loop: the nodes' names mapped onto the dataclasses.
+
+The bench runs in-process by default and through the graph with ``--backend ros``; one
+``--set`` must mean the same on both. These tests hold the mapping to the nodes' params files:
+every parameter a file holds either maps onto the loop, giving the loop's default for the
+file's value, or is listed below as one the loop has no counterpart for.
+"""
+
+import pytest
+import yaml
+
+from fuzzy_apf_nav.core.apf import APFParams
+from fuzzy_apf_nav.core.escape import EscapeParams
+from fuzzy_apf_nav.core.fuzzy import FuzzyParams
+from fuzzy_apf_nav.core.navigation import PlannerConfig
+from fuzzy_apf_nav.node_settings import declared_names, loop_settings
+from fuzzy_apf_nav.resources import config_file
+
+#: Node parameters with no in-process counterpart (the loop has no topics, frames or clock).
+GRAPH_ONLY = {
+    'planner': {'goal_tolerance', 'odom_frame', 'marker_every', 'world', 'variant', 'escape'},
+    'fuzzy_controller': {'mode', 'cmd_vel_stamped', 'input_timeout'},
+}
+
+
+def file_values(node):
+    """Return the parameters of ``config/NODE.yaml`` with their values."""
+    return yaml.safe_load(config_file(node).read_text())[node]['ros__parameters']
+
+
+@pytest.mark.parametrize('node', ['planner', 'fuzzy_controller'])
+def test_every_file_parameter_maps_to_the_loop_default_or_is_graph_only(node):
+    """The file's value of each parameter, set by name, gives the loop's own default."""
+    mapped = 0
+    for name, value in file_values(node).items():
+        if name in GRAPH_ONLY[node]:
+            with pytest.raises(ValueError, match=f'{node}.{name}'):
+                loop_settings([(node, name, yaml.safe_dump(value))])
+            continue
+        settings = loop_settings([(node, name, yaml.safe_dump(value))])
+        assert settings, name
+        for key, made in settings.items():
+            default = {'apf_params': APFParams(), 'planner_config': PlannerConfig(),
+                       'fuzzy_params': FuzzyParams()}.get(key)
+            if default is not None:
+                assert made == default, (name, key)
+        mapped += 1
+    assert mapped >= {'planner': 25, 'fuzzy_controller': 14}[node]
+    assert declared_names(node) == set(file_values(node))
+
+
+def test_overrides_land_in_the_fields_they_name():
+    """Each naming rule: APF field, PlannerConfig field, map_X, escape_X, avoidance, fuzzy."""
+    settings = loop_settings([
+        ('planner', 'd0', '0.8'), ('planner', 'escape_source', 'map'),
+        ('planner', 'sectors', '8'), ('planner', 'map_cell', '0.05'),
+        ('planner', 'escape_lookahead', '1.5'), ('planner', 'escape_detour', 'false'),
+        ('fuzzy_controller', 'time_gap', '0.4'), ('fuzzy_controller', 'possible_full', '0.3')])
+    assert settings['apf_params'] == APFParams(d0=0.8)
+    config = settings['planner_config']
+    assert (config.escape_source, config.sectors, config.map.cell) == ('map', 8, 0.05)
+    assert config.escape == EscapeParams(lookahead=1.5, detour=False)
+    assert settings['avoidance_options'] == {'time_gap': 0.4}
+    assert settings['fuzzy_params'] == FuzzyParams(possible_full=0.3)
+    assert loop_settings([('planner', 'd0', '1')])['apf_params'].d0 == 1.0   # int as float
+
+
+@pytest.mark.parametrize('override, expected', [
+    (('planner', 'squeeze', '0.2'), "planner.squeeze: node planner has no parameter"),
+    (('planner', 'd0', 'abc'), 'planner.d0: expected a float'),
+    (('planner', 'd0', '-1'), 'd0 must be finite and > 0'),
+    (('planner', 'sectors', '2.5'), 'planner.sectors: expected an int'),
+    (('planner', 'escape_detour', 'maybe'), 'planner.escape_detour: expected true or false'),
+    (('planner', 'escape_source', 'oracle'), 'escape_source must be one of'),
+    (('planner', 'variant', 'apf'), 'planner.variant is set by --controller'),
+    (('fuzzy_controller', 'mode', 'follow'), 'fuzzy_controller.mode is set by --controller'),
+    (('fuzzy_controller', 'time_gap', '-0.1'), 'time_gap'),
+    (('fuzzy_controller', 'possible_full', '0.9'), 'possible_full < possible_zero'),
+    (('simulator', 'lockstep', 'false'), 'simulator.lockstep: the in-process loop has no'),
+])
+def test_bad_overrides_are_refused_naming_the_key(override, expected):
+    """Unknown names, wrong types, values out of range, controller-owned names, other nodes."""
+    with pytest.raises(ValueError, match=expected.replace('(', r'\(')):
+        loop_settings([override])
