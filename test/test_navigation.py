@@ -394,3 +394,25 @@ def test_escape_source_map_plans_through_the_true_obstacles_at_the_tick_time():
     assert len(PlannerStep(config=PlannerConfig(escape_source='map'),
                            world=suites.static_part(world)).escape_points(0.0)) \
         < len(oracle.escape_points(0.0))
+
+
+def test_true_obstacle_points_give_each_obstacle_and_wall_one_closest_point():
+    """obstacle_source 'map': one point per obstacle at the tick time, on its surface; the
+    bounds walls (among world.obstacles) once each, not twice."""
+    from sim_world import geometry
+    from sim_world.world import bounds_walls, obstacles_at
+    from fuzzy_apf_nav import suites
+    from fuzzy_apf_nav.core.navigation import true_obstacle_points
+
+    world = suites.WORLD_BUILDERS['dynamic'](1000)
+    walls = list(bounds_walls(world.bounds))
+    assert len(walls) == 4 and all(w in world.obstacles for w in walls)
+    position = (world.start.x + 0.5, world.start.y + 0.3)
+    for t in (0.0, 3.0):
+        points = true_obstacle_points(world, position, t)
+        assert points.shape == (len(world.obstacles), 2)
+        for point, obstacle in zip(points, obstacles_at(world.obstacles, t)):
+            assert geometry.signed_distances(point[None, :], obstacle)[0] == \
+                pytest.approx(0.0, abs=1e-9)
+            assert np.hypot(*(point - position)) == pytest.approx(
+                geometry.signed_distances(np.array([position]), obstacle)[0], abs=1e-9)

@@ -144,12 +144,14 @@ def nearest_per_sector(position, points, radius, sectors, ahead=None):
 
 
 def true_obstacle_points(world, position, t):
-    """Return the closest point of each of the world's obstacles (and walls) at time ``t``."""
+    """Return the closest point of each of the world's obstacles at time ``t``.
+
+    The bounds walls are among ``world.obstacles`` (``load_world`` and ``generate_world`` put
+    them there), so each wall gives one point, as every other obstacle does.
+    """
     from sim_world import geometry
-    from sim_world.world import bounds_walls, obstacles_at
-    obstacles = list(obstacles_at(world.obstacles, t))
-    if world.bounds and world.bounds.get('walls'):
-        obstacles += list(bounds_walls(world.bounds))
+    from sim_world.world import obstacles_at
+    obstacles = obstacles_at(world.obstacles, t)
     points = [geometry.closest_point(tuple(position), o) for o in obstacles]
     return np.array(points, dtype=float).reshape(-1, 2)
 
