@@ -27,7 +27,7 @@ run and the aggregates, ``--docs`` the benchmark page with its figures (``bench_
 """
 
 import argparse
-from functools import lru_cache
+from functools import lru_cache, partial
 import json
 import math
 import multiprocessing
@@ -38,8 +38,6 @@ import subprocess
 import sys
 import tempfile
 import time
-
-from functools import partial
 
 from fuzzy_apf_nav import suites
 from fuzzy_apf_nav.launcher import node_parameter
