@@ -233,7 +233,7 @@ class PlannerStep:
             if getattr(self.config, name) == 'map' and world is None:
                 raise ValueError(f"{name} 'map' needs the world")
         self.world = world
-        self._static_surface = None
+        self._surface = None   # (static surface points, movers)
         self.map = ObstacleMap(self.config.map)
         self.escape = Escape(self.config.escape)
         self.last = None
@@ -284,12 +284,12 @@ class PlannerStep:
         if self.config.escape_source == 'sensed':
             return self.map.points()
         from sim_world.world import obstacles_at
-        world = self.world
-        if self._static_surface is None:      # the bounds walls are among world.obstacles
-            self._static_surface = true_surface_points(
-                [o for o in world.obstacles if o.motion is None])
-        moving = obstacles_at([o for o in world.obstacles if o.motion is not None], t)
-        return np.concatenate([self._static_surface, true_surface_points(moving)])
+        if self._surface is None:      # the bounds walls are among world.obstacles
+            obstacles = self.world.obstacles
+            self._surface = (true_surface_points([o for o in obstacles if o.motion is None]),
+                             [o for o in obstacles if o.motion is not None])
+        static, movers = self._surface
+        return np.concatenate([static, true_surface_points(obstacles_at(movers, t))])
 
 
 def contact_speed(ranges, geometry, time_gap, margin=0.0):
