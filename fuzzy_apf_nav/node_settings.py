@@ -19,6 +19,7 @@ dataclasses check the ranges. Anything else is refused with a message naming the
 """
 
 from dataclasses import fields, replace
+from functools import lru_cache
 import inspect
 
 import yaml
@@ -65,10 +66,11 @@ def convert(key, text, default):
     raise ValueError(f'{key}: expected {article} {kind.__name__}, got {text!r}')
 
 
+@lru_cache(maxsize=None)
 def declared_names(node):
-    """Return the parameter names of ``node``'s params file (``config/NODE.yaml``)."""
+    """Return the parameter names of ``node``'s params file (``config/NODE.yaml``), read once."""
     document = yaml.safe_load(config_file(node).read_text()) or {}
-    return set((document.get(node) or {}).get('ros__parameters') or {})
+    return frozenset((document.get(node) or {}).get('ros__parameters') or {})
 
 
 def loop_settings(overrides):
