@@ -1,12 +1,14 @@
 """``fuzzy-apf-nav bench``: run suites of worlds against controllers, tabulate, publish.
 
-    fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB] [--seeds S] [--controllers a,b]
+    fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB [--family NAME]] [--seeds S]
+                        [--controllers a,b]
                         [--jobs N] [--backend inprocess|ros] [--set NODE.NAME=VALUE]...
                         [--json FILE] [--docs FILE]
 
 Worlds come from suites (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, discs,
-all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files, or a
-generated family with ``--seeds`` (``--suite clutter --seeds 0-9``).
+all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files (each its
+own family, or all one with ``--family NAME``), or a generated family with ``--seeds``
+(``--suite clutter --seeds 0-9``).
 Controllers: ``apf``, ``modified_apf``, ``fuzzy_apf`` (``core.closed_loop.run_world``) and the
 reference baseline ``dwa`` (``core.dwa.run_dwa_world``). Backend ``inprocess`` (default) runs the
 closed loop in worker processes, one task per (world, controller) over ``--jobs`` processes (all
@@ -102,13 +104,14 @@ def suite_names(text):
     return names
 
 
-def select_specs(suite=None, worlds=None, seeds=None):
+def select_specs(suite=None, worlds=None, seeds=None, family=None):
     """Return the world specs of the command line's choice.
 
-    ``suite`` is a suite name or a list of them (their worlds in order, each world once).
+    ``suite`` is a suite name or a list of them (their worlds in order, each world once);
+    ``family`` groups the files of ``worlds`` (default: each file its own family).
     """
     if worlds:
-        return suites.glob_specs(worlds)
+        return suites.glob_specs(worlds, family)
     names = [suite] if isinstance(suite, str) else list(suite or ['paper'])
     if seeds:
         if len(names) != 1:
@@ -385,6 +388,9 @@ def parse_args(argv):
     choice.add_argument('--suite', type=suite_names, metavar='NAME[,NAME]',
                         help=f'suites, of {",".join(suites.SUITES)} (default paper)')
     choice.add_argument('--worlds', metavar='GLOB', help='world YAML files matching GLOB')
+    parser.add_argument('--family', metavar='NAME',
+                        help='with --worlds: aggregate all its files as one family NAME '
+                             '(default: each file its own)')
     parser.add_argument('--seeds', help=f'with --suite {"|".join(suites.GENERATED)}: seeds, '
                         'e.g. 0-9,20')
     parser.add_argument('--controllers', default=','.join(CONTROLLERS),
@@ -417,6 +423,8 @@ def parse_args(argv):
     if args.seeds and (args.suite is None or len(args.suite) != 1
                        or args.suite[0] not in suites.GENERATED):
         parser.error(f'--seeds needs --suite {" or ".join(suites.GENERATED)}')
+    if args.family is not None and (args.worlds is None or not args.family.strip()):
+        parser.error('--family needs --worlds and a non-empty name')
     for option in ('json', 'docs'):     # before the runs: a bad path must not lose them
         path = getattr(args, option)
         if path:
@@ -433,7 +441,7 @@ def main(argv=None):
     """Run the benchmark of the command line; print the table; write JSON and docs."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parse_args(argv)
-    specs = select_specs(args.suite, args.worlds, args.seeds)
+    specs = select_specs(args.suite, args.worlds, args.seeds, args.family)
     tasks = make_tasks(specs, args.controllers)
     started = time.monotonic()
     progress = Progress(len(tasks), label=f'bench {len(specs)} worlds')

@@ -209,12 +209,16 @@ def suite(name):
     raise ValueError(f'unknown suite {name!r}; expected one of {SUITES}')
 
 
-def glob_specs(pattern):
-    """Return a ``file`` spec for each YAML file matching ``pattern`` (family: the file stem)."""
+def glob_specs(pattern, family=None):
+    """Return a ``file`` spec for each YAML file matching ``pattern``.
+
+    Each file is its own family (its stem), or all are ``family`` when given: one aggregate
+    over a set of worlds, e.g. files made with ``fuzzy-apf-nav world generate``.
+    """
     paths = sorted(glob.glob(pattern))
     if not paths:
         raise ValueError(f'no world file matches {pattern!r}')
-    return [WorldSpec(Path(p).stem, 'file', p) for p in paths]
+    return [WorldSpec(family or Path(p).stem, 'file', p) for p in paths]
 
 
 def seeded_specs(family, seeds):

@@ -163,6 +163,28 @@ def test_a_tiny_bench_runs_end_to_end(tmp_path, capsys):
     assert '## Aggregates' in docs.read_text()
 
 
+def test_family_aggregates_a_set_of_world_files_as_one(tmp_path, capsys):
+    """``--worlds GLOB --family NAME``: one aggregate per controller over all the files, the
+    records keeping each file's world name; ``--family`` without ``--worlds`` is refused."""
+    _empty_world(tmp_path, 'short_a', 2.0)
+    _empty_world(tmp_path, 'short_b', 2.5)
+    out = tmp_path / 'out.json'
+    code = bench.main(['--worlds', str(tmp_path / 'short_*.yaml'), '--family', 'mine',
+                       '--controllers', 'fuzzy_apf', '--jobs', '1', '--json', str(out)])
+    result = json.loads(out.read_text())
+    assert code == 0
+    assert [r['world'] for r in result['records']] == ['short_a', 'short_b']
+    assert {r['family'] for r in result['records']} == {'mine'}
+    aggregate, = result['aggregates']
+    assert aggregate['family'] == 'mine' and aggregate['runs'] == 2
+    assert aggregate['success_rate'] == 1.0
+    for argv in (['--suite', 'paper', '--family', 'mine'],
+                 ['--worlds', str(tmp_path / 'short_*.yaml'), '--family', ' ']):
+        with pytest.raises(SystemExit):
+            bench.parse_args(argv)
+        assert '--family needs --worlds' in capsys.readouterr().err
+
+
 def test_set_changes_the_in_process_runs_and_is_recorded(tmp_path):
     """``--set planner.escape_source=map`` reaches the loop: discs_18, which times out after
     10 m at the defaults (docs/navigation.md), is crossed on a short path."""
