@@ -132,3 +132,29 @@ def test_fuzzy_apf_planning_its_escape_on_the_true_obstacles_crosses_a_field_it_
     assert metrics['outcome'] == 'reached' and metrics['collisions'] == 0
     straight = math.hypot(world.goal.x - world.start.x, world.goal.y - world.start.y)
     assert metrics['path_length_m'] < 1.4 * straight
+
+
+def fence_world(gap, post_radius=0.15):
+    """Return a world whose only way to the goal is a ``gap`` metres wide in a fence of posts.
+
+    The fence runs across the straight line at x = 3 m, posts ``post_radius`` apart by 0.3 m
+    (closed for the 0.4 m robot) except the gap around y = 0, from wall to wall.
+    """
+    from sim_world.world import bounds_walls, Circle, Goal, Pose2D, World
+    bounds = {'x_min': -1.0, 'x_max': 7.0, 'y_min': -4.0, 'y_max': 4.0, 'walls': True}
+    posts, y = [], 0.5 * gap + post_radius
+    while y - post_radius < bounds['y_max']:     # the last ones overlap the walls
+        posts += [Circle((3.0, y), post_radius), Circle((3.0, -y), post_radius)]
+        y += 2.0 * post_radius + 0.3
+    return World(name=f'fence_{gap}', description='a fence of posts with one gap',
+                 start=Pose2D(0.0, 0.0, 0.0), goal=Goal(6.0, 0.0, 0.3), time_limit=60.0,
+                 obstacles=tuple(posts) + tuple(bounds_walls(bounds)), bounds=bounds)
+
+
+@pytest.mark.parametrize('gap', [0.6, 0.7, 0.8])
+def test_fuzzy_apf_gets_through_the_one_gap_of_a_fence_of_posts(gap):
+    """Gaps of 0.6 m and more (10 cm each side of the 0.4 m robot) are driven through without
+    contact; docs/navigation.md ("Narrow gaps") has the narrower ones, which are not."""
+    metrics = run_world(fence_world(gap), controller='fuzzy_apf').metrics
+    assert metrics['outcome'] == 'reached' and metrics['collisions'] == 0, metrics
+    assert metrics['min_clearance_m'] < 0.5 * (gap - 0.4) + 0.05      # through the gap itself
