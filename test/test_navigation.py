@@ -187,6 +187,58 @@ def test_a_return_in_the_possible_band_slows_the_robot_no_lower_than_the_floor()
         CollisionAvoidanceStep(floor_gap=-0.5)
 
 
+def test_approach_alarm_rises_for_a_reading_falling_faster_than_the_command_explains():
+    """Commanded to stand, a left reading falling 0.5 m/s from 1.2 m: the alarm rises once the
+    window (0.3 s) holds a fall of 0.15 m > 0.05 m, holds for 1 s after the last such fall,
+    then ends. The same fall while commanded to drive at 0.5 m/s is explained: no alarm. A
+    time that goes back starts afresh."""
+    from fuzzy_apf_nav.core.navigation import ApproachAlarm
+
+    def run(alarm, commanded, ticks, t0=0.0, fall=0.5):
+        raised = []
+        for k in range(ticks):
+            t = t0 + 0.05 * k
+            alarm.commanded = commanded
+            ranges = {'left': 1.2 - fall * 0.05 * k, 'right': math.inf}
+            raised.append(alarm.update(t, 0.0, ranges, 0.05, 1.0))
+        return raised
+
+    standing = ApproachAlarm(0.2)
+    raised = run(standing, 0.0, 10)
+    assert raised.index(True) == 6 and all(raised[6:])     # t = 0.3 s: 0.15 m fallen
+    still = {'left': 1.2 - 0.5 * 0.45, 'right': math.inf}    # the mover stopped
+    assert standing.update(0.45 + 1.0, 0.0, still, 0.05, 1.0)
+    assert not standing.update(0.45 + 1.05, 0.0, still, 0.05, 1.0)
+    assert not any(run(ApproachAlarm(0.2), 0.5, 10))       # driving toward it: explained
+    assert not any(run(standing, 0.0, 3, t0=0.0))          # time back at 0: a new record
+
+
+def test_approach_alarm_keeps_the_speed_up_while_the_front_is_clear():
+    """After the alarm (the left reading falling to 0.5 m) a setpoint 34 degrees left, which
+    the fuzzy rules slow to 0.21 m/s with a post 0.2 m off in the right cone, is driven at
+    ``min(approach_speed, cap)``; not with the front within 0.5 m,
+    not without the tick's time, not with ``approach_speed`` 0, not in mode ``follow``."""
+    setpoint = (0.8 * math.cos(0.6), 0.8 * math.sin(0.6))
+
+    def last_speed(front, **options):
+        step = CollisionAvoidanceStep(**options)
+        for k in range(8):          # the left reading falls 0.6 m/s: something comes closer
+            ranges = {'front': front, 'left': 0.71 - 0.03 * k, 'right': 0.2}
+            v, _ = step(setpoint, 0.0, ranges, 0.05 * k)
+        return v, ranges
+
+    v, ranges = last_speed(math.inf, mode='fuzzy')
+    quiet, _ = last_speed(math.inf, mode='fuzzy', approach_speed=0.0)
+    cap = (0.2 - 0.06) / (0.3 * math.cos(math.radians(30.0)))     # the right cone's bound
+    assert quiet < 0.3 and v == pytest.approx(min(0.6, cap))
+    assert last_speed(0.45, mode='fuzzy')[0] < 0.3
+    step = CollisionAvoidanceStep(mode='fuzzy')
+    assert step(setpoint, 0.0, ranges) == CollisionAvoidanceStep(
+        mode='fuzzy', approach_speed=0.0)(setpoint, 0.0, ranges)
+    assert last_speed(math.inf, mode='follow')[0] == pytest.approx(
+        CollisionAvoidanceStep(mode='follow')(setpoint, 0.0, ranges)[0])
+
+
 def test_held_by_the_bound_a_fuzzy_turn_away_keeps_its_share():
     """Recorded in clutter_180 (a wall beside the left sensor): the fuzzy rules turn right,
     away from it, hard; held by the bound, the robot turns their way, not the tracker's (left,

@@ -102,6 +102,6 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
 
     def command(pose, ranges, t):
         desired = planner(pose, ranges, goal, t)
-        return avoidance(desired, pose[2], ranges), planner.escape.state
+        return avoidance(desired, pose[2], ranges, t), planner.escape.state
 
     return run_loop(world, command, robot, control_period, max_ticks, wheel_gains)

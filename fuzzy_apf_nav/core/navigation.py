@@ -46,6 +46,13 @@ TIME_GAP, CONTACT_MARGIN = 0.3, 0.06
 FLOOR_GAP = 1.0
 #: A fuzzy turn slower than this (rad/s) counts as "straight on" in the hand-over of the turn.
 STRAIGHT_ON_TURN = 0.5
+#: Defaults of the approach alarm of :class:`CollisionAvoidanceStep`: speed (m/s), margin (m),
+#: hold (s).
+APPROACH_SPEED, APPROACH_MARGIN, APPROACH_HOLD = 0.6, 0.05, 1.0
+#: The alarm compares a side cone's reading with the one this long before (s), for readings
+#: nearer than ``APPROACH_REACH`` (m), and speeds up only while the front cone reads beyond
+#: ``APPROACH_FRONT`` (m).
+APPROACH_WINDOW, APPROACH_REACH, APPROACH_FRONT = 0.3, 1.5, 0.5
 
 
 @dataclass
@@ -345,18 +352,38 @@ class CollisionAvoidanceStep:
     fuzzy turn away from the near side keeps its full share (handed to the tracker too, the
     robot turned toward the setpoint and the near side, and crept into surfaces right beside
     a sensor, outside its cone).
+
+    **Approach alarm** (mode ``fuzzy``, when the tick's time ``t`` is given;
+    :class:`ApproachAlarm`): a side cone whose reading, nearer than ``APPROACH_REACH``, fell
+    over the last ``APPROACH_WINDOW`` seconds by more than the commanded motion explains (the
+    commanded speed times the time, plus the rim's turn ``radius |d yaw|``) plus
+    ``approach_margin`` raises it. For ``approach_hold`` seconds after, while the setpoint
+    asks for motion and the front cone reads beyond ``APPROACH_FRONT``, the speed is at least
+    ``min(approach_speed, cap)`` (the speed bound still caps it). It rises for a mover coming
+    closer by itself, which hits a slow robot from the side or from behind where no cone
+    looks; but also while the robot brakes beside a surface (its speed lags the command, so
+    the surface closes faster than the command says) and when a turn sweeps a cone onto a
+    nearer surface. So it mostly keeps the robot from braking below ``approach_speed`` near
+    side surfaces (in a static fence world it held 633 of 1200 ticks). Measured
+    (docs/navigation.md): more worlds reached on every suite, fewer collisions with movers;
+    the same rule against the robot's true motion (odometry) instead of the command, a mover
+    detector proper, gained nothing beyond the spread. ``approach_speed`` 0: off.
     """
 
     def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', heading_gain=HEADING_GAIN,
                  max_omega=MAX_OMEGA, turn_speed=TURN_SPEED, time_gap=TIME_GAP,
-                 contact_margin=CONTACT_MARGIN, floor_gap=FLOOR_GAP):
+                 contact_margin=CONTACT_MARGIN, floor_gap=FLOOR_GAP,
+                 approach_speed=APPROACH_SPEED, approach_margin=APPROACH_MARGIN,
+                 approach_hold=APPROACH_HOLD):
         """Set up with membership parameters (``FuzzyParams``), the geometry and the mode.
 
         ``heading_gain`` (1/s) and ``max_omega`` (rad/s) are the tracker's; ``turn_speed``
         (m/s) the fuzzy speed from which the fuzzy turn has its full share. Each must be
         finite and > 0. ``time_gap`` (s) and ``contact_margin`` (m), finite and >= 0, bound
         the speed by the ranges (:func:`contact_speed`); ``floor_gap`` (s, finite and >= 0;
-        0: off) is the time gap of the speed floor.
+        0: off) is the time gap of the speed floor; ``approach_speed`` (m/s),
+        ``approach_margin`` (m) and ``approach_hold`` (s), finite and >= 0, set the approach
+        alarm (``approach_speed`` 0: off).
         """
         if mode not in MODES:
             raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
@@ -374,17 +401,40 @@ class CollisionAvoidanceStep:
         self.contact_margin = float(contact_margin)
         require_non_negative('floor_gap', floor_gap)
         self.floor_gap = float(floor_gap)
+        for name, value in (('approach_speed', approach_speed),
+                            ('approach_margin', approach_margin),
+                            ('approach_hold', approach_hold)):
+            require_non_negative(name, value)
+        self.approach_speed = float(approach_speed)
+        self.approach_margin = float(approach_margin)
+        self.approach_hold = float(approach_hold)
+        self.approach = ApproachAlarm(self.geometry.radius)
         self.fuzzy_params = fuzzy_params or FuzzyParams()
         self.controller = FuzzyCollisionController(
             self.fuzzy_params, max_speed=self.geometry.max_speed,
             wheel_separation=self.geometry.wheel_separation) if mode == 'fuzzy' else None
         self.info = None
 
-    def __call__(self, desired, yaw, ranges):
+    def __call__(self, desired, yaw, ranges, t=None):
         """Return ``cmd_vel`` (v, omega) from the desired velocity vector and the robot's yaw.
 
-        The setpoint's speed is capped at the robot's ``max_speed``.
+        The setpoint's speed is capped at the robot's ``max_speed``. ``t`` is the tick's time
+        (s; None: no approach alarm).
         """
+        v, omega = self._command(desired, yaw, ranges)
+        if self.mode != 'fuzzy' or t is None or self.approach_speed <= 0.0:
+            return v, omega
+        alarm = self.approach.update(t, yaw, ranges, self.approach_margin, self.approach_hold)
+        if alarm and math.hypot(desired[0], desired[1]) > 0.0 \
+                and float(ranges['front']) > APPROACH_FRONT:
+            cap = (contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin)
+                   if self.time_gap > 0.0 else math.inf)
+            v = max(v, min(self.approach_speed, cap))
+        self.approach.commanded = v
+        return v, omega
+
+    def _command(self, desired, yaw, ranges):
+        """Return ``cmd_vel`` of the class text but the approach alarm."""
         speed = min(math.hypot(desired[0], desired[1]), self.geometry.max_speed)
         if speed <= 0.0:
             self.info = None
@@ -423,6 +473,54 @@ class CollisionAvoidanceStep:
                 return -math.inf
         return min(tracker_speed, contact_speed(ranges, self.geometry, self.floor_gap,
                                                 self.contact_margin))
+
+
+class ApproachAlarm:
+    """Whether a side cone's reading falls faster than the commanded motion explains.
+
+    Keeps, per tick, the side cones' readings and the most a static surface would have come
+    closer since the tick before if the robot drove as commanded: ``commanded * dt + radius
+    |d yaw|`` (``commanded``, set by the caller, is the forward speed it sent last). The alarm
+    rises when a reading nearer than ``APPROACH_REACH`` is lower than the one
+    ``APPROACH_WINDOW`` seconds before by more than the sum of those over the window plus
+    ``margin``, and holds for ``hold`` seconds. A time that does not increase starts the
+    record afresh.
+    """
+
+    SIDES = ('left', 'right')
+
+    def __init__(self, radius):
+        """Start with no record, for a robot of ``radius`` (m: the sensors' rim)."""
+        self.radius = float(radius)
+        self.commanded = 0.0
+        self.history = []      # (t, {side: reading}, most a static surface closed since before)
+        self.until = -math.inf
+        self._last = None      # (t, yaw) of the previous tick
+
+    def update(self, t, yaw, ranges, margin, hold):
+        """Add the tick at time ``t`` (s); return True while the alarm holds."""
+        t = float(t)
+        if self._last is None or not t > self._last[0]:
+            self.history.clear()
+            self.until = -math.inf
+            closed = 0.0
+        else:
+            closed = (abs(self.commanded) * (t - self._last[0])
+                      + self.radius * abs(math.remainder(yaw - self._last[1], 2.0 * math.pi)))
+        self._last = (t, yaw)
+        self.history.append((t, {side: float(ranges[side]) for side in self.SIDES}, closed))
+        while len(self.history) > 1 and t - self.history[1][0] >= APPROACH_WINDOW - 1e-9:
+            self.history.pop(0)
+        then, before, _ = self.history[0]
+        if t - then >= APPROACH_WINDOW - 1e-9:
+            own = sum(h[2] for h in self.history[1:])
+            now = self.history[-1][1]
+            for side in self.SIDES:
+                if (math.isfinite(before[side]) and math.isfinite(now[side])
+                        and now[side] < APPROACH_REACH
+                        and before[side] - now[side] > own + margin):
+                    self.until = t + hold
+        return t <= self.until + 1e-9
 
 
 class WheelControlStep:

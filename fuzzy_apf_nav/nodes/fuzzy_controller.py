@@ -16,7 +16,8 @@ from sensor_msgs.msg import Range
 from rclpy.exceptions import ParameterException
 
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, CONTACT_MARGIN, FLOOR_GAP,
+from fuzzy_apf_nav.core.navigation import (APPROACH_HOLD, APPROACH_MARGIN, APPROACH_SPEED,
+                                           CollisionAvoidanceStep, CONTACT_MARGIN, FLOOR_GAP,
                                            HEADING_GAIN, MAX_OMEGA, MODES, SENSOR_NAMES,
                                            TIME_GAP, TURN_SPEED)
 from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
@@ -27,7 +28,7 @@ from fuzzy_apf_nav.nodes.planner import pose_from_odometry
 
 #: The CollisionAvoidanceStep parameters a running node takes on at once when set.
 LIVE_PARAMETERS = ('heading_gain', 'max_omega', 'turn_speed', 'time_gap', 'contact_margin',
-                   'floor_gap')
+                   'floor_gap', 'approach_speed', 'approach_margin', 'approach_hold')
 #: Every FuzzyParams field: (description, low, high).
 FUZZY_PARAMETERS = {
     'max_range': ('upper end of the distance universe, the sensors\' max range (m)', 0.1, 20.0),
@@ -80,10 +81,22 @@ class FuzzyController(Node):
                                    'within possible_full, the speed stays at least the '
                                    "tracker's, up to range / floor_gap (s, 0: off)",
                                    low=0.0, high=10.0)
+        approach_speed = params.declare('approach_speed', APPROACH_SPEED, 'mode fuzzy: for '
+                                        'approach_hold after a side cone saw something come '
+                                        'closer by itself, drive at least this fast (m/s, '
+                                        '0: off)', low=0.0, high=10.0)
+        approach_margin = params.declare('approach_margin', APPROACH_MARGIN, 'mode fuzzy: a '
+                                         "side reading's fall beyond what the robot's own "
+                                         'motion explains that raises the approach alarm (m)',
+                                         low=0.0, high=3.0)
+        approach_hold = params.declare('approach_hold', APPROACH_HOLD, 'mode fuzzy: how long '
+                                       'the approach alarm holds (s)', low=0.0, high=60.0)
         self.step = CollisionAvoidanceStep(fuzzy, mode=mode, heading_gain=heading_gain,
                                            max_omega=max_omega, turn_speed=turn_speed,
                                            time_gap=time_gap, contact_margin=contact_margin,
-                                           floor_gap=floor_gap)
+                                           floor_gap=floor_gap, approach_speed=approach_speed,
+                                           approach_margin=approach_margin,
+                                           approach_hold=approach_hold)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
@@ -119,11 +132,11 @@ class FuzzyController(Node):
         ready = self.inputs.take()
         if ready is None:
             return
-        _, latest = ready
+        stamp, latest = ready
         ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES}
         desired = (latest['desired'].vector.x, latest['desired'].vector.y)
         yaw = pose_from_odometry(latest['odom'])[2]
-        v, omega = self.step(desired, yaw, ranges)
+        v, omega = self.step(desired, yaw, ranges, stamp * 1e-9)
         if not finite(v, omega):
             self.guard.log.report('output', f'non-finite command ({v}, {omega})')
             v, omega = 0.0, 0.0
