@@ -13,9 +13,9 @@ fuzzy_controller:
     contact_margin: 0.06        # m the speed bound keeps from what a cone reads
     floor_gap: 1.0              # fuzzy: v >= min(tracker, range / floor_gap) while no cone
                                 # reads within possible_full (s, 0: off)
-    approach_speed: 0.6         # fuzzy: after a side cone saw something come closer by
-                                # itself, drive at least this fast (m/s, 0: off)
-    approach_margin: 0.05       # m a side reading must fall beyond the robot's own motion
+    approach_speed: 0.6         # fuzzy: after a side reading fell faster than the commanded
+                                # motion explains, drive at least this fast (m/s, 0: off)
+    approach_margin: 0.05       # m a side reading must fall beyond the commanded motion
     approach_hold: 1.0          # s the approach alarm holds
     max_range: 3.0
     possible_full: 0.25

@@ -82,12 +82,13 @@ class FuzzyController(Node):
                                    "tracker's, up to range / floor_gap (s, 0: off)",
                                    low=0.0, high=10.0)
         approach_speed = params.declare('approach_speed', APPROACH_SPEED, 'mode fuzzy: for '
-                                        'approach_hold after a side cone saw something come '
-                                        'closer by itself, drive at least this fast (m/s, '
-                                        '0: off)', low=0.0, high=10.0)
+                                        'approach_hold after a side reading fell faster than '
+                                        'the commanded motion explains, drive at least this '
+                                        'fast, up to the speed bound (m/s, 0: off)',
+                                        low=0.0, high=10.0)
         approach_margin = params.declare('approach_margin', APPROACH_MARGIN, 'mode fuzzy: a '
-                                         "side reading's fall beyond what the robot's own "
-                                         'motion explains that raises the approach alarm (m)',
+                                         "side reading's fall beyond what the commanded motion "
+                                         'explains that raises the approach alarm (m)',
                                          low=0.0, high=3.0)
         approach_hold = params.declare('approach_hold', APPROACH_HOLD, 'mode fuzzy: how long '
                                        'the approach alarm holds (s)', low=0.0, high=60.0)
