@@ -26,9 +26,31 @@ from fuzzy_apf_nav.nodes.common import (CommandGuard, finite, INPUT_TIMEOUT, rep
 from fuzzy_apf_nav.nodes.planner import pose_from_odometry
 
 
-#: The CollisionAvoidanceStep parameters a running node takes on at once when set.
-LIVE_PARAMETERS = ('heading_gain', 'max_omega', 'turn_speed', 'time_gap', 'contact_margin',
-                   'floor_gap', 'approach_speed', 'approach_margin', 'approach_hold')
+#: The CollisionAvoidanceStep keywords declared as node parameters of the same name:
+#: (default, description, low, high). A running node takes each on at once when set.
+AVOIDANCE_PARAMETERS = {
+    'heading_gain': (HEADING_GAIN, 'turn-rate gain of the setpoint tracker: omega = gain x '
+                     'angle error (1/s)', 0.01, 100.0),
+    'max_omega': (MAX_OMEGA, "the tracker's turn-rate limit (rad/s)", 0.01, 100.0),
+    'turn_speed': (TURN_SPEED, 'fuzzy speed from which the fuzzy turn has its full share; a '
+                   'robot the fuzzy rules (or the speed bound, the rules steering straight on) '
+                   'stop turns toward the setpoint (m/s)', 0.001, 10.0),
+    'time_gap': (TIME_GAP, 'mode fuzzy: forward speed at most range / time_gap toward what any '
+                 'cone sees (s, 0: off)', 0.0, 10.0),
+    'contact_margin': (CONTACT_MARGIN, 'mode fuzzy: the speed bound keeps this far from what a '
+                       'cone reads (m)', 0.0, 1.0),
+    'floor_gap': (FLOOR_GAP, 'mode fuzzy: while no cone reads within possible_full, the speed '
+                  "stays at least the tracker's, up to range / floor_gap (s, 0: off)",
+                  0.0, 10.0),
+    'approach_speed': (APPROACH_SPEED, 'mode fuzzy: for approach_hold after a side reading fell '
+                       'faster than the commanded motion explains, drive at least this fast, up '
+                       'to the speed bound (m/s, 0: off)', 0.0, 10.0),
+    'approach_margin': (APPROACH_MARGIN, "mode fuzzy: a side reading's fall beyond what the "
+                        'commanded motion explains that raises the approach alarm (m)',
+                        0.0, 3.0),
+    'approach_hold': (APPROACH_HOLD, 'mode fuzzy: how long the approach alarm holds (s)',
+                      0.0, 60.0),
+}
 #: Every FuzzyParams field: (description, low, high).
 FUZZY_PARAMETERS = {
     'max_range': ('upper end of the distance universe, the sensors\' max range (m)', 0.1, 20.0),
@@ -62,42 +84,9 @@ class FuzzyController(Node):
             fuzzy = FuzzyParams(**values)
         except ValueError as error:
             raise ParameterException(str(error), list(values)) from error
-        heading_gain = params.declare('heading_gain', HEADING_GAIN, 'turn-rate gain of the '
-                                      'setpoint tracker: omega = gain x angle error (1/s)',
-                                      low=0.01, high=100.0)
-        max_omega = params.declare('max_omega', MAX_OMEGA, "the tracker's turn-rate limit "
-                                   '(rad/s)', low=0.01, high=100.0)
-        turn_speed = params.declare('turn_speed', TURN_SPEED, 'fuzzy speed from which the '
-                                    'fuzzy turn has its full share; a robot the fuzzy rules '
-                                    '(or the speed bound, the rules steering straight on) stop '
-                                    'turns toward the setpoint (m/s)', low=0.001, high=10.0)
-        time_gap = params.declare('time_gap', TIME_GAP, 'mode fuzzy: forward speed at most '
-                                  'range / time_gap toward what any cone sees (s, 0: off)',
-                                  low=0.0, high=10.0)
-        contact_margin = params.declare('contact_margin', CONTACT_MARGIN, 'mode fuzzy: the '
-                                        'speed bound keeps this far from what a cone reads (m)',
-                                        low=0.0, high=1.0)
-        floor_gap = params.declare('floor_gap', FLOOR_GAP, 'mode fuzzy: while no cone reads '
-                                   'within possible_full, the speed stays at least the '
-                                   "tracker's, up to range / floor_gap (s, 0: off)",
-                                   low=0.0, high=10.0)
-        approach_speed = params.declare('approach_speed', APPROACH_SPEED, 'mode fuzzy: for '
-                                        'approach_hold after a side reading fell faster than '
-                                        'the commanded motion explains, drive at least this '
-                                        'fast, up to the speed bound (m/s, 0: off)',
-                                        low=0.0, high=10.0)
-        approach_margin = params.declare('approach_margin', APPROACH_MARGIN, 'mode fuzzy: a '
-                                         "side reading's fall beyond what the commanded motion "
-                                         'explains that raises the approach alarm (m)',
-                                         low=0.0, high=3.0)
-        approach_hold = params.declare('approach_hold', APPROACH_HOLD, 'mode fuzzy: how long '
-                                       'the approach alarm holds (s)', low=0.0, high=60.0)
-        self.step = CollisionAvoidanceStep(fuzzy, mode=mode, heading_gain=heading_gain,
-                                           max_omega=max_omega, turn_speed=turn_speed,
-                                           time_gap=time_gap, contact_margin=contact_margin,
-                                           floor_gap=floor_gap, approach_speed=approach_speed,
-                                           approach_margin=approach_margin,
-                                           approach_hold=approach_hold)
+        options = {name: params.declare(name, default, text, low=low, high=high)
+                   for name, (default, text, low, high) in AVOIDANCE_PARAMETERS.items()}
+        self.step = CollisionAvoidanceStep(fuzzy, mode=mode, **options)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
@@ -122,7 +111,7 @@ class FuzzyController(Node):
     def on_parameters_set(self, parameters):
         """Apply accepted changes of the tracker and hand-over parameters from the next tick."""
         for parameter in parameters:
-            if parameter.name in LIVE_PARAMETERS:
+            if parameter.name in AVOIDANCE_PARAMETERS:
                 setattr(self.step, parameter.name, float(parameter.value))
                 self.get_logger().info(f'{parameter.name} now {parameter.value}')
 
