@@ -427,9 +427,7 @@ class CollisionAvoidanceStep:
         alarm = self.approach.update(t, yaw, ranges, self.approach_margin, self.approach_hold)
         if alarm and math.hypot(desired[0], desired[1]) > 0.0 \
                 and float(ranges['front']) > APPROACH_FRONT:
-            cap = (contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin)
-                   if self.time_gap > 0.0 else math.inf)
-            v = max(v, min(self.approach_speed, cap))
+            v = max(v, min(self.approach_speed, self._speed_cap(ranges)))
         self.approach.commanded = v
         return v, omega
 
@@ -447,8 +445,7 @@ class CollisionAvoidanceStep:
         demand = min(1.0, speed / self.geometry.max_speed)
         v_fuzzy, omega_fuzzy, self.info = self.controller.command(ranges, angle_error, demand)
         weight = self.info['collision_possibility']
-        cap = (contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin)
-               if self.time_gap > 0.0 else math.inf)
+        cap = self._speed_cap(ranges)
         if abs(angle_error) <= 0.5 * math.pi:
             floor = self._speed_floor(v, ranges)
             v = max((1.0 - weight) * v + weight * v_fuzzy, floor)
@@ -462,6 +459,12 @@ class CollisionAvoidanceStep:
         # fuzzy speed belongs to the fuzzy turn (away from the near side): driven with the
         # tracker's turn instead, it ran the robot into what the fuzzy rules were avoiding.
         return float(min(v, cap)), float(omega)
+
+    def _speed_cap(self, ranges):
+        """Return the speed bound of the class text (``inf`` with ``time_gap`` 0: off)."""
+        if self.time_gap <= 0.0:
+            return math.inf
+        return contact_speed(ranges, self.geometry, self.time_gap, self.contact_margin)
 
     def _speed_floor(self, tracker_speed, ranges):
         """Return the speed floor of the class text (-inf when off or a cone reads too close)."""
