@@ -20,6 +20,8 @@ planner:
     passage_margin: 0.1         # points beside the robot's straight run push sideways only
     map_cell: 0.1
     map_ttl: 60.0
+    map_confirm_hits: 3         # a point of fewer returns in its cell is unconfirmed
+    map_brief_ttl: 5.0          # s an unseen unconfirmed point is kept (a mover's trail)
     map_max_points: 4000
     map_clear_margin: 0.1
     map_placement: edges        # which ray of a cone a return is put on (docs/navigation.md)

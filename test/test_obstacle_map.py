@@ -51,6 +51,27 @@ def test_unseen_points_expire_and_size_is_bounded():
     assert len(grid) == 0
 
 
+def test_unconfirmed_points_expire_after_the_brief_ttl():
+    """A cell of fewer than confirm_hits returns goes after brief_ttl; a confirmed one stays."""
+    grid = ObstacleMap(MapParams(ttl=10.0, confirm_hits=3, brief_ttl=1.0))
+    for k in range(3):                                            # three returns in one cell
+        update(grid, (0.0, 0.0, 0.0), 1.0, 0.01 * k)
+    update(grid, (0.0, 0.0, math.pi / 2), 1.0, 0.05)              # one return, at y = 1.2
+    assert len(grid) == 2
+    update(grid, (50.0, 50.0, 0.0), math.nan, 1.0)                # 0.95 s unseen: both kept
+    assert len(grid) == 2
+    update(grid, (50.0, 50.0, 0.0), math.nan, 1.1)                # 1.05 s: the single one goes
+    (x, y), = grid.points()
+    assert x == pytest.approx(1.2) and y == pytest.approx(0.0)
+    update(grid, (50.0, 50.0, 0.0), math.nan, 10.1)               # 10.08 s: the confirmed too
+    assert len(grid) == 0
+    for hits in (0, 1):                                           # off: every point gets ttl
+        grid = ObstacleMap(MapParams(ttl=10.0, confirm_hits=hits, brief_ttl=1.0))
+        update(grid, (0.0, 0.0, 0.0), 1.0, 0.0)
+        update(grid, (50.0, 50.0, 0.0), math.nan, 5.0)
+        assert len(grid) == 1
+
+
 def test_invalid_and_too_close_readings():
     grid = ObstacleMap()
     update(grid, (0.0, 0.0, 0.0), math.nan, 0.0)
@@ -117,6 +138,8 @@ def test_return_avoids_cells_seen_empty():
 
 
 def test_new_map_parameters_are_checked():
-    for bad in ({'placement': 'middle'}, {'edge_tolerance': -0.1}, {'free_memory': math.nan}):
+    for bad in ({'placement': 'middle'}, {'edge_tolerance': -0.1}, {'free_memory': math.nan},
+                {'confirm_hits': -1}, {'confirm_hits': 2.5}, {'confirm_hits': True},
+                {'brief_ttl': 0.0}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             MapParams(**bad)

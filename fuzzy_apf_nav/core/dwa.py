@@ -124,7 +124,9 @@ class DWA:
         self.params = params or DWAParams()
         self.geometry = geometry or RobotGeometry()
         self.control_period = float(control_period)
-        self.map = ObstacleMap(MapParams(ttl=self.params.memory_ttl))
+        # every point kept memory_ttl (no brief life for unconfirmed points: the baseline's
+        # memory as it was measured)
+        self.map = ObstacleMap(MapParams(ttl=self.params.memory_ttl, confirm_hits=0))
         self.command = (0.0, 0.0)
         self.best = None
         self.recover_until = -math.inf

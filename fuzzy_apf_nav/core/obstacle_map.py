@@ -33,6 +33,13 @@ obstacle is confirmed by every new return from it (its points' time is renewed),
 while it is in view and for ``ttl`` seconds after (long enough to remember a trap's walls
 while leaving it).
 
+**Unconfirmed points.** A point whose cell fewer than ``confirm_hits`` returns fell in expires
+after ``brief_ttl`` (if shorter than ``ttl``). A moving obstacle drags its returns along its
+track, a hit or two per cell, and leaves that trail where no cone looks through it again;
+and a return misplaced across its cone is seldom repeated by the next look. A surface in
+view is hit again and again. So the trails and most wrong guesses go within seconds, while
+what the cones keep seeing stays (docs/navigation.md, "Unconfirmed points").
+
 ``version`` increases each time the set of points changes (the planner re-plans on it).
 """
 
@@ -94,7 +101,10 @@ class MapParams:
     """Parameters of :class:`ObstacleMap` (metres and seconds).
 
     ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place` (off by
-    default: it cost clutter worlds, docs/navigation.md).
+    default: it cost clutter worlds, docs/navigation.md). A point of fewer than
+    ``confirm_hits`` returns expires after ``brief_ttl`` unseen (or ``ttl`` if shorter), the
+    others after ``ttl``
+    (``confirm_hits`` 0 or 1: every point after ``ttl``).
     """
 
     cell: float = 0.1
@@ -107,10 +117,12 @@ class MapParams:
     free_window: float = 40.0
     free_reach: float = 1.5
     associate: float = 0.3
+    confirm_hits: int = 3
+    brief_ttl: float = 5.0
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
-        check_fields(self, positive=('cell', 'ttl'),
+        check_fields(self, positive=('cell', 'ttl', 'brief_ttl'),
                      non_negative=('clear_margin', 'edge_tolerance', 'free_memory',
                                    'free_window', 'free_reach', 'associate'))
         if self.placement not in PLACEMENTS:
@@ -118,6 +130,10 @@ class MapParams:
                              f'got {self.placement!r}')
         if int(self.max_points) < 1:
             raise ValueError(f'MapParams.max_points must be >= 1, got {self.max_points!r}')
+        if isinstance(self.confirm_hits, bool) or not isinstance(self.confirm_hits, int) \
+                or self.confirm_hits < 0:
+            raise ValueError('MapParams.confirm_hits must be an integer >= 0, got '
+                             f'{self.confirm_hits!r}')
 
 
 def cone_points(pose, mount, offsets, robot_radius, distance):
@@ -294,9 +310,14 @@ class ObstacleMap:
         return changed
 
     def _forget(self, t):
-        """Drop expired and surplus points; return True if any went."""
+        """Drop expired points (unconfirmed ones after ``brief_ttl``) and surplus ones.
+
+        Return True if any went.
+        """
         p = self.params
-        stale = [key for key, (_, _, seen, _) in self._cells.items() if t - seen > p.ttl]
+        brief = min(p.brief_ttl, p.ttl)
+        stale = [key for key, (_, _, seen, hits) in self._cells.items()
+                 if t - seen > (p.ttl if hits >= p.confirm_hits else brief)]
         for key in stale:
             del self._cells[key]
         surplus = len(self._cells) - p.max_points

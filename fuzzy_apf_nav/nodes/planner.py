@@ -94,6 +94,12 @@ class Planner(Node):
                                 low=0.01, high=1.0),
             ttl=params.declare('map_ttl', MapParams.ttl,
                                'seconds an unseen map point is kept (s)', low=0.1, high=3600.0),
+            confirm_hits=params.declare('map_confirm_hits', MapParams.confirm_hits,
+                                        'returns in its cell that confirm a map point '
+                                        '(0, 1: every point is confirmed)', low=0, high=1000),
+            brief_ttl=params.declare('map_brief_ttl', MapParams.brief_ttl,
+                                     'seconds an unseen unconfirmed map point is kept (s)',
+                                     low=0.1, high=3600.0),
             max_points=params.declare('map_max_points', MapParams.max_points,
                                       'most points kept in the obstacle map', low=1,
                                       high=100000),
