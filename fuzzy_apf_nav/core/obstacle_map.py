@@ -103,8 +103,7 @@ class MapParams:
     ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place` (off by
     default: it cost clutter worlds, docs/navigation.md). A point of fewer than
     ``confirm_hits`` returns expires after ``brief_ttl`` unseen (or ``ttl`` if shorter), the
-    others after ``ttl``
-    (``confirm_hits`` 0 or 1: every point after ``ttl``).
+    others after ``ttl`` (``confirm_hits`` 0 or 1: every point after ``ttl``).
     """
 
     cell: float = 0.1
