@@ -5,6 +5,7 @@ baselines stop in front of the collinear obstacle, classic APF stops short of th
 both APF baselines stay in the U.
 """
 
+from dataclasses import replace
 import math
 
 import pytest
@@ -14,6 +15,7 @@ from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.closed_loop import run_world
 from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.navigation import PlannerConfig
+from fuzzy_apf_nav.core.obstacle_map import MapParams
 from fuzzy_apf_nav.suites import discs_world
 from sim_world.world import load_world
 
@@ -53,20 +55,22 @@ def test_unknown_controller_is_refused():
 
 
 #: The settings the trajectories of the tests below were recorded with: the speed floor and
-#: the approach alarm off and the speed law slowing from d0 (1 m) of the nearest point.
-#: Today's defaults take these worlds other ways.
+#: the approach alarm off, the speed law slowing from d0 (1 m) of the nearest point, and every
+#: map point kept ``ttl`` (no brief life for unconfirmed ones). Today's defaults take these
+#: worlds other ways.
 NO_FLOOR = {'floor_gap': 0.0, 'approach_speed': 0.0}
 RECORDED_SPEED_LAW = APFParams(obstacle_slow_radius=1.0)
+RECORDED_PLANNER = PlannerConfig(map=MapParams(confirm_hits=0))
 #: The fuzzy controller at today's defaults (the speed floor on).
 TODAYS_AVOIDANCE = {}
 
 
-def discs_metrics(seed, planner_config=None, avoidance_options=NO_FLOOR,
+def discs_metrics(seed, planner_config=RECORDED_PLANNER, avoidance_options=NO_FLOOR,
                   apf_params=RECORDED_SPEED_LAW):
     """Return the metrics of fuzzy_apf on ``discs_<seed>`` with the graph's PID gains.
 
-    The tests that use it pin a mechanism on a recorded trajectory, so the speed floor and
-    the speed law are by default those it was recorded with.
+    The tests that use it pin a mechanism on a recorded trajectory, so the speed floor, the
+    speed law and the map are by default those it was recorded with.
     """
     return run_world(discs_world(seed), apf_params=apf_params, controller='fuzzy_apf',
                      wheel_gains=wheel_gains(), planner_config=planner_config,
@@ -96,7 +100,7 @@ def test_fuzzy_apf_with_the_speed_floor_gets_through_a_field_it_crawled_in():
 def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
     """``discs_44``: the forces balanced to a heading straight at a post 0.26 m ahead and the
     robot stood there from 9 s to the end; heading for the carrot when stuck, it gets through."""
-    stays = PlannerConfig(escape=EscapeParams(unstick_time=0.0))
+    stays = replace(RECORDED_PLANNER, escape=EscapeParams(unstick_time=0.0))
     before = discs_metrics(44, planner_config=stays)
     assert before['outcome'] == 'timeout' and before['stalled']
     after = discs_metrics(44)
