@@ -2,10 +2,12 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from fuzzy_apf_nav.core.apf import APFParams
-from fuzzy_apf_nav.core.checks import check_fields, require_non_negative, require_positive
+from fuzzy_apf_nav.core.checks import (check_fields, require_count, require_non_negative,
+                                       require_positive)
 from fuzzy_apf_nav.core.dwa import DWAParams
 from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, PlannerConfig
@@ -24,6 +26,17 @@ def test_require_non_negative_takes_zero_and_refuses_below():
     require_non_negative('margin', 3)
     with pytest.raises(ValueError, match=r'^margin must be finite and >= 0, got -0.1$'):
         require_non_negative('margin', -0.1)
+
+
+@pytest.mark.parametrize('value', [2.5, 3.0, True, '3', None, 1])
+def test_require_count_refuses_what_is_not_an_integer_at_least_the_minimum(value):
+    with pytest.raises(ValueError, match=r'^rays must be an integer >= 2, got '):
+        require_count('rays', value, 2)
+
+
+def test_require_count_takes_python_and_numpy_integers():
+    require_count('rays', 2, 2)
+    require_count('rays', np.int64(7), 2)
 
 
 def test_check_fields_names_the_class_and_field():
@@ -45,6 +58,9 @@ def test_check_fields_names_the_class_and_field():
     (lambda: MapParams(clear_margin=-0.1), 'MapParams.clear_margin must be finite and >= 0'),
     (lambda: DWAParams(horizon=math.inf), 'DWAParams.horizon must be finite and > 0'),
     (lambda: PlannerConfig(tangential=-1.0), 'tangential must be finite and >= 0'),
+    (lambda: PlannerConfig(sectors=2.5), 'sectors must be an integer >= 1, got 2.5'),
+    (lambda: MapParams(max_points=0), 'MapParams.max_points must be an integer >= 1, got 0'),
+    (lambda: DWAParams(w_samples=True), 'DWAParams.w_samples must be an integer >= 2'),
     (lambda: CollisionAvoidanceStep(turn_speed=0.0), 'turn_speed must be finite and > 0'),
     (lambda: WheelVelocityController((1, 0, 0), (1, 0, 0), dt=math.nan),
      'WheelVelocityController.dt must be finite and > 0'),

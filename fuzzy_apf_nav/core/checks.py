@@ -7,7 +7,7 @@ where it is read instead of as a NaN in a control loop.
 """
 
 import math
-from numbers import Real
+from numbers import Integral, Real
 
 
 def _require(label, value, strict):
@@ -27,6 +27,16 @@ def require_positive(label, value):
 def require_non_negative(label, value):
     """Refuse ``value`` unless it is finite and >= 0; ``label`` names it in the message."""
     _require(label, value, False)
+
+
+def require_count(label, value, minimum):
+    """Refuse ``value`` unless it is an integer (not a bool) of at least ``minimum``.
+
+    A count given as ``2.5`` or ``True`` is a typo, not a count: it is refused rather than
+    truncated.
+    """
+    if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
+        raise ValueError(f'{label} must be an integer >= {minimum}, got {value!r}')
 
 
 def check_fields(params, positive=(), non_negative=()):

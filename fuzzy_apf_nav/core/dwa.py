@@ -37,7 +37,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from fuzzy_apf_nav.core.checks import check_fields
+from fuzzy_apf_nav.core.checks import check_fields, require_count
 from fuzzy_apf_nav.core.closed_loop import run_loop
 from fuzzy_apf_nav.core.navigation import RobotGeometry, SENSOR_NAMES
 from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
@@ -68,12 +68,11 @@ class DWAParams:
     turn_speed: float = 1.5
 
     def __post_init__(self):
-        """Refuse non-positive limits and sample counts below 2."""
+        """Refuse non-positive limits and sample counts that are not integers >= 2."""
         check_fields(self, positive=('max_accel', 'max_alpha', 'max_omega', 'horizon',
                                      'rollout_dt', 'clearance_cap', 'memory_ttl'))
         for name in ('v_samples', 'w_samples', 'arc_points'):
-            if int(getattr(self, name)) < 2:
-                raise ValueError(f'DWAParams.{name} must be >= 2, got {getattr(self, name)!r}')
+            require_count(f'DWAParams.{name}', getattr(self, name), 2)
 
 
 def cone_arcs(pose, ranges, geometry, points_per_cone):

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from fuzzy_apf_nav.core.apf import APFParams, APFPlanner
-from fuzzy_apf_nav.core.checks import require_non_negative, require_positive
+from fuzzy_apf_nav.core.checks import require_count, require_non_negative, require_positive
 from fuzzy_apf_nav.core.escape import Escape, EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyCollisionController, FuzzyParams
 from fuzzy_apf_nav.core.kinematics import wheels_to_body, wrap_angle
@@ -114,13 +114,12 @@ class PlannerConfig:
     escape: EscapeParams = field(default_factory=EscapeParams)
 
     def __post_init__(self):
-        """Refuse unknown sources and sector counts below 1."""
+        """Refuse unknown sources and sector counts that are not integers >= 1."""
         for name in ('obstacle_source', 'escape_source'):
             if getattr(self, name) not in OBSTACLE_SOURCES:
                 raise ValueError(f'{name} must be one of {OBSTACLE_SOURCES}, '
                                  f'got {getattr(self, name)!r}')
-        if int(self.sectors) < 1:
-            raise ValueError(f'sectors must be >= 1, got {self.sectors!r}')
+        require_count('sectors', self.sectors, 1)
         if not math.isfinite(self.passage_margin):
             raise ValueError(f'passage_margin must be finite, got {self.passage_margin!r}')
         require_non_negative('tangential', self.tangential)

@@ -49,7 +49,7 @@ import math
 
 import numpy as np
 
-from fuzzy_apf_nav.core.checks import check_fields
+from fuzzy_apf_nav.core.checks import check_fields, require_count
 from fuzzy_apf_nav.core.kinematics import range_to_point
 
 #: Points farther than this from the origin (m) are not mapped: their cell index overflows.
@@ -127,12 +127,8 @@ class MapParams:
         if self.placement not in PLACEMENTS:
             raise ValueError(f'MapParams.placement must be one of {PLACEMENTS}, '
                              f'got {self.placement!r}')
-        if int(self.max_points) < 1:
-            raise ValueError(f'MapParams.max_points must be >= 1, got {self.max_points!r}')
-        if isinstance(self.confirm_hits, bool) or not isinstance(self.confirm_hits, int) \
-                or self.confirm_hits < 0:
-            raise ValueError('MapParams.confirm_hits must be an integer >= 0, got '
-                             f'{self.confirm_hits!r}')
+        require_count('MapParams.max_points', self.max_points, 1)
+        require_count('MapParams.confirm_hits', self.confirm_hits, 0)
 
 
 def cone_points(pose, mount, offsets, robot_radius, distance):
