@@ -27,6 +27,7 @@ import time
 
 from fuzzy_apf_nav.core.navigation import CONTROLLERS
 from fuzzy_apf_nav.domain import release_domain_id, reserve_domain_id
+from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED
 from fuzzy_apf_nav.resources import config_file
 from sim_world.world import load_world, WorldError
 
@@ -38,13 +39,16 @@ NODES = {
     'pid_controller': ('fuzzy_apf_nav.nodes.pid_controller', True),
     'recorder': ('fuzzy_apf_nav.nodes.recorder', True),
 }
-#: Parameters the launcher sets itself, from the world and ``--controller``: not for ``--set``.
-LAUNCHER_OWNED = {
+#: Parameters the launcher sets from the world and the run folder (``RunSession.drive``).
+WORLD_AND_RUN_OWNED = {
     'simulator': ('world', 'start_paused'),
-    'planner': ('goal_tolerance', 'variant', 'escape', 'world'),
-    'fuzzy_controller': ('mode',),
+    'planner': ('goal_tolerance', 'world'),
     'recorder': ('output', 'custom_data'),
 }
+#: Parameters the launcher sets itself, from the world, the run folder and ``--controller``
+#: (``node_settings.CONTROLLER_OWNED``, shared with the in-process loop): not for ``--set``.
+LAUNCHER_OWNED = {node: WORLD_AND_RUN_OWNED.get(node, ()) + CONTROLLER_OWNED.get(node, ())
+                  for node in NODES}
 #: Node -> a second params file layered over its own when present (a later file wins).
 PARAMS_OVERLAYS = {'pid_controller': 'pid_gains'}
 #: Wall seconds for every node to start and discover the others (slow on a loaded machine).

@@ -6,14 +6,17 @@ every parameter a file holds either maps onto the loop, giving the loop's defaul
 file's value, or is listed below as one the loop has no counterpart for.
 """
 
+import argparse
+
 import pytest
 import yaml
 
 from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import PlannerConfig
-from fuzzy_apf_nav.node_settings import declared_names, loop_settings
+from fuzzy_apf_nav.core.navigation import CONTROLLERS, PlannerConfig
+from fuzzy_apf_nav.launcher import node_parameter
+from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED, declared_names, loop_settings
 from fuzzy_apf_nav.resources import config_file
 
 #: Node parameters with no in-process counterpart (the loop has no topics, frames or clock).
@@ -82,3 +85,16 @@ def test_bad_overrides_are_refused_naming_the_key(override, expected):
     """Unknown names, wrong types, values out of range, controller-owned names, other nodes."""
     with pytest.raises(ValueError, match=expected.replace('(', r'\(')):
         loop_settings([override])
+
+
+def test_what_the_controller_sets_is_refused_by_both_backends():
+    """``--set`` of a parameter ``--controller`` sets: refused in-process and by the launcher."""
+    # the controller table's three columns (variant, mode, escape) are the names it owns
+    assert sorted(CONTROLLER_OWNED['planner'] + CONTROLLER_OWNED['fuzzy_controller']) == \
+        ['escape', 'mode', 'variant'] and len(next(iter(CONTROLLERS.values()))) == 3
+    for node, names in CONTROLLER_OWNED.items():
+        for name in names:
+            with pytest.raises(ValueError, match='is set by --controller'):
+                loop_settings([(node, name, 'x')])
+            with pytest.raises(argparse.ArgumentTypeError, match='is set by the launcher'):
+                node_parameter(f'{node}.{name}=x')
