@@ -90,8 +90,9 @@ def test_bad_overrides_are_refused_naming_the_key(override, expected):
 def test_what_the_controller_sets_is_refused_by_both_backends():
     """``--set`` of a parameter ``--controller`` sets: refused in-process and by the launcher."""
     # the controller table's three columns (variant, mode, escape) are the names it owns
+    assert all(len(columns) == 3 for columns in CONTROLLERS.values())
     assert sorted(CONTROLLER_OWNED['planner'] + CONTROLLER_OWNED['fuzzy_controller']) == \
-        ['escape', 'mode', 'variant'] and len(next(iter(CONTROLLERS.values()))) == 3
+        ['escape', 'mode', 'variant']
     for node, names in CONTROLLER_OWNED.items():
         for name in names:
             with pytest.raises(ValueError, match='is set by --controller'):
