@@ -34,3 +34,4 @@ planner:
     escape_exit_gain: 0.3
     escape_lookahead: 1.0
     escape_unstick_time: 1.5    # s standing still in the escape before heading for the sub-goal
+    escape_unknown_cost: 2.0    # escape path price factor through space no cone has seen empty

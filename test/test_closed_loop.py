@@ -55,12 +55,13 @@ def test_unknown_controller_is_refused():
 
 
 #: The settings the trajectories of the tests below were recorded with: the speed floor and
-#: the approach alarm off, the speed law slowing from d0 (1 m) of the nearest point, and every
-#: map point kept ``ttl`` (no brief life for unconfirmed ones). Today's defaults take these
-#: worlds other ways.
+#: the approach alarm off, the speed law slowing from d0 (1 m) of the nearest point, every
+#: map point kept ``ttl`` (no brief life for unconfirmed ones), and the escape pricing unseen
+#: cells as seen ones (``unknown_cost`` 1). Today's defaults take these worlds other ways.
 NO_FLOOR = {'floor_gap': 0.0, 'approach_speed': 0.0}
 RECORDED_SPEED_LAW = APFParams(obstacle_slow_radius=1.0)
-RECORDED_PLANNER = PlannerConfig(map=MapParams(confirm_hits=0))
+RECORDED_PLANNER = PlannerConfig(map=MapParams(confirm_hits=0),
+                                 escape=EscapeParams(unknown_cost=1.0))
 #: The fuzzy controller at today's defaults (the speed floor on).
 TODAYS_AVOIDANCE = {}
 
@@ -100,7 +101,7 @@ def test_fuzzy_apf_with_the_speed_floor_gets_through_a_field_it_crawled_in():
 def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
     """``discs_44``: the forces balanced to a heading straight at a post 0.26 m ahead and the
     robot stood there from 9 s to the end; heading for the carrot when stuck, it gets through."""
-    stays = replace(RECORDED_PLANNER, escape=EscapeParams(unstick_time=0.0))
+    stays = replace(RECORDED_PLANNER, escape=replace(RECORDED_PLANNER.escape, unstick_time=0.0))
     before = discs_metrics(44, planner_config=stays)
     assert before['outcome'] == 'timeout' and before['stalled']
     after = discs_metrics(44)

@@ -3,7 +3,8 @@
 A potential field with three range sensors can settle in a local minimum (a U-shaped obstacle,
 paper section IV case 3) or circle in front of one. This behaviour watches the progress toward
 the goal and, when it stalls, replaces the goal of the attraction by a *sub-goal* (a carrot)
-on a path to the goal through the planner's own obstacle map (unknown space counted free).
+on a path to the goal through the planner's own obstacle map (unknown space counted free,
+but priced higher).
 The APF forces, the speed law and the fuzzy controller are unchanged; only the point that
 attracts moves.
 
@@ -14,6 +15,10 @@ and 1 beyond (:func:`proximity_cost`); the cheapest path (Dijkstra, 8-connected)
 pulled without cutting closer to a point than the stretch it replaces. So the path keeps to
 the middle of a gap, and takes a gap narrower than ``comfort`` only when the way round is
 longer by more than the squeeze costs: in a cluttered field the narrow gap is often the way.
+A cell that no cone has seen empty (``seen``, the map's ``FreeSpace``) costs ``unknown_cost``
+(2) times as much: of two ways round, the path takes the one through space the robot has
+looked at over one through space it has not (which may hold what no cone has seen yet, a
+wall's unseen length, the far side of a post), unless that one is twice as long.
 
 Rules (``t`` the tick time, ``rho`` the distance to the goal):
 
@@ -88,6 +93,7 @@ class EscapeParams:
     exit_margin: float = 0.1
     unstick_time: float = 1.5
     unstick_radius: float = 0.05
+    unknown_cost: float = 2.0
 
     def __post_init__(self):
         """Refuse values outside their ranges, with a reason."""
@@ -99,6 +105,9 @@ class EscapeParams:
         if not self.squeeze < self.comfort:
             raise ValueError('EscapeParams: squeeze must be below comfort, got '
                              f'{self.squeeze!r} and {self.comfort!r}')
+        if not (math.isfinite(self.unknown_cost) and self.unknown_cost >= 1.0):
+            raise ValueError('EscapeParams.unknown_cost must be a number >= 1, got '
+                             f'{self.unknown_cost!r}')
         if not (math.isfinite(self.route_bias) and 0.0 <= self.route_bias < 1.0):
             raise ValueError('EscapeParams.route_bias must be in [0, 1), got '
                              f'{self.route_bias!r}')
@@ -137,6 +146,14 @@ def proximity_cost(clearance, squeeze, comfort, weight):
     """
     closeness = np.clip((comfort - clearance) / (comfort - squeeze), 0.0, 1.0)
     return 1.0 + weight * closeness ** 2
+
+
+def unseen_cells(grid, seen):
+    """Return the boolean mask of ``grid``'s cells whose centre no cone has seen empty."""
+    rows, cols = grid.free.shape
+    i, j = np.meshgrid(np.arange(cols), np.arange(rows))
+    centres = np.column_stack([grid.x0 + grid.cell * i.ravel(), grid.y0 + grid.cell * j.ravel()])
+    return (seen.last_seen(centres) == -math.inf).reshape(rows, cols)
 
 
 def near_path(grid, path, width):
@@ -247,15 +264,19 @@ class Escape:
         clearance, x0, y0 = clearance_field(points, position, aim, p.cell, p.window)
         return clearance, Grid(clearance > p.squeeze, x0, y0, p.cell)
 
-    def _search(self, passable, clearance, position, aim):
+    def _search(self, passable, clearance, position, aim, seen=None):
         """Return the cheapest smoothed path to ``aim`` through ``passable`` cells, or None.
 
-        Cells are priced by :func:`proximity_cost`; cells within ``route_width`` of the
-        previous path cost ``1 - route_bias`` times as much, so that a path blocked somewhere
-        is repaired around the block instead of swapped for another route.
+        Cells are priced by :func:`proximity_cost`, times ``unknown_cost`` where no cone has
+        seen them empty (``seen``, a :class:`~fuzzy_apf_nav.core.free_space.FreeSpace`);
+        cells within ``route_width`` of the previous path cost ``1 - route_bias`` times as
+        much, so that a path blocked somewhere is repaired around the block instead of
+        swapped for another route.
         """
         p = self.params
         cost = proximity_cost(clearance, p.squeeze, p.comfort, p.proximity_weight)
+        if seen is not None and p.unknown_cost > 1.0:
+            cost[unseen_cells(passable, seen)] *= p.unknown_cost
         if self.path and p.route_bias > 0.0:
             cost[near_path(passable, self.path, p.route_width)] *= 1.0 - p.route_bias
         return smooth(passable, cheapest_path(passable, cost, position, aim), clearance)
@@ -263,8 +284,12 @@ class Escape:
     def _restart_record(self, rho, t):
         self.best, self.best_time = rho, t
 
-    def target(self, position, goal_xy, points, t):
-        """Return the point the attraction pulls to this tick (the goal, or the carrot)."""
+    def target(self, position, goal_xy, points, t, seen=None):
+        """Return the point the attraction pulls to this tick (the goal, or the carrot).
+
+        ``points`` are the map points to plan through, ``seen`` the space the cones have seen
+        empty (``FreeSpace``; None: every cell priced as seen).
+        """
         p = self.params
         if not p.enabled:
             return goal_xy
@@ -293,7 +318,7 @@ class Escape:
         if self._planned_at is None or t - self._planned_at >= p.replan_period - 1e-9:
             clearance, passable = field or self._field(points, position, aim)
             if not self._path_still_free(passable, position):
-                path = self._search(passable, clearance, position, aim)
+                path = self._search(passable, clearance, position, aim, seen)
                 if path is not None or self.path is None:
                     self.path = path
             self._planned_at = t

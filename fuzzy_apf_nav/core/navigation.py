@@ -259,7 +259,9 @@ class PlannerStep:
             self.escape.reset()
             return 0.0, 0.0
         position = (pose[0], pose[1])
-        self.target = self.escape.target(position, (goal[0], goal[1]), self.escape_points(t), t)
+        seen = self.map.seen if self.config.escape_source == 'sensed' else None
+        self.target = self.escape.target(position, (goal[0], goal[1]), self.escape_points(t), t,
+                                         seen)
         way = (self.target[0] - position[0], self.target[1] - position[1])
         if self.config.obstacle_source == 'map':
             points = true_obstacle_points(self.world, position, t)

@@ -40,6 +40,11 @@ and a return misplaced across its cone is seldom repeated by the next look. A su
 view is hit again and again. So the trails and most wrong guesses go within seconds, while
 what the cones keep seeing stays (docs/navigation.md, "Unconfirmed points").
 
+**Seen space.** :attr:`ObstacleMap.seen` (a :class:`~fuzzy_apf_nav.core.free_space.FreeSpace`)
+keeps the last time each cell lay inside a cone closer than its reading less ``clear_margin``
+(to ``max_range`` for ``+inf``), or under the robot: the free space the cones have seen. The
+escape prices a path through the cells outside it higher (``core/escape.py``).
+
 ``version`` increases each time the set of points changes (the planner re-plans on it).
 """
 
@@ -50,6 +55,7 @@ import math
 import numpy as np
 
 from fuzzy_apf_nav.core.checks import check_fields, require_count
+from fuzzy_apf_nav.core.free_space import FreeSpace
 from fuzzy_apf_nav.core.kinematics import range_to_point
 
 #: Points farther than this from the origin (m) are not mapped: their cell index overflows.
@@ -101,7 +107,10 @@ class MapParams:
     """Parameters of :class:`ObstacleMap` (metres and seconds).
 
     ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place` (off by
-    default: it cost clutter worlds, docs/navigation.md). A point of fewer than
+    default: it cost clutter worlds, docs/navigation.md), over ``free_reach`` of each cone.
+    ``free_window`` is the side of the windows of free space kept round the robot: that
+    memory's, and :attr:`ObstacleMap.seen`, everything the cones have seen empty (0: none;
+    the escape then prices every cell as seen). A point of fewer than
     ``confirm_hits`` returns expires after ``brief_ttl`` unseen (or ``ttl`` if shorter), the
     others after ``ttl`` (``confirm_hits`` 0 or 1: every point after ``ttl``).
     """
@@ -158,8 +167,12 @@ class ObstacleMap:
         self._cells = {}     # cell index -> [x, y, last_seen, hits]
         self._array = np.zeros((0, 2))
         self.version = 0
-        self._free = None    # time each cell of the free-space window was last seen empty
-        self._free_origin = None
+        # The free-space memory (within free_reach, only when on) and the whole seen space.
+        self._free = (FreeSpace(self.params.free_window, self.params.cell)
+                      if self.params.free_memory > 0.0 and self.params.free_window > 0.0
+                      else None)
+        self.seen = (FreeSpace(self.params.free_window, self.params.cell)
+                     if self.params.free_window > 0.0 else None)
 
     def __len__(self):
         """Return the number of stored points."""
@@ -184,35 +197,6 @@ class ObstacleMap:
         cell = self.params.cell
         return (int(math.floor(point[0] / cell)), int(math.floor(point[1] / cell)))
 
-    def _free_cells(self, xy):
-        """Return the flat indices into the free-space window of points ``xy`` (-1 outside)."""
-        n = self._free.shape[0]
-        with np.errstate(over='ignore', invalid='ignore'):   # far off (or NaN): outside
-            cells = np.floor((xy - self._free_origin) / self.params.cell)
-        inside = np.all((cells >= 0) & (cells < n), axis=1)
-        ij = np.where(inside[:, None], cells, 0).astype(np.int64)
-        return np.where(inside, ij[:, 1] * n + ij[:, 0], -1)
-
-    def _mark_free(self, cones, half, t):
-        """Note the time ``t`` in every window cell of the cones closer than their reach.
-
-        ``cones`` lists ``(origin, bearing, reach)``; all are sampled in one array operation.
-        """
-        cell = self.params.cell
-        xs, ys = [], []
-        for origin, bearing, reach in cones:
-            if reach <= cell:
-                continue
-            count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
-            angles = bearing + np.linspace(-half, half, count)
-            radii = np.arange(0.5 * cell, reach, 0.5 * cell)
-            xs.append((origin[0] + np.outer(radii, np.cos(angles))).ravel())
-            ys.append((origin[1] + np.outer(radii, np.sin(angles))).ravel())
-        if not xs:
-            return
-        index = self._free_cells(np.column_stack([np.concatenate(xs), np.concatenate(ys)]))
-        self._free.ravel()[index[index >= 0]] = t
-
     def _place(self, pose, mount, preferred, half, robot_radius, distance, t):
         """Return the point of a return, on one of the candidate rays across the cone.
 
@@ -228,10 +212,7 @@ class ObstacleMap:
                                                                kind='stable')]])
         xy = cone_points(pose, mount, rays, robot_radius, distance)
         if self._free is not None:
-            index = self._free_cells(xy)
-            seen = np.where(index >= 0, t - self._free.ravel()[np.maximum(index, 0)]
-                            <= self.params.free_memory, False)
-            xy = xy[~seen]
+            xy = xy[~(t - self._free.last_seen(xy) <= self.params.free_memory)]
         if not len(xy):         # every ray seen empty (a moving obstacle): the preferred one
             if preferred == 0.0:
                 return range_to_point(pose, mount, robot_radius, distance)
@@ -254,11 +235,6 @@ class ObstacleMap:
         changed = False
         x, y, yaw = pose
         half = 0.5 * fov
-        if self._free is None and p.free_memory > 0.0 and p.free_window > 0.0 \
-                and abs(x) < MAP_REACH and abs(y) < MAP_REACH:
-            n = int(math.ceil(p.free_window / p.cell))
-            self._free = np.full((n, n), -math.inf)
-            self._free_origin = np.array([x, y]) - 0.5 * n * p.cell
         free_cones = []
         for mount, reading in readings:
             reading = float(reading)
@@ -269,7 +245,7 @@ class ObstacleMap:
                 continue
             bearing = yaw + mount
             origin = (x + robot_radius * math.cos(bearing), y + robot_radius * math.sin(bearing))
-            free_cones.append((origin, bearing, min(reach - p.clear_margin, p.free_reach)))
+            free_cones.append((origin, bearing, reach - p.clear_margin))
             if not self._cells:
                 continue
             offsets = self._array - origin
@@ -282,8 +258,11 @@ class ObstacleMap:
                     self._cells.pop(self._key(point), None)
                 self._changed()
                 changed = True
-        if self._free is not None and free_cones:
-            self._mark_free(free_cones, half, t)
+        if self._free is not None:
+            self._free.mark([(o, b, min(r, p.free_reach)) for o, b, r in free_cones], half, t)
+        if self.seen is not None:
+            self.seen.mark(free_cones, half, t)
+            self.seen.mark_disc((x, y), robot_radius, t)       # the robot's own footprint
         offsets = (return_offsets(readings, fov, p.edge_tolerance) if p.placement == 'edges'
                    else [0.0] * len(readings))
         for (mount, reading), offset in zip(readings, offsets):

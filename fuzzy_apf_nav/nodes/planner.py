@@ -136,7 +136,11 @@ class Planner(Node):
             unstick_time=params.declare('escape_unstick_time', EscapeParams.unstick_time,
                                         'seconds standing still in the escape before heading '
                                         'for the sub-goal itself (s, 0: never)',
-                                        low=0.0, high=600.0))
+                                        low=0.0, high=600.0),
+            unknown_cost=params.declare('escape_unknown_cost', EscapeParams.unknown_cost,
+                                        'price factor of the escape path through cells no '
+                                        'cone has seen empty (1: priced as seen)',
+                                        low=1.0, high=100.0))
         config = PlannerConfig(
             obstacle_source=source, escape_source=escape_source, map=map_params, escape=escape,
             sectors=params.declare('sectors', PlannerConfig.sectors,
