@@ -1,6 +1,7 @@
 """The window of space the cones have seen empty (core/free_space.py) and its users."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -38,6 +39,18 @@ def test_the_window_follows_the_robot_and_forgets_what_it_leaves():
     assert seen_at(space, (1.0, 0.0), (13.0, 0.0), (41.0, 0.0)) == [-math.inf, -math.inf, 3.0]
     space.mark([((math.nan, 0.0), 0.0, 2.0)], HALF, 4.0)    # a non-finite pose marks nothing
     assert seen_at(space, (41.0, 0.0)) == [3.0]
+
+
+def test_a_pose_too_far_off_for_a_cell_index_marks_nothing_and_warns_nothing():
+    """The planner fuzz test drives poses like 1e300 m: no cell index can hold them."""
+    space = FreeSpace(size=40.0, cell=0.1)
+    space.mark([((0.0, 0.0), 0.0, 2.0)], HALF, 1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        space.mark([((1e300, 0.0), 0.0, 2.0)], HALF, 2.0)
+        space.mark_disc((0.0, -1e300), 0.2, 2.0)
+        space.mark_disc((math.inf, 0.0), 0.2, 2.0)
+    assert seen_at(space, (1.0, 0.0), (1e300, 0.0)) == [1.0, -math.inf]
 
 
 def test_the_robot_footprint_counts_as_seen():

@@ -8,13 +8,22 @@ is unknown (never looked at, or only ever behind a surface).
 
 The window follows the robot: when a cone's sensor comes within a quarter of the window of its
 edge, the window is re-centred on the sensor and the cells that fall outside are forgotten, so
-memory stays bounded on a run of any length. Used by the obstacle map (``core/obstacle_map.py``)
+memory stays bounded on a run of any length. A pose farther than ``MAP_REACH`` from the origin
+(or not finite) marks nothing. Used by the obstacle map (``core/obstacle_map.py``)
 for its free-space memory and for the escape's price of unknown cells (``core/escape.py``).
 """
 
 import math
 
 import numpy as np
+
+#: Positions farther than this from the origin (m) mark nothing: their cell index overflows.
+MAP_REACH = 1e9
+
+
+def _within_reach(x, y):
+    """Return True if ``(x, y)`` is finite and within ``MAP_REACH`` of the origin."""
+    return abs(x) < MAP_REACH and abs(y) < MAP_REACH
 
 
 class FreeSpace:
@@ -81,7 +90,7 @@ class FreeSpace:
         cell = self.cell
         xs, ys = [], []
         for origin, bearing, reach in cones:
-            if reach <= cell or not (math.isfinite(origin[0]) and math.isfinite(origin[1])):
+            if reach <= cell or not _within_reach(origin[0], origin[1]):
                 continue
             self._follow(origin[0], origin[1])
             count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
@@ -96,7 +105,7 @@ class FreeSpace:
 
     def mark_disc(self, centre, radius, t):
         """Note the time ``t`` in the cells of the disc ``radius`` round ``centre`` (the robot)."""
-        if not (math.isfinite(centre[0]) and math.isfinite(centre[1])):
+        if not _within_reach(centre[0], centre[1]):
             return
         self._follow(centre[0], centre[1])
         step = 0.5 * self.cell

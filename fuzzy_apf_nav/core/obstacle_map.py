@@ -55,11 +55,9 @@ import math
 import numpy as np
 
 from fuzzy_apf_nav.core.checks import check_fields, require_count
-from fuzzy_apf_nav.core.free_space import FreeSpace
+from fuzzy_apf_nav.core.free_space import FreeSpace, MAP_REACH
 from fuzzy_apf_nav.core.kinematics import range_to_point
 
-#: Points farther than this from the origin (m) are not mapped: their cell index overflows.
-MAP_REACH = 1e9
 #: Where across its cone a reading's point is put (see the module text).
 PLACEMENTS = ('edges', 'axis')
 
