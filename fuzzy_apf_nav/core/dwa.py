@@ -125,7 +125,8 @@ class DWA:
         self.control_period = float(control_period)
         # every point kept memory_ttl (no brief life for unconfirmed points: the baseline's
         # memory as it was measured)
-        self.map = ObstacleMap(MapParams(ttl=self.params.memory_ttl, confirm_hits=0))
+        self.map = ObstacleMap(MapParams(ttl=self.params.memory_ttl, confirm_hits=0,
+                                         free_window=0.0))     # no seen space: unused
         self.command = (0.0, 0.0)
         self.best = None
         self.recover_until = -math.inf

@@ -35,6 +35,7 @@ class FreeSpace:
         self.count = max(4, int(math.ceil(size / cell)))
         self.times = np.full((self.count, self.count), -math.inf)
         self.origin = None      # (x, y) of the window's lower-left corner
+        self._disc = None       # (radius, sample offsets) of the last mark_disc
 
     def _place_around(self, x, y):
         """Centre the window on ``(x, y)``; keep the cells that stay inside it."""
@@ -58,8 +59,8 @@ class FreeSpace:
             self._place_around(x, y)
             return
         span = self.count * self.cell
-        local = (np.array([x, y]) - self.origin) / span
-        if np.any(local < 0.25) or np.any(local > 0.75):
+        u, v = (x - self.origin[0]) / span, (y - self.origin[1]) / span
+        if not (0.25 <= u <= 0.75 and 0.25 <= v <= 0.75):
             self._place_around(x, y)
 
     def indices(self, xy):
@@ -108,9 +109,11 @@ class FreeSpace:
         if not _within_reach(centre[0], centre[1]):
             return
         self._follow(centre[0], centre[1])
-        step = 0.5 * self.cell
-        offsets = np.arange(-radius, radius + 0.5 * step, step)
-        dx, dy = np.meshgrid(offsets, offsets)
-        inside = np.hypot(dx, dy) <= radius
-        index = self.indices(np.column_stack([centre[0] + dx[inside], centre[1] + dy[inside]]))
+        if self._disc is None or self._disc[0] != radius:
+            step = 0.5 * self.cell
+            offsets = np.arange(-radius, radius + 0.5 * step, step)
+            dx, dy = np.meshgrid(offsets, offsets)
+            inside = np.hypot(dx, dy) <= radius
+            self._disc = (radius, np.column_stack([dx[inside], dy[inside]]))
+        index = self.indices(self._disc[1] + np.array([centre[0], centre[1]]))
         self.times.ravel()[index[index >= 0]] = t
