@@ -21,7 +21,7 @@ import numpy as np
 MAP_REACH = 1e9
 
 
-def _within_reach(x, y):
+def within_reach(x, y):
     """Return True if ``(x, y)`` is finite and within ``MAP_REACH`` of the origin."""
     return abs(x) < MAP_REACH and abs(y) < MAP_REACH
 
@@ -91,7 +91,7 @@ class FreeSpace:
         cell = self.cell
         xs, ys = [], []
         for origin, bearing, reach in cones:
-            if reach <= cell or not _within_reach(origin[0], origin[1]):
+            if reach <= cell or not within_reach(origin[0], origin[1]):
                 continue
             self._follow(origin[0], origin[1])
             count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
@@ -106,7 +106,7 @@ class FreeSpace:
 
     def mark_disc(self, centre, radius, t):
         """Note the time ``t`` in the cells of the disc ``radius`` round ``centre`` (the robot)."""
-        if not _within_reach(centre[0], centre[1]):
+        if not within_reach(centre[0], centre[1]):
             return
         self._follow(centre[0], centre[1])
         if self._disc is None or self._disc[0] != radius:

@@ -55,7 +55,7 @@ import math
 import numpy as np
 
 from fuzzy_apf_nav.core.checks import check_fields, require_count
-from fuzzy_apf_nav.core.free_space import FreeSpace, MAP_REACH
+from fuzzy_apf_nav.core.free_space import FreeSpace, within_reach
 from fuzzy_apf_nav.core.kinematics import range_to_point
 
 #: Where across its cone a reading's point is put (see the module text).
@@ -269,7 +269,7 @@ class ObstacleMap:
                 continue
             distance = 0.0 if reading == -math.inf else min(reading, max_range)
             point = self._place(pose, mount, offset, half, robot_radius, distance, t)
-            if not (abs(point[0]) < MAP_REACH and abs(point[1]) < MAP_REACH):
+            if not within_reach(point[0], point[1]):
                 continue        # a pose so far out (or non-finite) that no cell can hold it
             key = self._key(point)
             entry = self._cells.get(key)
