@@ -187,7 +187,7 @@ def test_family_aggregates_a_set_of_world_files_as_one(tmp_path, capsys):
 
 def test_set_changes_the_in_process_runs_and_is_recorded(tmp_path):
     """``--set planner.escape_source=map`` reaches the loop: discs_18, which times out after
-    10 m at the defaults (docs/navigation.md), is crossed on a short path."""
+    10 m at the defaults (docs/experiments.md), is crossed on a short path."""
     out = tmp_path / 'out.json'
     code = bench.main(['--suite', 'discs', '--seeds', '18', '--controllers', 'fuzzy_apf',
                        '--jobs', '1', '--set', 'planner.escape_source=map', '--json', str(out)])

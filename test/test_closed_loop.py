@@ -127,7 +127,7 @@ def test_fuzzy_apf_planning_its_escape_on_the_true_obstacles_crosses_a_field_it_
 
     With the sensed map the robot wandered 10 m there without reaching (the bench's discs
     suite, at the defaults); with the same loop planning its escape through the true outlines
-    it reaches in 24 s over 8.1 m (the straight line is 7.07 m). docs/navigation.md has the
+    it reaches in 24 s over 8.1 m (the straight line is 7.07 m). docs/experiments.md has the
     sweep this stands for.
     """
     world = discs_world(18)
@@ -159,7 +159,7 @@ def fence_world(gap, post_radius=0.15):
 @pytest.mark.parametrize('gap', [0.7, 0.8])
 def test_fuzzy_apf_gets_through_the_one_gap_of_a_fence_of_posts(gap):
     """Gaps of 0.7 m and more (15 cm each side of the 0.4 m robot) are driven through without
-    contact; docs/navigation.md ("Narrow gaps") has the narrower ones, which are driven
+    contact; docs/experiments.md ("Narrow gaps") has the narrower ones, which are driven
     through in some runs and not in others."""
     metrics = run_world(fence_world(gap), controller='fuzzy_apf').metrics
     assert metrics['outcome'] == 'reached' and metrics['collisions'] == 0, metrics
