@@ -3,7 +3,7 @@
     fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB [--family NAME]] [--seeds S]
                         [--controllers a,b]
                         [--jobs N] [--backend inprocess|ros] [--set NODE.NAME=VALUE]...
-                        [--json FILE] [--docs FILE]
+                        [--time-limit SECONDS] [--json FILE] [--docs FILE]
 
 Worlds come from suites (``fuzzy_apf_nav.suites``: paper, traps, clutter, dynamic, discs,
 all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files (each its
@@ -17,7 +17,9 @@ ROS graph per run, each reserving its own domain), ``dwa`` excepted (it has no n
 ``--set NODE.NAME=VALUE`` sets a node parameter over its params file for every run but
 ``dwa``'s: passed to each launcher run with ``ros``, mapped onto the loop's dataclasses in-process
 (``fuzzy_apf_nav.node_settings``; e.g. ``--set planner.escape_source=map``, the comparison with
-a perfect map of docs/navigation.md).
+a perfect map of docs/navigation.md). ``--time-limit SECONDS`` gives every world that time
+limit and no stall rule, in place of its own (the suites' generated worlds get four times the
+straight line at full speed and a stall rule, ``fuzzy_apf_nav.suites``).
 
 Each world also gets one reference task: the length of its shortest collision-free path for the
 robot's disc (``core.shortest_path``, static obstacles at t = 0). A run's ``path_ratio`` is its
@@ -29,6 +31,7 @@ run and the aggregates, ``--docs`` the benchmark page with its figures (``bench_
 """
 
 import argparse
+from dataclasses import replace
 from functools import lru_cache, partial
 import json
 import math
@@ -104,21 +107,38 @@ def suite_names(text):
     return names
 
 
-def select_specs(suite=None, worlds=None, seeds=None, family=None):
+def select_specs(suite=None, worlds=None, seeds=None, family=None, time_limit=None):
     """Return the world specs of the command line's choice.
 
     ``suite`` is a suite name or a list of them (their worlds in order, each world once);
-    ``family`` groups the files of ``worlds`` (default: each file its own family).
+    ``family`` groups the files of ``worlds`` (default: each file its own family);
+    ``time_limit`` (s) replaces every world's time limit and stall rule (None: their own).
     """
     if worlds:
-        return suites.glob_specs(worlds, family)
-    names = [suite] if isinstance(suite, str) else list(suite or ['paper'])
-    if seeds:
-        if len(names) != 1:
-            raise ValueError(f'seeds apply to one suite, got {", ".join(names)}')
-        return suites.seeded_specs(names[0], parse_seeds(seeds))
-    specs = [spec for name in names for spec in suites.suite(name)]
-    return list(dict.fromkeys(specs))
+        specs = suites.glob_specs(worlds, family)
+    else:
+        names = [suite] if isinstance(suite, str) else list(suite or ['paper'])
+        if seeds:
+            if len(names) != 1:
+                raise ValueError(f'seeds apply to one suite, got {", ".join(names)}')
+            specs = suites.seeded_specs(names[0], parse_seeds(seeds))
+        else:
+            specs = list(dict.fromkeys(spec for name in names for spec in suites.suite(name)))
+    if time_limit is None:
+        return specs
+    return [replace(spec, time_limit=float(time_limit)) for spec in specs]
+
+
+def time_limit_seconds(text):
+    """Return ``--time-limit`` as a positive finite number of seconds, or refuse it."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(
+            f'--time-limit: expected a positive number of simulated seconds, got {text!r}')
+    return value
 
 
 def make_tasks(specs, controllers):
@@ -182,7 +202,8 @@ def ros_run(spec, world, controller, overrides=()):
     import yaml
     from fuzzy_apf_nav.summary import odometry_path
     with tempfile.TemporaryDirectory(prefix='bench-') as scratch:
-        source = spec.source if spec.kind == 'file' else None
+        # a file as it is, unless --time-limit changed the world: then the world as built
+        source = spec.source if spec.kind == 'file' and spec.time_limit is None else None
         if source is None:
             source = str(Path(scratch) / f'{world.name}.yaml')
             Path(source).write_text(yaml.safe_dump(suites.world_document(world)))
@@ -363,9 +384,10 @@ def machine():
 
 
 def benchmark_result(records, aggregates, argv, wall_time, jobs, backend, traces=None,
-                     references=None):
+                     references=None, time_limit=None):
     """Return the JSON document of a bench run.
 
+    ``time_limit``: the ``--time-limit`` of the run (None: the worlds' own limits).
     ``traces`` (``"world/controller"`` -> ``[[t, x, y], ...]``) and ``shortest_paths``
     (world -> polyline) are kept for the traced families only: the figures of the docs page
     are drawn from the document alone.
@@ -373,6 +395,7 @@ def benchmark_result(records, aggregates, argv, wall_time, jobs, backend, traces
     traced = {world for world, _ in (traces or {})}
     return {'command': 'fuzzy-apf-nav bench ' + ' '.join(argv), 'machine': machine(),
             'date': time.strftime('%Y-%m-%d %H:%M %Z'), 'backend': backend, 'jobs': jobs,
+            'time_limit': time_limit,
             'wall_time_s': round(wall_time, 1), 'records': records, 'aggregates': aggregates,
             'traces': {f'{w}/{c}': [list(p) for p in trace]
                        for (w, c), trace in (traces or {}).items()},
@@ -402,6 +425,9 @@ def parse_args(argv):
                         type=node_parameter, metavar='NODE.NAME=VALUE',
                         help='a node parameter for every run (repeatable), e.g. '
                              'planner.escape_source=map')
+    parser.add_argument('--time-limit', type=time_limit_seconds, metavar='SECONDS',
+                        help='every world ends in a timeout after SECONDS (simulated), with no '
+                             'stall rule, instead of its own limit')
     parser.add_argument('--json', metavar='FILE', help='write records and aggregates here')
     parser.add_argument('--docs', metavar='FILE',
                         help='write the benchmark page here (figures beside it, figures/)')
@@ -441,7 +467,7 @@ def main(argv=None):
     """Run the benchmark of the command line; print the table; write JSON and docs."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parse_args(argv)
-    specs = select_specs(args.suite, args.worlds, args.seeds, args.family)
+    specs = select_specs(args.suite, args.worlds, args.seeds, args.family, args.time_limit)
     tasks = make_tasks(specs, args.controllers)
     started = time.monotonic()
     progress = Progress(len(tasks), label=f'bench {len(specs)} worlds')
@@ -453,7 +479,7 @@ def main(argv=None):
     print(f'{len(records)} runs of {len(specs)} worlds in {wall:.0f} s wall '
           f'({args.jobs} jobs, {args.backend})')
     result = benchmark_result(records, aggregates, argv, wall, args.jobs, args.backend,
-                              traces, references)
+                              traces, references, args.time_limit)
     if args.json:
         Path(args.json).write_text(json.dumps(result) + '\n')
     if args.docs:

@@ -10,7 +10,9 @@ import argparse
 from pathlib import Path
 import sys
 
+from fuzzy_apf_nav import suites
 from fuzzy_apf_nav.bench import CONTROLLERS, table_rows
+from sim_world.world import DEFAULT_STALL_RADIUS, load_world
 
 #: The paper's Tables 4 and 5: (time to goal s, path length m) per method.
 PAPER_TABLE_4 = {'APF (modified)': (3.429, 20.5), 'Fuzzy-APF': (2.5, 15.0)}
@@ -168,10 +170,20 @@ def targets(result):
                      for name, ok, got in checks)
 
 
+def limits_text(time_limit):
+    """Return the page's sentence on when a run ends: the suites' limits or ``--time-limit``."""
+    if time_limit is not None:
+        return (f'Every world ends in a timeout after {time_limit:g} s (`--time-limit`, in '
+                'place of its own limit), with no stall rule.')
+    return ('Generated worlds end in a timeout after '
+            f'{suites.TIME_LIMIT_BASE:g} s + {suites.TIME_LIMIT_FACTOR:g} x their straight '
+            f'start-goal distance at {suites.MAX_SPEED:g} m/s, or earlier, *stalled*, once the '
+            f'robot has stayed within {DEFAULT_STALL_RADIUS:g} m of one point for '
+            f'{suites.STALL_TIME:g} s (world key `stall_time`; the column "of it stalled").')
+
+
 def write_docs(result, path):
     """Write the benchmark page ``path`` and its figures (``figures/`` beside it)."""
-    from fuzzy_apf_nav import suites
-    from sim_world.world import DEFAULT_STALL_RADIUS, load_world
     path = Path(path)
     figures = path.parent / 'figures'
     figures.mkdir(parents=True, exist_ok=True)
@@ -187,11 +199,7 @@ def write_docs(result, path):
              '(trap_collinear, trap_gnron, trap_u), `clutter` (100 generated worlds, seeds '
              '0-99, 6 x 6 m, density 0.15, obstacle radius 0.15-0.4 m), `dynamic` (50 '
              'generated worlds, seeds 1000-1049, density 0.08, plus 3 discs crossing the '
-             'start-goal line at 0.2-0.5 m/s). Generated worlds end in a timeout after '
-             f'{suites.TIME_LIMIT_BASE:g} s + {suites.TIME_LIMIT_FACTOR:g} x their straight '
-             f'start-goal distance at {suites.MAX_SPEED:g} m/s, or earlier, *stalled*, once the '
-             f'robot has stayed within {DEFAULT_STALL_RADIUS:g} m of one point for '
-             f'{suites.STALL_TIME:g} s (world key `stall_time`; the column "of it stalled"). '
+             f'start-goal line at 0.2-0.5 m/s). {limits_text(result.get("time_limit"))} '
              'Controllers: `apf` '
              '(eq. 4-5), `modified_apf` (eq. 9-12), `fuzzy_apf` (the paper\'s method), `dwa` '
              '(a dynamic-window reference baseline on the same three cones, `core/dwa.py`).']

@@ -62,13 +62,15 @@ class WorldSpec:
     """One benchmark world: its ``family`` (aggregation group), ``kind``, source and seed.
 
     ``kind`` is ``file`` (``source`` an installed world name or a YAML path), or one of
-    ``GENERATED`` (generated from ``seed``).
+    ``GENERATED`` (generated from ``seed``). ``time_limit`` (s), when given, replaces the
+    world's own time limit and turns its stall rule off (``bench --time-limit``).
     """
 
     family: str
     kind: str
     source: str = None
     seed: int = None
+    time_limit: float = None
 
     @property
     def name(self):
@@ -80,10 +82,14 @@ class WorldSpec:
     def build(self):
         """Return the ``World`` of this spec."""
         if self.kind == 'file':
-            return load_world(self.source)
-        if self.kind not in WORLD_BUILDERS:
+            world = load_world(self.source)
+        elif self.kind in WORLD_BUILDERS:
+            world = WORLD_BUILDERS[self.kind](self.seed)
+        else:
             raise ValueError(f'unknown world kind {self.kind!r}')
-        return WORLD_BUILDERS[self.kind](self.seed)
+        if self.time_limit is None:
+            return world
+        return replace(world, time_limit=float(self.time_limit), stall_time=None)
 
 
 def with_suite_limits(world):

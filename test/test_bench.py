@@ -7,7 +7,7 @@ import math
 import pytest
 
 from fuzzy_apf_nav import bench, suites
-from fuzzy_apf_nav.bench_report import paper_table, PAPER_TABLE_4
+from fuzzy_apf_nav.bench_report import limits_text, paper_table, PAPER_TABLE_4
 from sim_world.generator import free_path
 from sim_world.world import world_from_dict
 
@@ -205,3 +205,33 @@ def test_set_is_refused_before_the_runs_naming_the_key(capsys):
         with pytest.raises(SystemExit):
             bench.parse_args(['--suite', 'paper', '--set', text])
         assert expected in capsys.readouterr().err
+
+
+def test_time_limit_replaces_each_worlds_limit_and_stall_rule(tmp_path):
+    """``--time-limit 3``: a generated world and a world file both end at 3 s, with no stall
+    rule, and so does a world sent through a file (the ros backend's way)."""
+    generated, = bench.select_specs('discs', seeds='18', time_limit=3)
+    paper = bench.select_specs('paper', time_limit=3)
+    assert suites.discs_world(18).stall_time is not None       # what is replaced
+    for spec in [generated] + paper:
+        world = spec.build()
+        assert (world.time_limit, world.stall_time) == (3.0, None), spec
+        again = world_from_dict(suites.world_document(world))
+        assert (again.time_limit, again.stall_time) == (3.0, None), spec
+    assert bench.select_specs('paper')[0].build().time_limit > 3.0
+    out = tmp_path / 'out.json'
+    code = bench.main(['--suite', 'discs', '--seeds', '18', '--controllers', 'apf',
+                       '--jobs', '1', '--time-limit', '3', '--json', str(out)])
+    result = json.loads(out.read_text())
+    record, = result['records']
+    assert code == 0 and result['time_limit'] == 3.0
+    assert record['outcome'] == 'timeout' and record['sim_time_s'] == pytest.approx(3.0, abs=0.06)
+    assert '3 s (`--time-limit`' in limits_text(3.0)
+    assert 'stall_time' in limits_text(None)
+
+
+@pytest.mark.parametrize('text', ['0', '-5', 'nan', 'inf', 'soon'])
+def test_a_time_limit_that_is_not_a_positive_number_is_refused(text, capsys):
+    with pytest.raises(SystemExit):
+        bench.parse_args(['--suite', 'paper', '--time-limit', text])
+    assert '--time-limit' in capsys.readouterr().err
