@@ -45,6 +45,7 @@ import tempfile
 import time
 
 from fuzzy_apf_nav import suites
+from fuzzy_apf_nav.core.checks import require_positive
 from fuzzy_apf_nav.launcher import node_parameter
 from fuzzy_apf_nav.node_settings import loop_settings
 from fuzzy_apf_nav.summary import SUMMARY_KEYS
@@ -133,11 +134,11 @@ def time_limit_seconds(text):
     """Return ``--time-limit`` as a positive finite number of seconds, or refuse it."""
     try:
         value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0.0):
+        require_positive('--time-limit', value)
+    except ValueError as error:
         raise argparse.ArgumentTypeError(
-            f'--time-limit: expected a positive number of simulated seconds, got {text!r}')
+            f'--time-limit: expected a positive number of simulated seconds, got {text!r}'
+        ) from error
     return value
 
 
