@@ -25,3 +25,14 @@ fuzzy_controller:
     angle_step: 0.017453292519943295
     speed_step: 0.01
     output_step: 0.01
+    # The robot's description (fuzzy_apf_nav/nodes/robot_description.py): the simulator's
+    # names and defaults; one width for the three cones.
+    robot.radius: 0.2
+    robot.max_speed: 1.0
+    robot.wheel_separation: 0.3
+    sensors.front.mount_angle: 0.0
+    sensors.left.mount_angle: 1.0471975511965976    # +pi/3
+    sensors.right.mount_angle: -1.0471975511965976  # -pi/3
+    sensors.front.fov: 1.0471975511965976           # pi/3
+    sensors.left.fov: 1.0471975511965976
+    sensors.right.fov: 1.0471975511965976

@@ -7,3 +7,8 @@ pid_controller:
     max_voltage: 12.0
     cmd_vel_stamped: false       # true: take cmd_vel as TwistStamped
     input_timeout: 0.5          # cmd_vel older than this (simulated s) brakes the wheels
+    # The robot's description (fuzzy_apf_nav/nodes/robot_description.py): the simulator's
+    # names and defaults.
+    robot.wheel_radius: 0.05
+    robot.wheel_separation: 0.3
+    motor.gain: 2.0             # rad/s per V, the voltage feed-forward's model

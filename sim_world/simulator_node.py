@@ -38,6 +38,8 @@ from fuzzy_apf_nav import markers
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
 from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, ParameterSet, RELIABLE_QOS,
                                         run, SENSOR_QOS, stamp_ns)
+from fuzzy_apf_nav.nodes.robot_description import (ROBOT_PARAMETERS, sensor_description,
+                                                   SENSOR_PARAMETERS)
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors
 from sim_world.simulation import Simulation
@@ -46,30 +48,6 @@ from sim_world.world import load_world
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
 #: Real time: the most ticks one timer call may run to catch up with the wall clock.
 MAX_CATCH_UP = 10
-#: Robot and motor parameters: name -> (RobotParams field, description, low, high).
-ROBOT_PARAMETERS = {
-    'robot.radius': ('radius', 'radius of the robot disc (m)', 0.01, 5.0),
-    'robot.wheel_radius': ('wheel_radius', 'wheel radius (m)', 0.001, 1.0),
-    'robot.wheel_separation': ('wheel_separation', 'distance between the wheels (m)', 0.01, 5.0),
-    'robot.max_speed': ('max_speed', 'speed limit of the navigation (m/s), not enforced by '
-                        'the physics', 0.01, 10.0),
-    'motor.gain': ('motor_gain', 'motor gain K: steady wheel speed per volt (rad/s/V)',
-                   0.001, 1000.0),
-    'motor.time_constant': ('motor_time_constant', 'motor lag tau (s)', 1e-4, 10.0),
-    'motor.max_voltage': ('max_voltage', 'voltage saturation +- (V)', 0.01, 1000.0),
-    'motor.voltage_noise': ('voltage_noise', 'std of Gaussian noise added to each wheel voltage '
-                            'each physics step (V), 0 = none', 0.0, 100.0),
-}
-#: Sensor parameters: name -> (RangeSensorParams field, description, low, high).
-SENSOR_PARAMETERS = {
-    'mount_angle': ('mount_angle', 'direction of the cone in base_link (rad)', -math.pi, math.pi),
-    'fov': ('fov', 'width of the cone (rad)', 0.0, 2.0 * math.pi),
-    'min_range': ('min_range', 'below this the reading is -inf (m)', 0.0, 100.0),
-    'max_range': ('max_range', 'beyond this the reading is +inf (m)', 0.001, 100.0),
-    'rays': ('rays', 'rays cast across the cone', 1, 1000),
-    'noise': ('noise', 'std of Gaussian noise on a finite return (m), 0 = none', 0.0, 10.0),
-    'publish_every': ('publish_every', 'publish on every k-th tick', 1, 1000),
-}
 STATUS_LEVEL = {'running': DiagnosticStatus.OK, 'reached': DiagnosticStatus.OK,
                 'timeout': DiagnosticStatus.WARN, 'collided': DiagnosticStatus.ERROR}
 
@@ -165,11 +143,11 @@ class Simulator(Node):
     def declare_sensor(self, params, sensor):
         """Declare ``sensors.<name>.*`` with the sensor's defaults; return the configured one."""
         values = {}
-        for key, (field, text, low, high) in SENSOR_PARAMETERS.items():
+        for key, (field, _, low, high) in SENSOR_PARAMETERS.items():
             default = getattr(sensor, field)
             values[field] = params.declare(f'sensors.{sensor.name}.{key}',
                                            default if isinstance(default, int) else
-                                           float(default), f'{sensor.name} range sensor: {text}',
+                                           float(default), sensor_description(sensor.name, key),
                                            low=low, high=high, read_only=True)
         try:
             return replace(sensor, **values)

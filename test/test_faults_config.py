@@ -81,11 +81,20 @@ def test_cli_malformed_world_exit_2(tmp_path):
     ('fuzzy_apf_nav.nodes.planner',
      'planner:\n  ros__parameters:\n    escape_source: map\n',
      'parameter world'),
+    ('fuzzy_apf_nav.nodes.planner',
+     'planner:\n  ros__parameters:\n    sensors.left.fov: 0.9\n',
+     'sensors.left.fov=0.9'),
+    ('fuzzy_apf_nav.nodes.fuzzy_controller',
+     'fuzzy_controller:\n  ros__parameters:\n    sensors.right.fov: 0.9\n',
+     'sensors.right.fov=0.9'),
+    ('fuzzy_apf_nav.nodes.pid_controller',
+     'pid_controller:\n  ros__parameters:\n    robot.wheel_radius: 0.0\n',
+     'robot.wheel_radius'),
 ])
 def test_bad_params_file_refused_at_start(ros_processes, tmp_path, module, params_file,
                                           expected):
     """Unknown key, min_range >= max_range, min_speed > max_speed, escape_source map without
-    a world: exit 2 naming the key."""
+    a world, cones of two widths, a wheel radius out of range: exit 2 naming the key."""
     path = tmp_path / 'bad.yaml'
     path.write_text(params_file)
     node = ros_processes(module, ros_args=['--params-file', str(path)])

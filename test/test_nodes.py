@@ -162,6 +162,21 @@ def test_planner_publishes_setpoint_toward_goal(ros_processes):
         assert moving[-1].header.frame_id == 'odom'
 
 
+def test_planner_warns_once_per_sensor_of_another_cone(ros_processes):
+    """Configured for 0.5 rad cones, fed the simulator's pi/3 ones: one warning per sensor."""
+    narrow = {f'sensors.{name}.fov': 0.5 for name in ('front', 'left', 'right')}
+    node = ros_processes('fuzzy_apf_nav.nodes.planner', params=narrow)
+    with RosTestNode(ros_processes.domain_id) as ros:
+        wait_for_contract(ros, 'planner')
+        out = collect(ros, Vector3Stamped, '/apf/desired_velocity')
+        TickFeeder(ros, ('odom', 'ranges')).until(lambda: len(out) >= 5)
+        assert len(out) >= 5, f'{len(out)} setpoints'
+    lines = [line for line in node.output().splitlines() if 'describes another cone' in line]
+    assert sorted(line.split('range/')[1].split()[0] for line in lines) == [
+        'front', 'left', 'right'], node.output()
+    assert 'field_of_view 1.047 rad' in lines[0] and "the node's fov 0.5" in lines[0]
+
+
 def test_fuzzy_controller_turns_toward_setpoint(ros_processes):
     """A setpoint to the left with nothing near gives cmd_vel turning left (omega > 0)."""
     ros_processes('fuzzy_apf_nav.nodes.fuzzy_controller', params=SIM_TIME)

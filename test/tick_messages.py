@@ -35,10 +35,11 @@ def odom(t_ns, x=0.0, y=0.0, yaw=0.0):
     return msg
 
 
-def range_msg(t_ns, value=math.inf, low=0.02, high=3.0):
-    """Return a Range reading."""
+def range_msg(t_ns, value=math.inf, low=0.02, high=3.0, fov=math.pi / 3):
+    """Return a Range reading of a cone ``fov`` wide (the simulator's by default)."""
     msg = set_stamp(Range(), t_ns)
     msg.range, msg.min_range, msg.max_range = value, low, high
+    msg.field_of_view = fov
     return msg
 
 

@@ -42,17 +42,18 @@ def tick_time(sim):
 
 
 def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
-             wheel_gains=None):
+             wheel_gains=None, sensors=None):
     """Run ``world`` to its outcome with ``command`` as the ``cmd_vel`` source; a LoopRecord.
 
     Tick k: the simulator's odometry and ranges at ``t_k`` -> ``command(pose, ranges, t)``
     -> ``(cmd_vel, mode)`` -> the PID loops (``WheelControlStep`` with ``wheel_gains``, or the
     ``core.pid`` defaults) -> wheel voltages -> the simulator advances to ``t_{k+1}``.
     ``pose`` is ``(x, y, yaw)`` with the yaw as the odometry quaternion gives it back.
+    ``sensors`` are the simulator's range cones (None: ``sim_world.sensors.default_sensors``).
     """
     robot = robot or RobotParams()
-    geometry = RobotGeometry.of_robot(robot)
-    sim = Simulation(world, robot=robot, control_period=control_period)
+    geometry = RobotGeometry.of_robot(robot, sensors)
+    sim = Simulation(world, robot=robot, sensors=sensors, control_period=control_period)
     gains = tuple(wheel_gains) if wheel_gains is not None else (
         DEFAULT_VELOCITY_GAINS + DEFAULT_ANGLE_GAINS)
     wheels = WheelControlStep(control_period, gains[:3], gains[3:], geometry=geometry,
@@ -76,7 +77,7 @@ def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
 
 def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
               robot=None, max_ticks=None, controller='fuzzy_apf', planner_config=None,
-              wheel_gains=None, avoidance_options=None):
+              wheel_gains=None, avoidance_options=None, sensors=None):
     """Run ``world`` to its outcome in-process; return a :class:`LoopRecord`.
 
     ``controller`` is one of ``CONTROLLERS`` (``apf``, ``modified_apf``, ``fuzzy_apf``): it
@@ -88,13 +89,16 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     ``fuzzy_apf_nav.tune_pid.load_gains(...)`` of that file to run as the graph does (None: the
     ``core.pid`` defaults). ``avoidance_options`` (a dict) are keyword arguments of
     ``CollisionAvoidanceStep`` (``time_gap``, ``floor_gap``, ...: the fuzzy_controller node's
-    parameters of the same names).
+    parameters of the same names). ``robot`` and ``sensors`` (``sim_world.robot.RobotParams``,
+    ``sim_world.sensors.RangeSensorParams``; None: the defaults) describe the simulated robot,
+    and every step is given the same description, as the launcher gives the simulator's to
+    the nodes.
     """
     variant, mode, escape = CONTROLLERS[controller]
     apf_params = replace(apf_params or APFParams(), variant=variant)
     config = planner_config or PlannerConfig()
     config = replace(config, escape=replace(config.escape, enabled=escape))
-    geometry = RobotGeometry.of_robot(robot or RobotParams())
+    geometry = RobotGeometry.of_robot(robot or RobotParams(), sensors)
     planner = PlannerStep(apf_params, geometry, config, world=world)
     avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode,
                                        **(avoidance_options or {}))
@@ -104,4 +108,4 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
         desired = planner(pose, ranges, goal, t)
         return avoidance(desired, pose[2], ranges, t), planner.escape.state
 
-    return run_loop(world, command, robot, control_period, max_ticks, wheel_gains)
+    return run_loop(world, command, robot, control_period, max_ticks, wheel_gains, sensors)

@@ -68,10 +68,28 @@ class RobotGeometry:
     mounts: dict = field(default_factory=lambda: dict(DEFAULT_MOUNTS))
 
     @classmethod
-    def of_robot(cls, robot):
-        """Return the geometry of a simulated robot (``sim_world.robot.RobotParams``)."""
+    def of_robot(cls, robot, sensors=None):
+        """Return the geometry of a simulated robot (``sim_world.robot.RobotParams``).
+
+        ``sensors`` (``sim_world.sensors.RangeSensorParams``, one per name of
+        ``SENSOR_NAMES``; None: the defaults) give the mounts, the width and the range; the
+        three cones must have one width and one range (ValueError otherwise).
+        """
+        cones = {}
+        if sensors is not None:
+            by_name = {sensor.name: sensor for sensor in sensors}
+            if sorted(by_name) != sorted(SENSOR_NAMES):
+                raise ValueError(f'sensors: expected one each of {SENSOR_NAMES}, got '
+                                 f'{tuple(by_name)}')
+            for key in ('fov', 'max_range'):
+                values = {float(getattr(s, key)) for s in by_name.values()}
+                if max(values) - min(values) > 1e-9:
+                    raise ValueError(f'sensors: expected one {key} for the three cones, got '
+                                     f'{sorted(values)}')
+                cones[key] = values.pop()
+            cones['mounts'] = {name: float(by_name[name].mount_angle) for name in SENSOR_NAMES}
         return cls(radius=robot.radius, wheel_radius=robot.wheel_radius,
-                   wheel_separation=robot.wheel_separation, max_speed=robot.max_speed)
+                   wheel_separation=robot.wheel_separation, max_speed=robot.max_speed, **cones)
 
 
 @dataclass(frozen=True)

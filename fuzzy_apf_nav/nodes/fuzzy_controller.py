@@ -6,6 +6,10 @@ Subscribes ``apf/desired_velocity``, ``odom`` and ``range/{front,left,right}``; 
 Fail safe (``nodes.common.CommandGuard``): zero ``cmd_vel`` for a tick when an input is older
 than ``input_timeout`` simulated seconds, a setpoint or odometry is not finite, or
 ``emergency_stop`` is engaged; ranges are read per REP 117 (``nodes.common.rep117_range``).
+
+The robot's description it uses (``robot.radius``, ``robot.max_speed``,
+``robot.wheel_separation``, ``sensors.<name>.mount_angle``, ``.fov``) are parameters of the
+simulator's names (``nodes/robot_description.py``).
 """
 
 from geometry_msgs.msg import Twist, TwistStamped, Vector3Stamped
@@ -18,12 +22,13 @@ from rclpy.exceptions import ParameterException
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
 from fuzzy_apf_nav.core.navigation import (APPROACH_HOLD, APPROACH_MARGIN, APPROACH_SPEED,
                                            CollisionAvoidanceStep, CONTACT_MARGIN, FLOOR_GAP,
-                                           HEADING_GAIN, MAX_OMEGA, MODES, SENSOR_NAMES,
-                                           TIME_GAP, TURN_SPEED)
+                                           HEADING_GAIN, MAX_OMEGA, MODES, RobotGeometry,
+                                           SENSOR_NAMES, TIME_GAP, TURN_SPEED)
 from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
 from fuzzy_apf_nav.nodes.common import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
                                         RepeatablePublisher, StampedInputs)
 from fuzzy_apf_nav.nodes.planner import pose_from_odometry
+from fuzzy_apf_nav.nodes.robot_description import ConeCheck, declare_cones, declare_robot
 
 
 #: The CollisionAvoidanceStep keywords declared as node parameters of the same name:
@@ -86,7 +91,11 @@ class FuzzyController(Node):
             raise ParameterException(str(error), list(values)) from error
         options = {name: params.declare(name, default, text, low=low, high=high)
                    for name, (default, text, low, high) in AVOIDANCE_PARAMETERS.items()}
-        self.step = CollisionAvoidanceStep(fuzzy, mode=mode, **options)
+        geometry = RobotGeometry(**declare_robot(params, ('robot.radius', 'robot.max_speed',
+                                                          'robot.wheel_separation')),
+                                 **declare_cones(params, ('mount_angle', 'fov')))
+        self.step = CollisionAvoidanceStep(fuzzy, geometry, mode=mode, **options)
+        self.check_cone = ConeCheck(self.get_logger(), geometry, ('fov',))
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
@@ -117,6 +126,8 @@ class FuzzyController(Node):
 
     def on_input(self, name, msg):
         """Store one input; command when setpoint, odometry and ranges of one tick are in."""
+        if name in SENSOR_NAMES:
+            self.check_cone(name, msg)
         if self.guard.hold(name, msg, stamp_ns(msg.header), self.inputs):
             return
         ready = self.inputs.take()

@@ -21,6 +21,10 @@ simulator never waits on this node for a reason other than a missing ``cmd_vel``
   or loops that give a non-finite voltage, answer the tick with zero volts and reset the loops.
 - ``emergency_stop`` (std_msgs/Bool, latched) True: zero volts on every tick, commands are
   dropped and the loops reset, until False; the wheels then coast down through the motor lag.
+
+The wheels and the motor model of the feed-forward (``robot.wheel_radius``,
+``robot.wheel_separation``, ``motor.gain``) are parameters of the simulator's names
+(``nodes/robot_description.py``).
 """
 
 import math
@@ -29,11 +33,12 @@ from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from fuzzy_apf_nav.core.navigation import WheelControlStep
+from fuzzy_apf_nav.core.navigation import RobotGeometry, WheelControlStep
 from fuzzy_apf_nav.core.pid import DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS
 from fuzzy_apf_nav.nodes.common import (EmergencyStop, EpisodeLog, finite, INPUT_TIMEOUT,
                                         InputWatchdog, ParameterSet, RELIABLE_QOS, run,
                                         stamp_ns)
+from fuzzy_apf_nav.nodes.robot_description import declare_robot
 
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
 LOOPS = ('velocity', 'angle')
@@ -58,8 +63,12 @@ class PidController(Node):
                                 low=0.001, high=1.0, read_only=True)
         max_voltage = params.declare('max_voltage', 12.0, 'wheel voltage limit (V)',
                                      low=0.1, high=100.0, read_only=True)
+        robot = declare_robot(params, ('robot.wheel_radius', 'robot.wheel_separation',
+                                       'motor.gain'))
+        motor_gain = robot.pop('motor_gain')
         self.step = WheelControlStep(period, gains['velocity'], gains['angle'],
-                                     max_voltage=max_voltage)
+                                     geometry=RobotGeometry(**robot), max_voltage=max_voltage,
+                                     motor_gain=motor_gain)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.get_logger().info(f"gains velocity {gains['velocity']}, angle {gains['angle']}")
         timeout = params.declare('input_timeout', INPUT_TIMEOUT,

@@ -8,6 +8,10 @@ The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.core.navigation.Pla
 Fail safe: goals refused by ``nodes.common.goal_refusal`` (non-finite, another frame, within the
 robot radius of a sensed obstacle) are logged and dropped; a tick with non-finite odometry or a
 non-finite result gives a zero setpoint; ranges are read per REP 117.
+
+The robot's radius and its cones (``robot.radius``, ``sensors.<name>.mount_angle``, ``.fov``,
+``.max_range``) are parameters of the simulator's names (``nodes/robot_description.py``); a
+range message that describes another cone is warned of once per sensor.
 """
 
 import math
@@ -23,12 +27,13 @@ from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.kinematics import yaw_from_quaternion
 from fuzzy_apf_nav.core.navigation import (OBSTACLE_SOURCES, PlannerConfig, PlannerStep,
-                                           SENSOR_NAMES)
+                                           RobotGeometry, SENSOR_NAMES)
 from fuzzy_apf_nav.core.obstacle_map import MapParams, PLACEMENTS
 from fuzzy_apf_nav.nodes.common import (EpisodeLog, finite, goal_refusal, LATCHED_QOS,
                                         odometry_fault, ParameterSet, RELIABLE_QOS,
                                         rep117_range, RepeatablePublisher, run, SENSOR_QOS,
                                         stamp_ns, StampedInputs)
+from fuzzy_apf_nav.nodes.robot_description import ConeCheck, declare_cones, declare_robot
 
 
 def pose_from_odometry(msg):
@@ -158,7 +163,10 @@ class Planner(Node):
             except WorldError as error:
                 raise ValueError(f'parameter world (needed by obstacle_source or escape_source '
                                  f'map): {error}') from error
-        self.step = PlannerStep(apf, config=config, world=world)
+        geometry = RobotGeometry(**declare_robot(params, ('robot.radius',)),
+                                 **declare_cones(params, ('mount_angle', 'fov', 'max_range')))
+        self.step = PlannerStep(apf, geometry, config, world=world)
+        self.check_cone = ConeCheck(self.get_logger(), geometry, ('fov', 'max_range'))
         self.goal = None
         self.faults = EpisodeLog(self.get_logger())
         self.inputs = StampedInputs(('odom',) + SENSOR_NAMES,
@@ -188,6 +196,8 @@ class Planner(Node):
 
     def on_input(self, name, msg):
         """Store one input; plan when odometry and all ranges of one tick are in."""
+        if name != 'odom':
+            self.check_cone(name, msg)
         self.inputs.put(name, msg, stamp_ns(msg.header))
         ready = self.inputs.take()
         if ready is None:
