@@ -12,6 +12,10 @@ SIGINT or SIGTERM to the launcher ends the run the same way with outcome ``inter
 128 + signal). Each child gets SIGTERM if the launcher itself dies (``PR_SET_PDEATHSIG``). The
 run folder holds ``pids.json`` (every process id) and a lock: a second launcher on the same
 folder is refused, and a folder that holds a run is never written again.
+
+``--set simulator.KEY=VALUE`` of the robot's description (``KEY`` starting ``robot.``,
+``motor.`` or ``sensors.``) is given to every node that declares ``KEY`` too
+(:func:`with_shared_description`), so the navigation nodes drive the robot that is simulated.
 """
 
 import argparse
@@ -27,7 +31,7 @@ import time
 
 from fuzzy_apf_nav.core.navigation import CONTROLLERS
 from fuzzy_apf_nav.domain import release_domain_id, reserve_domain_id
-from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED
+from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED, declared_names, DESCRIPTION_PREFIXES
 from fuzzy_apf_nav.resources import config_file
 from sim_world.world import load_world, WorldError
 
@@ -111,6 +115,23 @@ def die_with_parent():
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+
+
+def with_shared_description(overrides):
+    """Return ``overrides`` (``{node: {name: value}}``) with the simulator's description shared.
+
+    Each simulator override whose name starts with ``DESCRIPTION_PREFIXES`` is added to every
+    other node whose params file holds that name (``node_settings.declared_names``), unless
+    the node has its own override of it.
+    """
+    shared = {name: value for name, value in overrides.get('simulator', {}).items()
+              if name.startswith(DESCRIPTION_PREFIXES)}
+    result = {node: dict(values) for node, values in overrides.items()}
+    for node in NODES:
+        for name, value in shared.items():
+            if node != 'simulator' and name in declared_names(node):
+                result.setdefault(node, {}).setdefault(name, value)
+    return result
 
 
 def make_run_dir(runs_dir, world_name):
@@ -274,6 +295,7 @@ class RunSession:
         overrides = {}
         for node_name, name, value in self.args.overrides:
             overrides.setdefault(node_name, {})[name] = value
+        overrides = with_shared_description(overrides)
 
         def start(name, params):
             graph.start(name, {**params, **overrides.get(name, {})})

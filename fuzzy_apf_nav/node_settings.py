@@ -11,6 +11,11 @@ so that one ``NODE.NAME=VALUE`` means the same on both backends:
 - ``fuzzy_controller.NAME``: a keyword of ``CollisionAvoidanceStep`` (``time_gap``,
   ``floor_gap``, ...) or a field of ``FuzzyParams`` (``possible_full``, ...); ``mode``
   belongs to ``--controller``.
+- ``simulator.robot.X``, ``simulator.motor.X``, ``simulator.sensors.NAME.X``: the robot's
+  description (``nodes/robot_description.py``), a field of ``RobotParams`` or of the cone
+  ``NAME``'s ``RangeSensorParams``. The loop gives it to every step, as the launcher gives it
+  to every node that declares it; set on a navigation node alone it is refused here, since
+  the loop has one robot.
 
 Only names the node's params file holds (``config/NODE.yaml``, every parameter the node
 declares) are taken, so a name the node would refuse is refused here too. A value is read as
@@ -27,10 +32,16 @@ import yaml
 from fuzzy_apf_nav.core.apf import APFParams
 from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, PlannerConfig
+from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, PlannerConfig, RobotGeometry
 from fuzzy_apf_nav.core.obstacle_map import MapParams
+from fuzzy_apf_nav.nodes.robot_description import ROBOT_PARAMETERS, SENSOR_PARAMETERS
 from fuzzy_apf_nav.resources import config_file
+from sim_world.robot import RobotParams
+from sim_world.sensors import default_sensors
 
+#: Name prefixes of the robot's description (``nodes/robot_description.py``): the simulator's
+#: is every step's in-process, and the launcher gives it to every node that declares it.
+DESCRIPTION_PREFIXES = ('robot.', 'motor.', 'sensors.')
 #: Parameters that ``--controller`` sets (not settable by name).
 CONTROLLER_OWNED = {'planner': ('variant', 'escape'), 'fuzzy_controller': ('mode',)}
 #: Keywords of ``CollisionAvoidanceStep`` that are node parameters of the same name: defaults.
@@ -73,15 +84,23 @@ def declared_names(node):
     return frozenset((document.get(node) or {}).get('ros__parameters') or {})
 
 
+def _cone_key(name):
+    """Return ``X`` of a ``sensors.NAME.X`` parameter name, else None."""
+    parts = name.split('.')
+    return parts[2] if len(parts) == 3 and parts[0] == 'sensors' else None
+
+
 def loop_settings(overrides):
     """Return run_world keywords for ``overrides`` [(node, name, text), ...].
 
-    The result holds ``apf_params``, ``planner_config``, ``fuzzy_params`` and
-    ``avoidance_options`` (only those the overrides touch). ValueError, naming ``NODE.NAME``,
-    for a parameter the in-process loop has no counterpart for, one that ``--controller``
-    owns, or a value of the wrong type or outside its range.
+    The result holds ``apf_params``, ``planner_config``, ``fuzzy_params``,
+    ``avoidance_options``, ``robot`` and ``sensors`` (only those the overrides touch).
+    ValueError, naming ``NODE.NAME``, for a parameter the in-process loop has no counterpart
+    for, one that ``--controller`` owns, or a value of the wrong type or outside its range.
     """
-    groups = {'apf': {}, 'config': {}, 'map': {}, 'escape': {}, 'fuzzy': {}, 'avoidance': {}}
+    groups = {'apf': {}, 'config': {}, 'map': {}, 'escape': {}, 'fuzzy': {}, 'avoidance': {},
+              'robot': {}}
+    cones = {sensor.name: {} for sensor in default_sensors()}
     tables = {'apf': _defaults(APFParams), 'config': _defaults(PlannerConfig),
               'map': _defaults(MapParams), 'escape': _defaults(EscapeParams),
               'fuzzy': _defaults(FuzzyParams)}
@@ -91,7 +110,18 @@ def loop_settings(overrides):
             raise ValueError(f'{key}: node {node} has no parameter {name!r}')
         if name in CONTROLLER_OWNED.get(node, ()):
             raise ValueError(f'{key} is set by --controller')
-        if node == 'planner':
+        if node == 'simulator' and name in ROBOT_PARAMETERS:
+            field_name = ROBOT_PARAMETERS[name][0]
+            groups['robot'][field_name] = convert(key, text, getattr(RobotParams, field_name))
+        elif node == 'simulator' and _cone_key(name) in SENSOR_PARAMETERS \
+                and name.split('.')[1] in cones:
+            field_name = SENSOR_PARAMETERS[_cone_key(name)][0]
+            default = getattr(default_sensors()[0], field_name)
+            cones[name.split('.')[1]][field_name] = convert(key, text, default)
+        elif node != 'simulator' and name.startswith(DESCRIPTION_PREFIXES):
+            raise ValueError(f'{key}: in-process the steps take the robot of the simulator: '
+                             f'set simulator.{name}')
+        elif node == 'planner':
             for group, prefix in (('apf', ''), ('config', ''), ('map', 'map_'),
                                   ('escape', 'escape_')):
                 field_name = name[len(prefix):] if name.startswith(prefix) else None
@@ -121,6 +151,12 @@ def loop_settings(overrides):
         if groups['avoidance']:
             CollisionAvoidanceStep(**groups['avoidance'])        # checks the values
             settings['avoidance_options'] = groups['avoidance']
+        if groups['robot']:
+            settings['robot'] = RobotParams(**groups['robot'])
+        if any(cones.values()):
+            sensors = tuple(replace(s, **cones[s.name]) for s in default_sensors())
+            RobotGeometry.of_robot(RobotParams(), sensors)    # one width and range for all
+            settings['sensors'] = sensors
     except ValueError as error:
         raise ValueError(f'--set: {error}') from error
     return settings

@@ -4,7 +4,10 @@ Two launcher runs of ``paper_static``: one with ``--set planner.escape_source=ma
 must then drive exactly the in-process loop with ``PlannerConfig(escape_source='map')``, whose
 path differs from the default one), one with a value the planner refuses (the run must end
 ``failed`` with the planner as ``failed_node``, the planner's log naming the key). A key the
-launcher owns is refused before any node starts (exit 2).
+launcher owns is refused before any node starts (exit 2). Two on the robot's description: a
+simulator ``--set`` of ``robot.*``, ``motor.*`` or ``sensors.*`` reaches the navigation nodes
+(the graph drives the in-process loop of that robot), and a cone width the navigation cannot
+take fails the run at start.
 """
 
 import json
@@ -13,12 +16,16 @@ import sys
 
 import pytest
 
+from dataclasses import replace
+
 from fuzzy_apf_nav.bag import read_metadata
 from fuzzy_apf_nav.core.closed_loop import run_world
 from fuzzy_apf_nav.core.navigation import PlannerConfig
 from fuzzy_apf_nav.resources import config_file
 from fuzzy_apf_nav.tune_pid import load_gains
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env
+from sim_world.robot import RobotParams
+from sim_world.sensors import default_sensors
 from sim_world.world import load_world
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]
@@ -75,3 +82,36 @@ def test_a_key_the_launcher_owns_or_cannot_place_is_refused_before_any_node(tmp_
     result, run_dir = launch(tmp_path, 'refused', '--set', text)
     assert result.returncode == 2 and expected in result.stderr, result.stderr
     assert not run_dir.exists()
+
+
+def test_the_simulated_robot_s_description_reaches_the_navigation_nodes(tmp_path):
+    """A wider robot on larger wheels, a stronger motor, the front cone turned 0.05 rad: the
+    graph's path is the in-process loop's of that robot to 1 mm. With the navigation nodes at
+    their defaults (the simulator alone changed) the path was 16.32 m against 16.55 m."""
+    settings = {'robot.radius': 0.25, 'robot.wheel_radius': 0.055, 'motor.gain': 2.2,
+                'sensors.front.mount_angle': 0.05}
+    options = [item for key, value in settings.items()
+               for item in ('--set', f'simulator.{key}={value}')]
+    result, run_dir = launch(tmp_path, 'robot', *options)
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    sensors = default_sensors()
+    robot = RobotParams(radius=0.25, wheel_radius=0.055, motor_gain=2.2)
+    gains = load_gains(config_file('pid_gains'))
+    described = run_world(load_world('paper_static'), wheel_gains=gains, robot=robot,
+                          sensors=(replace(sensors[0], mount_angle=0.05),) + sensors[1:])
+    assert summary['path_length_m'] == pytest.approx(described.metrics['path_length_m'],
+                                                     abs=1e-3)
+    for node in ('planner', 'fuzzy_controller'):
+        assert 'describes another cone' not in (run_dir / 'logs' / f'{node}.log').read_text()
+
+
+def test_cones_of_two_widths_fail_the_run_at_start_naming_the_key(tmp_path):
+    """sensors.left.fov alone changed: planner and fuzzy controller refuse it (exit 2)."""
+    result, run_dir = launch(tmp_path, 'fov', '--set', 'simulator.sensors.left.fov=0.9')
+    assert result.returncode == 1, result.stdout + result.stderr
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert summary['outcome'] == 'failed' and summary['exit_code'] == 2
+    assert summary['failed_node'] in ('planner', 'fuzzy_controller')
+    log = (run_dir / 'logs' / f"{summary['failed_node']}.log").read_text()
+    assert 'sensors.left.fov=0.9' in log

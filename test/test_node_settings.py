@@ -7,6 +7,7 @@ file's value, or is listed below as one the loop has no counterpart for.
 """
 
 import argparse
+from dataclasses import replace
 
 import pytest
 import yaml
@@ -18,11 +19,19 @@ from fuzzy_apf_nav.core.navigation import CONTROLLERS, PlannerConfig
 from fuzzy_apf_nav.launcher import node_parameter
 from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED, declared_names, loop_settings
 from fuzzy_apf_nav.resources import config_file
+from sim_world.robot import RobotParams
+from sim_world.sensors import default_sensors
 
-#: Node parameters with no in-process counterpart (the loop has no topics, frames or clock).
+#: Node parameters with no in-process counterpart (the loop has no topics, frames or clock),
+#: or whose counterpart is the simulator's (the robot's description: the loop has one robot).
+CONES = ('front', 'left', 'right')
 GRAPH_ONLY = {
-    'planner': {'goal_tolerance', 'odom_frame', 'marker_every', 'world', 'variant', 'escape'},
-    'fuzzy_controller': {'mode', 'cmd_vel_stamped', 'input_timeout'},
+    'planner': {'goal_tolerance', 'odom_frame', 'marker_every', 'world', 'variant', 'escape',
+                'robot.radius'} | {f'sensors.{c}.{k}' for c in CONES
+                                   for k in ('mount_angle', 'fov', 'max_range')},
+    'fuzzy_controller': {'mode', 'cmd_vel_stamped', 'input_timeout', 'robot.radius',
+                         'robot.max_speed', 'robot.wheel_separation'} | {
+        f'sensors.{c}.{k}' for c in CONES for k in ('mount_angle', 'fov')},
 }
 
 
@@ -80,11 +89,29 @@ def test_overrides_land_in_the_fields_they_name():
     (('fuzzy_controller', 'time_gap', '-0.1'), 'time_gap'),
     (('fuzzy_controller', 'possible_full', '0.9'), 'possible_full < possible_zero'),
     (('simulator', 'lockstep', 'false'), 'simulator.lockstep: the in-process loop has no'),
+    (('planner', 'robot.radius', '0.3'), 'planner.robot.radius: in-process the steps take the '
+                                         'robot of the simulator: set simulator.robot.radius'),
+    (('simulator', 'robot.radius', 'wide'), 'simulator.robot.radius: expected a float'),
+    (('simulator', 'sensors.left.fov', '0.9'), 'one fov for the three cones'),
+    (('simulator', 'sensors.rear.fov', '0.9'), 'simulator.sensors.rear.fov: the in-process'),
 ])
 def test_bad_overrides_are_refused_naming_the_key(override, expected):
     """Unknown names, wrong types, values out of range, controller-owned names, other nodes."""
     with pytest.raises(ValueError, match=expected.replace('(', r'\(')):
         loop_settings([override])
+
+
+def test_the_simulator_s_robot_is_the_loop_s_robot():
+    """simulator.robot.X, motor.X and sensors.NAME.X become run_world's robot and sensors."""
+    settings = loop_settings([('simulator', 'robot.radius', '0.25'),
+                              ('simulator', 'motor.gain', '2.2'),
+                              ('simulator', 'sensors.front.mount_angle', '0.05'),
+                              ('simulator', 'sensors.right.rays', '5')])
+    assert settings['robot'] == RobotParams(radius=0.25, motor_gain=2.2)
+    front, left, right = default_sensors()
+    assert settings['sensors'] == (replace(front, mount_angle=0.05), left,
+                                   replace(right, rays=5))
+    assert set(settings) == {'robot', 'sensors'}
 
 
 def test_what_the_controller_sets_is_refused_by_both_backends():

@@ -1,0 +1,67 @@
+"""The robot's description shared by the simulator and the navigation (no ROS graph here).
+
+``RobotGeometry.of_robot`` takes the simulator's robot and cones; the launcher passes a
+simulator ``--set`` of the description on to the nodes that declare the same name; a Range
+message that describes another cone than the node's is named. The nodes' use of it through
+the graph is in ``test_launcher_set.py`` and ``test_nodes.py``.
+"""
+
+from dataclasses import replace
+import math
+
+import pytest
+from sensor_msgs.msg import Range
+
+from fuzzy_apf_nav.core.navigation import RobotGeometry
+from fuzzy_apf_nav.launcher import with_shared_description
+from fuzzy_apf_nav.nodes.robot_description import description_mismatch
+from sim_world.robot import RobotParams
+from sim_world.sensors import default_sensors
+
+
+def test_the_geometry_of_a_robot_takes_its_cones():
+    """Mounts, width and range from the sensors; the defaults match the simulator's."""
+    assert RobotGeometry.of_robot(RobotParams(), default_sensors()) == RobotGeometry()
+    front, left, right = default_sensors()
+    sensors = [replace(s, fov=0.5, max_range=2.0) for s in (front, left, right)]
+    sensors[0] = replace(sensors[0], mount_angle=0.1)
+    geometry = RobotGeometry.of_robot(RobotParams(radius=0.3), sensors)
+    assert (geometry.radius, geometry.fov, geometry.max_range) == (0.3, 0.5, 2.0)
+    assert geometry.mounts == {'front': 0.1, 'left': pytest.approx(math.pi / 3),
+                               'right': pytest.approx(-math.pi / 3)}
+
+
+@pytest.mark.parametrize('change, expected', [
+    ({'fov': 0.9}, 'one fov'), ({'max_range': 2.0}, 'one max_range'),
+    ({'name': 'rear'}, "one each of ('front', 'left', 'right')")])
+def test_cones_the_navigation_cannot_take_are_refused(change, expected):
+    """Two widths or two ranges (the map pairs cones of one width), or a name it lacks."""
+    front, left, right = default_sensors()
+    with pytest.raises(ValueError, match=expected.replace('(', r'\(').replace(')', r'\)')):
+        RobotGeometry.of_robot(RobotParams(), (front, replace(left, **change), right))
+
+
+def test_the_simulator_s_description_is_passed_on_to_the_nodes_that_declare_it():
+    """robot., motor. and sensors. keys go where a node declares them; a node's own --set
+    wins; other simulator keys (marker_every) stay the simulator's."""
+    overrides = {'simulator': {'robot.radius': '0.25', 'motor.gain': '2.2',
+                               'sensors.front.max_range': '2.0', 'marker_every': '0'},
+                 'fuzzy_controller': {'robot.radius': '0.3'}}
+    shared = with_shared_description(overrides)
+    assert shared['simulator'] == overrides['simulator']
+    assert shared['planner'] == {'robot.radius': '0.25', 'sensors.front.max_range': '2.0'}
+    assert shared['fuzzy_controller'] == {'robot.radius': '0.3'}
+    assert shared['pid_controller'] == {'motor.gain': '2.2'}
+    assert 'recorder' not in shared
+    assert overrides['fuzzy_controller'] == {'robot.radius': '0.3'}     # not changed in place
+
+
+def test_a_range_message_of_another_cone_is_named():
+    """field_of_view and max_range against the node's, to 1e-3; '' when they agree."""
+    geometry = RobotGeometry()
+    msg = Range(field_of_view=math.pi / 3, max_range=3.0)
+    assert description_mismatch(msg, geometry) == ''
+    msg.field_of_view, msg.max_range = 0.26, 4.0
+    text = description_mismatch(msg, geometry)
+    assert 'field_of_view 0.26 rad' in text and 'max_range 4 m' in text
+    assert description_mismatch(msg, geometry, keys=('max_range',)).startswith('max_range')
