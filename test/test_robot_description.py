@@ -32,7 +32,8 @@ def test_the_geometry_of_a_robot_takes_its_cones():
 
 
 @pytest.mark.parametrize('change, expected', [
-    ({'fov': 0.9}, 'one fov'), ({'max_range': 2.0}, 'one max_range'),
+    ({'fov': 0.9}, 'one fov for the three cones'),
+    ({'max_range': 2.0}, 'sensors.left.max_range=2.0'),
     ({'name': 'rear'}, "one each of ('front', 'left', 'right')")])
 def test_cones_the_navigation_cannot_take_are_refused(change, expected):
     """Two widths or two ranges (the map pairs cones of one width), or a name it lacks."""

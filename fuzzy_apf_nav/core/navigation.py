@@ -82,11 +82,13 @@ class RobotGeometry:
                 raise ValueError(f'sensors: expected one each of {SENSOR_NAMES}, got '
                                  f'{tuple(by_name)}')
             for key in ('fov', 'max_range'):
-                values = {float(getattr(s, key)) for s in by_name.values()}
+                values = [float(getattr(by_name[name], key)) for name in SENSOR_NAMES]
                 if max(values) - min(values) > 1e-9:
-                    raise ValueError(f'sensors: expected one {key} for the three cones, got '
-                                     f'{sorted(values)}')
-                cones[key] = values.pop()
+                    shown = ', '.join(f'sensors.{name}.{key}={value!r}'
+                                      for name, value in zip(SENSOR_NAMES, values))
+                    raise ValueError(f'expected one {key} for the three cones (the map pairs '
+                                     f'cones of one width and range), got {shown}')
+                cones[key] = values[0]
             cones['mounts'] = {name: float(by_name[name].mount_angle) for name in SENSOR_NAMES}
         return cls(radius=robot.radius, wheel_radius=robot.wheel_radius,
                    wheel_separation=robot.wheel_separation, max_speed=robot.max_speed, **cones)

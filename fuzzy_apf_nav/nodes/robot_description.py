@@ -16,11 +16,12 @@ navigation takes one width and one range for the three cones (the map's placemen
 cones of one width): values that differ are refused at start, naming the three parameters.
 """
 
+from dataclasses import replace
 import math
 
 from rclpy.exceptions import ParameterException
 
-from fuzzy_apf_nav.core.navigation import SENSOR_NAMES
+from fuzzy_apf_nav.core.navigation import RobotGeometry
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors
 
@@ -74,33 +75,27 @@ def declare_robot(params, names):
 def declare_cones(params, keys):
     """Declare ``sensors.<name>.<key>`` of the three cones for ``keys``; their geometry.
 
-    ``keys`` among ``mount_angle``, ``fov`` and ``max_range`` (read-only). Returns
-    ``{'mounts': {name: angle}, 'fov': width, 'max_range': range}`` for the keys given; the
-    three widths (ranges) must be equal, else ParameterException naming the three.
+    ``keys`` among ``mount_angle``, ``fov`` and ``max_range`` (read-only), the defaults the
+    simulator's cones. Returns the ``RobotGeometry`` fields of those keys (``mounts``, ``fov``,
+    ``max_range``); cones the navigation cannot take (``RobotGeometry.of_robot``: two widths
+    or two ranges) raise ParameterException naming them.
     """
-    defaults = {sensor.name: sensor for sensor in default_sensors()}
-    values = {}
-    for key in keys:
-        field_name, _, low, high = SENSOR_PARAMETERS[key]
-        values[key] = {name: float(params.declare(
-            f'sensors.{name}.{key}', float(getattr(defaults[name], field_name)),
-            sensor_description(name, key), low=low, high=high, read_only=True))
-            for name in SENSOR_NAMES}
-    geometry = {}
-    if 'mount_angle' in values:
-        geometry['mounts'] = values['mount_angle']
-    for key in ('fov', 'max_range'):
-        if key not in values:
-            continue
-        widths = values[key]
-        if max(widths.values()) - min(widths.values()) > 1e-9:
-            names = [f'sensors.{name}.{key}' for name in SENSOR_NAMES]
-            shown = ', '.join(f'{n}={widths[name]!r}' for n, name in zip(names, SENSOR_NAMES))
-            raise ParameterException(f'expected one value for the three cones (the map places '
-                                     f'returns by cones of one width and range), got {shown}',
-                                     names)
-        geometry[key] = widths[SENSOR_NAMES[0]]
-    return geometry
+    sensors = []
+    for sensor in default_sensors():
+        values = {}
+        for key in keys:
+            field_name, _, low, high = SENSOR_PARAMETERS[key]
+            values[field_name] = float(params.declare(
+                f'sensors.{sensor.name}.{key}', float(getattr(sensor, field_name)),
+                sensor_description(sensor.name, key), low=low, high=high, read_only=True))
+        sensors.append(replace(sensor, **values))
+    try:
+        geometry = RobotGeometry.of_robot(RobotParams(), sensors)
+    except ValueError as error:
+        raise ParameterException(str(error), [f'sensors.{sensor.name}.{key}' for key in keys
+                                              for sensor in sensors]) from None
+    fields = {'mount_angle': 'mounts', 'fov': 'fov', 'max_range': 'max_range'}
+    return {fields[key]: getattr(geometry, fields[key]) for key in keys}
 
 
 def description_mismatch(msg, geometry, keys=('fov', 'max_range')):
