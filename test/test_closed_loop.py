@@ -139,21 +139,51 @@ def test_fuzzy_apf_planning_its_escape_on_the_true_obstacles_crosses_a_field_it_
     assert metrics['path_length_m'] < 1.4 * straight
 
 
-def fence_world(gap, post_radius=0.15):
-    """Return a world whose only way to the goal is a ``gap`` metres wide in a fence of posts.
+def fence_world(gap, post_radius=0.15, second=None):
+    """Return a world whose only ways to the goal are gaps in a fence of posts.
 
     The fence runs across the straight line at x = 3 m, posts ``post_radius`` apart by 0.3 m
-    (closed for the 0.4 m robot) except the gap around y = 0, from wall to wall.
+    (closed for the 0.4 m robot) except a ``gap`` metres wide around y = 0 and, with
+    ``second`` = (centre y > 0, width), a second gap above it, from wall to wall.
     """
     from sim_world.world import bounds_walls, Circle, Goal, Pose2D, World
     bounds = {'x_min': -1.0, 'x_max': 7.0, 'y_min': -4.0, 'y_max': 4.0, 'walls': True}
-    posts, y = [], 0.5 * gap + post_radius
-    while y - post_radius < bounds['y_max']:     # the last ones overlap the walls
-        posts += [Circle((3.0, y), post_radius), Circle((3.0, -y), post_radius)]
-        y += 2.0 * post_radius + 0.3
+    step, rows = 2.0 * post_radius + 0.3, []
+
+    def row(y, sign, until=math.inf):
+        """Posts from ``y`` outward while they stay below ``until`` (the last ones overlap
+        the walls)."""
+        while y - post_radius < bounds['y_max'] and y + post_radius <= until:
+            rows.append(sign * y)
+            y += step
+
+    row(0.5 * gap + post_radius, -1.0)
+    if second is None:
+        row(0.5 * gap + post_radius, 1.0)
+    else:
+        low, high = second[0] - 0.5 * second[1], second[0] + 0.5 * second[1]
+        row(0.5 * gap + post_radius, 1.0, until=low)
+        rows.append(low - post_radius)
+        row(high + post_radius, 1.0)
+    posts = [Circle((3.0, y), post_radius) for y in rows]
     return World(name=f'fence_{gap}', description='a fence of posts with one gap',
                  start=Pose2D(0.0, 0.0, 0.0), goal=Goal(6.0, 0.0, 0.3), time_limit=60.0,
                  obstacles=tuple(posts) + tuple(bounds_walls(bounds)), bounds=bounds)
+
+
+def test_a_wider_robot_s_path_keeps_out_of_a_gap_it_cannot_pass():
+    """A 0.6 m robot, a 0.55 m gap on the straight line and a 1.2 m one 3 m aside: the escape's
+    distances move with the radius (EscapeParams.for_radius), so the path goes to the wide gap
+    at once: reached in 12.8 s, never within 1.1 m of the narrow gap. With the distances of the
+    0.4 m robot the path led into the narrow one first (0.69 m from its centre, 21.2 s)."""
+    from sim_world.robot import RobotParams
+    assert EscapeParams().for_radius(0.2) == EscapeParams()
+    assert EscapeParams().for_radius(0.3).squeeze == pytest.approx(0.32)
+    world = fence_world(0.55, second=(3.0, 1.2))
+    record = run_world(world, robot=RobotParams(radius=0.3))
+    assert record.metrics['outcome'] == 'reached' and record.metrics['collisions'] == 0
+    assert record.metrics['time_to_goal_s'] < 16.0
+    assert min(math.hypot(x - 3.0, y) for _, x, y, _ in record.poses) > 1.0
 
 
 @pytest.mark.parametrize('gap', [0.7, 0.8])

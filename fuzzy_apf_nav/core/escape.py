@@ -9,7 +9,8 @@ The APF forces, the speed law and the fuzzy controller are unchanged; only the p
 attracts moves.
 
 The path (``d`` a cell's distance to the nearest map point): cells with ``d <= squeeze``
-(0.22 m, the robot's radius and 2 cm) are closed; the others cost, per metre,
+(0.22 m, the robot's radius and 2 cm; each distance moves with the robot's radius,
+:meth:`EscapeParams.for_radius`) are closed; the others cost, per metre,
 ``1 + proximity_weight ((comfort - d) / (comfort - squeeze))^2`` below ``comfort`` (0.6 m)
 and 1 beyond (:func:`proximity_cost`); the cheapest path (Dijkstra, 8-connected) is string
 pulled without cutting closer to a point than the stretch it replaces. So the path keeps to
@@ -57,7 +58,7 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
   path, the cones look along it and the map is corrected where it was wrong.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numpy as np
@@ -67,9 +68,17 @@ from fuzzy_apf_nav.core.checks import check_fields
 from fuzzy_apf_nav.core.shortest_path import cheapest_path, Grid, smooth
 
 
+#: The robot radius (m) the distances ``squeeze``, ``comfort`` and ``inflation`` are set for.
+REFERENCE_RADIUS = 0.2
+
+
 @dataclass(frozen=True)
 class EscapeParams:
-    """Parameters of :class:`Escape` (metres and seconds); ``enabled`` False: never escape."""
+    """Parameters of :class:`Escape` (metres and seconds); ``enabled`` False: never escape.
+
+    ``squeeze``, ``comfort`` and ``inflation`` are distances from the robot's centre for a
+    robot of ``REFERENCE_RADIUS``; :meth:`for_radius` gives them for another one.
+    """
 
     enabled: bool = True
     detour: bool = True
@@ -111,6 +120,19 @@ class EscapeParams:
         if not (math.isfinite(self.route_bias) and 0.0 <= self.route_bias < 1.0):
             raise ValueError('EscapeParams.route_bias must be in [0, 1), got '
                              f'{self.route_bias!r}')
+
+    def for_radius(self, radius):
+        """Return these parameters for a robot of ``radius`` (m).
+
+        ``squeeze``, ``comfort`` and ``inflation`` move by ``radius - REFERENCE_RADIUS``, so
+        what they keep beyond the robot's rim stays: a wider robot's path closes the gaps it
+        cannot pass. Unchanged for the reference radius.
+        """
+        shift = float(radius) - REFERENCE_RADIUS
+        if shift == 0.0:
+            return self
+        return replace(self, squeeze=self.squeeze + shift, comfort=self.comfort + shift,
+                       inflation=self.inflation + shift)
 
 
 def clearance_field(points, robot_xy, goal_xy, cell, window):

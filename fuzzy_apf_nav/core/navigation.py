@@ -261,7 +261,7 @@ class PlannerStep:
         self.world = world
         self._surface = None   # (static surface points, movers)
         self.map = ObstacleMap(self.config.map)
-        self.escape = Escape(self.config.escape)
+        self.escape = Escape(self.config.escape.for_radius(self.geometry.radius))
         self.last = None
         self.obstacles = np.zeros((0, 2))
         self.target = None
