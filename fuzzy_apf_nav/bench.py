@@ -49,6 +49,7 @@ from fuzzy_apf_nav.core.checks import require_positive
 from fuzzy_apf_nav.launcher import node_parameter
 from fuzzy_apf_nav.node_settings import loop_settings
 from fuzzy_apf_nav.summary import SUMMARY_KEYS
+from sim_world.robot import RobotParams
 
 CONTROLLERS = ('apf', 'modified_apf', 'fuzzy_apf', 'dwa')
 BACKENDS = ('inprocess', 'ros')
@@ -163,13 +164,17 @@ def finite_or_none(value):
     return value if math.isfinite(value) else None
 
 
-def reference_task(spec):
-    """Return the shortest collision-free path of ``spec``'s world (length and polyline)."""
+def reference_task(spec, overrides=()):
+    """Return the shortest collision-free path of ``spec``'s world (length and polyline).
+
+    For the robot's disc: the default one, or the ``simulator.robot.radius`` of ``overrides``.
+    """
     from fuzzy_apf_nav.core.shortest_path import path_length, shortest_path
     world = _world(spec)
     if not world.bounds:          # the grid needs bounds: no reference, no ratio
         return {'length': math.inf, 'path': None}
-    path = shortest_path(suites.static_part(world))
+    robot = loop_settings(overrides).get('robot', RobotParams())
+    path = shortest_path(suites.static_part(world), robot_radius=robot.radius)
     return {'length': math.inf if path is None else path_length(path), 'path': path}
 
 
@@ -233,7 +238,7 @@ def run_task(task, backend='inprocess', overrides=()):
     """
     kind, spec, controller = task
     if kind == 'reference':
-        return kind, spec, controller, reference_task(spec)
+        return kind, spec, controller, reference_task(spec, overrides)
     world = _world(spec)
     started = time.perf_counter()
     if backend == 'ros':

@@ -197,6 +197,15 @@ def test_set_changes_the_in_process_runs_and_is_recorded(tmp_path):
     assert record['outcome'] == 'reached' and record['path_ratio'] < 1.4, record
 
 
+def test_the_reference_path_is_the_simulated_robot_s():
+    """With --set simulator.robot.radius=0.3 the shortest path is the 0.6 m disc's: discs_18's
+    is 7.51 m against 7.11 m for the 0.4 m robot."""
+    spec, = bench.select_specs('discs', seeds='18')
+    default = bench.reference_task(spec)['length']
+    wider = bench.reference_task(spec, [('simulator', 'robot.radius', '0.3')])['length']
+    assert default == pytest.approx(7.11, abs=0.01) and wider == pytest.approx(7.51, abs=0.01)
+
+
 def test_set_is_refused_before_the_runs_naming_the_key(capsys):
     """A parameter the node lacks, or one --controller sets, stops the bench at once."""
     for text, expected in (('planner.squeeze=0.2', 'planner.squeeze'),
