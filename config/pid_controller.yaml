@@ -4,7 +4,6 @@
 pid_controller:
   ros__parameters:
     control_period: 0.05
-    max_voltage: 12.0
     cmd_vel_stamped: false       # true: take cmd_vel as TwistStamped
     input_timeout: 0.5          # cmd_vel older than this (simulated s) brakes the wheels
     # The robot's description (fuzzy_apf_nav/nodes/robot_description.py): the simulator's
@@ -12,3 +11,4 @@ pid_controller:
     robot.wheel_radius: 0.05
     robot.wheel_separation: 0.3
     motor.gain: 2.0             # rad/s per V, the voltage feed-forward's model
+    motor.max_voltage: 12.0     # V, the wheel voltage limit

@@ -85,18 +85,18 @@ def test_a_key_the_launcher_owns_or_cannot_place_is_refused_before_any_node(tmp_
 
 
 def test_the_simulated_robot_s_description_reaches_the_navigation_nodes(tmp_path):
-    """A wider robot on larger wheels, a stronger motor, the front cone turned 0.05 rad: the
-    graph's path is the in-process loop's of that robot to 1 mm. With the navigation nodes at
-    their defaults (the simulator alone changed) the path was 16.32 m against 16.55 m."""
+    """A wider robot on larger wheels, a stronger motor at 11 V, the front cone turned 0.05
+    rad: the graph's path is the in-process loop's of that robot to 1 mm. With the navigation
+    nodes at their defaults (the simulator alone changed) it is 16.25 m against 16.45 m."""
     settings = {'robot.radius': 0.25, 'robot.wheel_radius': 0.055, 'motor.gain': 2.2,
-                'sensors.front.mount_angle': 0.05}
+                'motor.max_voltage': 11.0, 'sensors.front.mount_angle': 0.05}
     options = [item for key, value in settings.items()
                for item in ('--set', f'simulator.{key}={value}')]
     result, run_dir = launch(tmp_path, 'robot', *options)
     assert result.returncode == 0, result.stdout + result.stderr
     summary = json.loads((run_dir / 'summary.json').read_text())
     sensors = default_sensors()
-    robot = RobotParams(radius=0.25, wheel_radius=0.055, motor_gain=2.2)
+    robot = RobotParams(radius=0.25, wheel_radius=0.055, motor_gain=2.2, max_voltage=11.0)
     gains = load_gains(config_file('pid_gains'))
     described = run_world(load_world('paper_static'), wheel_gains=gains, robot=robot,
                           sensors=(replace(sensors[0], mount_angle=0.05),) + sensors[1:])

@@ -22,9 +22,9 @@ simulator never waits on this node for a reason other than a missing ``cmd_vel``
 - ``emergency_stop`` (std_msgs/Bool, latched) True: zero volts on every tick, commands are
   dropped and the loops reset, until False; the wheels then coast down through the motor lag.
 
-The wheels and the motor model of the feed-forward (``robot.wheel_radius``,
-``robot.wheel_separation``, ``motor.gain``) are parameters of the simulator's names
-(``nodes/robot_description.py``).
+The wheels, the motor model of the feed-forward and the voltage limit (``robot.wheel_radius``,
+``robot.wheel_separation``, ``motor.gain``, ``motor.max_voltage``) are parameters of the
+simulator's names (``nodes/robot_description.py``).
 """
 
 import math
@@ -61,11 +61,9 @@ class PidController(Node):
                 for term, value in zip(TERMS, default))
         period = params.declare('control_period', 0.05, 'seconds between commands',
                                 low=0.001, high=1.0, read_only=True)
-        max_voltage = params.declare('max_voltage', 12.0, 'wheel voltage limit (V)',
-                                     low=0.1, high=100.0, read_only=True)
         robot = declare_robot(params, ('robot.wheel_radius', 'robot.wheel_separation',
-                                       'motor.gain'))
-        motor_gain = robot.pop('motor_gain')
+                                       'motor.gain', 'motor.max_voltage'))
+        motor_gain, max_voltage = robot.pop('motor_gain'), robot.pop('max_voltage')
         self.step = WheelControlStep(period, gains['velocity'], gains['angle'],
                                      geometry=RobotGeometry(**robot), max_voltage=max_voltage,
                                      motor_gain=motor_gain)

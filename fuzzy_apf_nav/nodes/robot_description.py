@@ -7,7 +7,8 @@ defaults, the ones it uses:
 - planner: ``robot.radius``; ``sensors.<name>.mount_angle``, ``.fov`` and ``.max_range``;
 - fuzzy_controller: ``robot.radius``, ``robot.max_speed``, ``robot.wheel_separation``;
   ``sensors.<name>.mount_angle`` and ``.fov``;
-- pid_controller: ``robot.wheel_radius``, ``robot.wheel_separation``, ``motor.gain``.
+- pid_controller: ``robot.wheel_radius``, ``robot.wheel_separation``, ``motor.gain``,
+  ``motor.max_voltage``.
 
 So the nodes run on another robot with their params files changed, and the launcher passes a
 ``--set simulator.KEY=VALUE`` of the description (``KEY`` starting ``robot.``, ``motor.`` or
