@@ -27,6 +27,11 @@ appear with a QoS every publisher seen can serve. Bag options as ``ros2 bag reco
 
 SIGINT and SIGTERM end the recording the same way: in-flight messages are drained, the bag is
 finalized, counts per topic are logged, and the process exits 0.
+
+A subscription re-created for its QoS is destroyed at once, but the events executor may already
+hold a message or a match event of it; taking that raises ``InvalidHandle``. The spin loop
+(:func:`spin_once`) drops such a stale event with a debug line instead of ending the recording
+(seen on a loaded machine: the recorder died and the run lost its bag).
 """
 
 import importlib
@@ -36,6 +41,7 @@ import sys
 import time
 
 import rclpy
+from rclpy._rclpy_pybind11 import InvalidHandle
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -434,6 +440,14 @@ def make_executor():
     return EventsExecutor()
 
 
+def spin_once(executor, timeout_sec: float) -> None:
+    """Spin ``executor`` once; an event of an already destroyed subscription is dropped."""
+    try:
+        executor.spin_once(timeout_sec=timeout_sec)
+    except InvalidHandle as error:
+        get_logger('recorder').debug(f'dropped an event of a destroyed subscription: {error}')
+
+
 def _drain(executor, recorder: Recorder) -> None:
     """Take the messages still in flight: spin until quiet for DRAIN_QUIET_S (wall clock)."""
     start = time.monotonic()
@@ -441,7 +455,7 @@ def _drain(executor, recorder: Recorder) -> None:
     while time.monotonic() - start < DRAIN_MAX_S:
         if time.monotonic() - recorder.last_message_wall > DRAIN_QUIET_S:
             break
-        executor.spin_once(timeout_sec=0.02)
+        spin_once(executor, 0.02)
 
 
 def main(args=None) -> int:
@@ -465,7 +479,7 @@ def main(args=None) -> int:
         executor.add_node(recorder)
         try:
             while not stop_requested and rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
+                spin_once(executor, 0.1)
             if rclpy.ok():
                 _drain(executor, recorder)
         except (KeyboardInterrupt, ExternalShutdownException):
