@@ -167,13 +167,19 @@ def finite_or_none(value):
 def reference_task(spec, overrides=()):
     """Return the shortest collision-free path of ``spec``'s world (length and polyline).
 
-    For the robot's disc: the default one, or the ``simulator.robot.radius`` of ``overrides``.
+    For the robot's disc: the default one, or the ``simulator.robot.radius`` of ``overrides``
+    (the other overrides, which ``--backend ros`` may hold for any node, are not read here;
+    a radius the simulator will refuse leaves the default one).
     """
     from fuzzy_apf_nav.core.shortest_path import path_length, shortest_path
     world = _world(spec)
     if not world.bounds:          # the grid needs bounds: no reference, no ratio
         return {'length': math.inf, 'path': None}
-    robot = loop_settings(overrides).get('robot', RobotParams())
+    radius = [o for o in overrides if tuple(o[:2]) == ('simulator', 'robot.radius')]
+    try:
+        robot = loop_settings(radius).get('robot', RobotParams())
+    except ValueError:
+        robot = RobotParams()
     path = shortest_path(suites.static_part(world), robot_radius=robot.radius)
     return {'length': math.inf if path is None else path_length(path), 'path': path}
 

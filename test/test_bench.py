@@ -204,6 +204,12 @@ def test_the_reference_path_is_the_simulated_robot_s():
     default = bench.reference_task(spec)['length']
     wider = bench.reference_task(spec, [('simulator', 'robot.radius', '0.3')])['length']
     assert default == pytest.approx(7.11, abs=0.01) and wider == pytest.approx(7.51, abs=0.01)
+    # the ros backend's --set may name any node: only the radius is read here
+    ros_style = [('pid_controller', 'velocity_kp', '30'), ('simulator', 'lockstep', 'true'),
+                 ('simulator', 'robot.radius', '0.3')]
+    assert bench.reference_task(spec, ros_style)['length'] == pytest.approx(wider)
+    assert bench.reference_task(spec, [('simulator', 'robot.radius', 'wide')])['length'] == \
+        pytest.approx(default)
 
 
 def test_set_is_refused_before_the_runs_naming_the_key(capsys):
