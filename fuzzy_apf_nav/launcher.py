@@ -14,8 +14,9 @@ run folder holds ``pids.json`` (every process id) and a lock: a second launcher 
 folder is refused, and a folder that holds a run is never written again.
 
 ``--set simulator.KEY=VALUE`` of the robot's description (``KEY`` starting ``robot.``,
-``motor.`` or ``sensors.``) is given to every node that declares ``KEY`` too
-(:func:`with_shared_description`), so the navigation nodes drive the robot that is simulated.
+``motor.`` or ``sensors.``) or of ``control_period`` is given to every node that declares
+``KEY`` too (:func:`with_shared_description`), so the navigation nodes drive the robot that is
+simulated, at its tick.
 """
 
 import argparse
@@ -31,7 +32,7 @@ import time
 
 from fuzzy_apf_nav.core.navigation import CONTROLLERS
 from fuzzy_apf_nav.domain import release_domain_id, reserve_domain_id
-from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED, declared_names, DESCRIPTION_PREFIXES
+from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED, declared_names, shared_with_nodes
 from fuzzy_apf_nav.resources import config_file
 from sim_world.world import load_world, WorldError
 
@@ -120,12 +121,12 @@ def die_with_parent():
 def with_shared_description(overrides):
     """Return ``overrides`` (``{node: {name: value}}``) with the simulator's description shared.
 
-    Each simulator override whose name starts with ``DESCRIPTION_PREFIXES`` is added to every
-    other node whose params file holds that name (``node_settings.declared_names``), unless
-    the node has its own override of it.
+    Each simulator override of the robot's description or the tick period
+    (``node_settings.shared_with_nodes``) is added to every other node whose params file holds
+    that name (``node_settings.declared_names``), unless the node has its own override of it.
     """
     shared = {name: value for name, value in overrides.get('simulator', {}).items()
-              if name.startswith(DESCRIPTION_PREFIXES)}
+              if shared_with_nodes(name)}
     result = {node: dict(values) for node, values in overrides.items()}
     for node in NODES:
         for name, value in shared.items():

@@ -15,7 +15,8 @@ so that one ``NODE.NAME=VALUE`` means the same on both backends:
   description (``nodes/robot_description.py``), a field of ``RobotParams`` or of the cone
   ``NAME``'s ``RangeSensorParams``. The loop gives it to every step, as the launcher gives it
   to every node that declares it; set on a navigation node alone it is refused here, since
-  the loop has one robot.
+  the loop has one robot. ``simulator.control_period`` likewise: the loop's tick, the
+  simulator's and the PID's.
 
 Only names the node's params file holds (``config/NODE.yaml``, every parameter the node
 declares) are taken, so a name the node would refuse is refused here too. A value is read as
@@ -38,10 +39,21 @@ from fuzzy_apf_nav.nodes.robot_description import ROBOT_PARAMETERS, SENSOR_PARAM
 from fuzzy_apf_nav.resources import config_file
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors
+from sim_world.simulation import check_control_period
 
 #: Name prefixes of the robot's description (``nodes/robot_description.py``): the simulator's
 #: is every step's in-process, and the launcher gives it to every node that declares it.
 DESCRIPTION_PREFIXES = ('robot.', 'motor.', 'sensors.')
+#: The tick period: shared by the simulator and the pid_controller (the PID's dt) like the
+#: description.
+TICK_PERIOD = 'control_period'
+
+
+def shared_with_nodes(name):
+    """Return True if a simulator parameter ``name`` is also every declaring node's."""
+    return name.startswith(DESCRIPTION_PREFIXES) or name == TICK_PERIOD
+
+
 #: Parameters that ``--controller`` sets (not settable by name).
 CONTROLLER_OWNED = {'planner': ('variant', 'escape'), 'fuzzy_controller': ('mode',)}
 #: Keywords of ``CollisionAvoidanceStep`` that are node parameters of the same name: defaults.
@@ -94,13 +106,15 @@ def loop_settings(overrides):
     """Return run_world keywords for ``overrides`` [(node, name, text), ...].
 
     The result holds ``apf_params``, ``planner_config``, ``fuzzy_params``,
-    ``avoidance_options``, ``robot`` and ``sensors`` (only those the overrides touch).
+    ``avoidance_options``, ``robot``, ``sensors`` and ``control_period`` (only those the
+    overrides touch).
     ValueError, naming ``NODE.NAME``, for a parameter the in-process loop has no counterpart
     for, one that ``--controller`` owns, or a value of the wrong type or outside its range.
     """
     groups = {'apf': {}, 'config': {}, 'map': {}, 'escape': {}, 'fuzzy': {}, 'avoidance': {},
               'robot': {}}
     cones = {sensor.name: {} for sensor in default_sensors()}
+    period = None
     tables = {'apf': _defaults(APFParams), 'config': _defaults(PlannerConfig),
               'map': _defaults(MapParams), 'escape': _defaults(EscapeParams),
               'fuzzy': _defaults(FuzzyParams)}
@@ -110,7 +124,9 @@ def loop_settings(overrides):
             raise ValueError(f'{key}: node {node} has no parameter {name!r}')
         if name in CONTROLLER_OWNED.get(node, ()):
             raise ValueError(f'{key} is set by --controller')
-        if node == 'simulator' and name in ROBOT_PARAMETERS:
+        if node == 'simulator' and name == TICK_PERIOD:
+            period = convert(key, text, 0.05)
+        elif node == 'simulator' and name in ROBOT_PARAMETERS:
             field_name = ROBOT_PARAMETERS[name][0]
             groups['robot'][field_name] = convert(key, text, getattr(RobotParams, field_name))
         elif node == 'simulator' and _cone_key(name) in SENSOR_PARAMETERS \
@@ -151,6 +167,9 @@ def loop_settings(overrides):
         if groups['avoidance']:
             CollisionAvoidanceStep(**groups['avoidance'])        # checks the values
             settings['avoidance_options'] = groups['avoidance']
+        if period is not None:
+            check_control_period(period, settings.get('robot', RobotParams()).physics_dt)
+            settings['control_period'] = period
         if groups['robot']:
             settings['robot'] = RobotParams(**groups['robot'])
         if any(cones.values()):

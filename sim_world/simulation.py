@@ -48,6 +48,15 @@ COLLIDED = 'collided'
 TIMEOUT = 'timeout'
 
 
+def check_control_period(control_period, physics_dt):
+    """Return the physics steps per control period; ValueError if not a positive whole number."""
+    substeps = control_period / physics_dt
+    if control_period <= 0.0 or abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
+        raise ValueError('control_period: expected a positive multiple of physics_dt '
+                         f'({physics_dt}), got {control_period!r}')
+    return int(round(substeps))
+
+
 class Simulation:
     """A world, a robot and its range sensors advanced in lockstep with the controller."""
 
@@ -57,15 +66,11 @@ class Simulation:
 
         ``stop_on_collision`` None takes the world's ``stop_on_collision``.
         """
-        substeps = control_period / robot.physics_dt
-        if control_period <= 0.0 or abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
-            raise ValueError('control_period: expected a positive multiple of physics_dt '
-                             f'({robot.physics_dt}), got {control_period!r}')
+        self.substeps = check_control_period(control_period, robot.physics_dt)
         self.world = world
         self.params = robot
         self.sensors = tuple(default_sensors() if sensors is None else sensors)
         self.control_period = float(control_period)
-        self.substeps = int(round(substeps))
         self.stop_on_collision = (world.stop_on_collision if stop_on_collision is None
                                   else stop_on_collision)
         bounds = np.array([geometry.bounding_circle(o) for o in world.obstacles],

@@ -94,6 +94,7 @@ def test_overrides_land_in_the_fields_they_name():
     (('simulator', 'robot.radius', 'wide'), 'simulator.robot.radius: expected a float'),
     (('simulator', 'sensors.left.fov', '0.9'), 'one fov for the three cones'),
     (('simulator', 'sensors.rear.fov', '0.9'), 'simulator.sensors.rear.fov: the in-process'),
+    (('simulator', 'control_period', '0.052'), 'a positive multiple of physics_dt'),
 ])
 def test_bad_overrides_are_refused_naming_the_key(override, expected):
     """Unknown names, wrong types, values out of range, controller-owned names, other nodes."""
@@ -102,7 +103,8 @@ def test_bad_overrides_are_refused_naming_the_key(override, expected):
 
 
 def test_the_simulator_s_robot_is_the_loop_s_robot():
-    """simulator.robot.X, motor.X and sensors.NAME.X become run_world's robot and sensors."""
+    """simulator.robot.X, motor.X and sensors.NAME.X become run_world's robot and sensors,
+    simulator.control_period its tick."""
     settings = loop_settings([('simulator', 'robot.radius', '0.25'),
                               ('simulator', 'motor.gain', '2.2'),
                               ('simulator', 'sensors.front.mount_angle', '0.05'),
@@ -112,6 +114,7 @@ def test_the_simulator_s_robot_is_the_loop_s_robot():
     assert settings['sensors'] == (replace(front, mount_angle=0.05), left,
                                    replace(right, rays=5))
     assert set(settings) == {'robot', 'sensors'}
+    assert loop_settings([('simulator', 'control_period', '0.1')]) == {'control_period': 0.1}
 
 
 def test_what_the_controller_sets_is_refused_by_both_backends():
