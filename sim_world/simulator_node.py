@@ -21,13 +21,10 @@ Every robot, motor and sensor constant is a parameter (``robot.*``, ``motor.*``,
 
 import math
 
-from dataclasses import replace
-
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, Range
@@ -38,8 +35,8 @@ from fuzzy_apf_nav import markers
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
 from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, ParameterSet, RELIABLE_QOS,
                                         run, SENSOR_QOS, stamp_ns)
-from fuzzy_apf_nav.nodes.robot_description import (ROBOT_PARAMETERS, sensor_description,
-                                                   SENSOR_PARAMETERS)
+from fuzzy_apf_nav.nodes.robot_description import (declare_robot, declare_sensor,
+                                                   ROBOT_PARAMETERS)
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors
 from sim_world.simulation import Simulation
@@ -95,11 +92,9 @@ class Simulator(Node):
         seed = params.declare('noise_seed', 0, 'seed of the motor and sensor noise',
                               low=0, high=2**31 - 1, read_only=True)
         self.world = load_world(world_arg)
-        robot = RobotParams(physics_dt=physics_dt, noise_seed=seed, **{
-            field: float(params.declare(name, float(getattr(RobotParams, field)), text,
-                                        low=low, high=high, read_only=True))
-            for name, (field, text, low, high) in ROBOT_PARAMETERS.items()})
-        self.sensors = tuple(self.declare_sensor(params, sensor) for sensor in default_sensors())
+        robot = RobotParams(physics_dt=physics_dt, noise_seed=seed,
+                            **declare_robot(params, ROBOT_PARAMETERS))
+        self.sensors = tuple(declare_sensor(params, sensor) for sensor in default_sensors())
         self.sim = Simulation(self.world, robot=robot, sensors=self.sensors,
                               control_period=control_period)
         self.paused = paused
@@ -139,21 +134,6 @@ class Simulator(Node):
             f"{'paused' if paused else 'running'}")
         if not paused:
             self.publish_tick()
-
-    def declare_sensor(self, params, sensor):
-        """Declare ``sensors.<name>.*`` with the sensor's defaults; return the configured one."""
-        values = {}
-        for key, (field, _, low, high) in SENSOR_PARAMETERS.items():
-            default = getattr(sensor, field)
-            values[field] = params.declare(f'sensors.{sensor.name}.{key}',
-                                           default if isinstance(default, int) else
-                                           float(default), sensor_description(sensor.name, key),
-                                           low=low, high=high, read_only=True)
-        try:
-            return replace(sensor, **values)
-        except ValueError as error:
-            raise ParameterException(f'sensors.{sensor.name}: {error}',
-                                     [f'sensors.{sensor.name}']) from None
 
     def start_timer(self):
         """(Re)create the stepping timer: lockstep watchdog or the real-time period."""

@@ -73,6 +73,28 @@ def declare_robot(params, names):
     return values
 
 
+def declare_sensor(params, sensor, keys=tuple(SENSOR_PARAMETERS)):
+    """Declare ``sensors.<name>.<key>`` of ``sensor`` for ``keys``; return it with their values.
+
+    Read-only, the sensor's own values the defaults. A combination ``RangeSensorParams``
+    refuses (``min_range`` >= ``max_range``) raises ParameterException naming
+    ``sensors.<name>``.
+    """
+    values = {}
+    for key in keys:
+        field_name, _, low, high = SENSOR_PARAMETERS[key]
+        default = getattr(sensor, field_name)
+        values[field_name] = params.declare(
+            f'sensors.{sensor.name}.{key}', default if isinstance(default, int) else
+            float(default), sensor_description(sensor.name, key), low=low, high=high,
+            read_only=True)
+    try:
+        return replace(sensor, **values)
+    except ValueError as error:
+        raise ParameterException(f'sensors.{sensor.name}: {error}',
+                                 [f'sensors.{sensor.name}']) from None
+
+
 def declare_cones(params, keys):
     """Declare ``sensors.<name>.<key>`` of the three cones for ``keys``; their geometry.
 
@@ -81,15 +103,7 @@ def declare_cones(params, keys):
     ``max_range``); cones the navigation cannot take (``RobotGeometry.of_robot``: two widths
     or two ranges) raise ParameterException naming them.
     """
-    sensors = []
-    for sensor in default_sensors():
-        values = {}
-        for key in keys:
-            field_name, _, low, high = SENSOR_PARAMETERS[key]
-            values[field_name] = float(params.declare(
-                f'sensors.{sensor.name}.{key}', float(getattr(sensor, field_name)),
-                sensor_description(sensor.name, key), low=low, high=high, read_only=True))
-        sensors.append(replace(sensor, **values))
+    sensors = [declare_sensor(params, sensor, keys) for sensor in default_sensors()]
     try:
         geometry = RobotGeometry.of_robot(RobotParams(), sensors)
     except ValueError as error:
