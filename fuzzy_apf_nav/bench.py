@@ -128,7 +128,7 @@ def select_specs(suite=None, worlds=None, seeds=None, family=None, time_limit=No
             specs = list(dict.fromkeys(spec for name in names for spec in suites.suite(name)))
     if time_limit is None:
         return specs
-    return [replace(spec, time_limit=float(time_limit)) for spec in specs]
+    return [replace(spec, time_limit=time_limit) for spec in specs]
 
 
 def time_limit_seconds(text):

@@ -97,9 +97,11 @@ def declared_names(node):
 
 
 def _cone_key(name):
-    """Return ``X`` of a ``sensors.NAME.X`` parameter name, else None."""
+    """Return ``(NAME, X)`` of a parameter ``sensors.NAME.X`` of a known ``X``, else None."""
     parts = name.split('.')
-    return parts[2] if len(parts) == 3 and parts[0] == 'sensors' else None
+    if len(parts) == 3 and parts[0] == 'sensors' and parts[2] in SENSOR_PARAMETERS:
+        return parts[1], parts[2]
+    return None
 
 
 def loop_settings(overrides):
@@ -129,11 +131,11 @@ def loop_settings(overrides):
         elif node == 'simulator' and name in ROBOT_PARAMETERS:
             field_name = ROBOT_PARAMETERS[name][0]
             groups['robot'][field_name] = convert(key, text, getattr(RobotParams, field_name))
-        elif node == 'simulator' and _cone_key(name) in SENSOR_PARAMETERS \
-                and name.split('.')[1] in cones:
-            field_name = SENSOR_PARAMETERS[_cone_key(name)][0]
+        elif node == 'simulator' and _cone_key(name) and _cone_key(name)[0] in cones:
+            cone, cone_key = _cone_key(name)
+            field_name = SENSOR_PARAMETERS[cone_key][0]
             default = getattr(default_sensors()[0], field_name)
-            cones[name.split('.')[1]][field_name] = convert(key, text, default)
+            cones[cone][field_name] = convert(key, text, default)
         elif node != 'simulator' and name.startswith(DESCRIPTION_PREFIXES):
             raise ValueError(f'{key}: in-process the steps take the robot of the simulator: '
                              f'set simulator.{name}')
@@ -168,7 +170,7 @@ def loop_settings(overrides):
             CollisionAvoidanceStep(**groups['avoidance'])        # checks the values
             settings['avoidance_options'] = groups['avoidance']
         if period is not None:
-            check_control_period(period, settings.get('robot', RobotParams()).physics_dt)
+            check_control_period(period, RobotParams.physics_dt)    # not settable here
             settings['control_period'] = period
         if groups['robot']:
             settings['robot'] = RobotParams(**groups['robot'])
