@@ -57,6 +57,22 @@ def normalize_msgtype(msgtype: str) -> str:
     raise BagError(f"message type {msgtype!r}: expected 'package/msg/Name'")
 
 
+def ros2msg_definition(msgtype: str, typestore=None) -> str:
+    """Return the ``ros2msg`` definition of ``msgtype``, as the bag's MCAP schemas hold it.
+
+    The main type's fields, then each type it uses as a block ``'=' * 80``, ``MSG: pkg/Type``
+    and its fields (the concatenated form MCAP readers and Foxglove decode CDR with). The text
+    is built by the typestore (ROS 2 Jazzy by default) that :class:`BagWriter` writes with;
+    a type it does not know raises :class:`BagError`.
+    """
+    store = typestore if typestore is not None else get_typestore(DEFAULT_STORE)
+    msgtype = normalize_msgtype(msgtype)
+    if msgtype not in store.fielddefs:
+        raise BagError(f'message type {msgtype}: unknown to the typestore')
+    definition, _ = store.generate_msgdef(msgtype, ros_version=2)
+    return definition
+
+
 def _duration_dict(nanoseconds: int) -> dict:
     """Split a duration in nanoseconds into rosbag2's ``{sec, nsec}``."""
     nanoseconds = int(nanoseconds)
