@@ -1,5 +1,6 @@
 # Recorder (fuzzy_apf_nav/nodes/recorder.py): topics default to the whole graph; `output` (the
-# bag folder) is given per run. Bag options as `ros2 bag record` has them.
+# bag folder) is given per run, empty a rosbag2_<date>-<time> folder in the working directory
+# (as `ros2 bag record`). Bag options as `ros2 bag record` has them.
 recorder:
   ros__parameters:
     topics_regex: ''          # e.g. '.*' records every topic of the graph instead of `topics`
@@ -7,3 +8,10 @@ recorder:
     max_bag_size: 0           # bytes per MCAP file before a new one starts; 0 never splits
     max_bag_duration: 0.0     # seconds per MCAP file before a new one starts; 0 never splits
     queue_depth: 1000
+    tf: auto                  # /tf and /tf_static: auto, synthesize (the recorder) or record
+    # The mounts of the synthesized /tf_static, under the simulator's names
+    # (fuzzy_apf_nav/nodes/robot_description.py); a simulator --set of them reaches the recorder.
+    robot.radius: 0.2
+    sensors.front.mount_angle: 0.0
+    sensors.left.mount_angle: 1.0471975511965976    # +pi/3
+    sensors.right.mount_angle: -1.0471975511965976  # -pi/3

@@ -3,17 +3,23 @@
 The test process publishes on an isolated domain a sensor-QoS (best effort) Range topic, a
 reliable Twist topic and ``/clock``. Messages sent before any clock must be written at the first
 clock's time; later ones at the clock's current value, exactly (sim time does not interpolate).
-SIGINT and SIGTERM must both finalize the bag and exit 0; bad parameters are refused.
+SIGINT and SIGTERM must both finalize the bag and exit 0; bad parameters are refused. Every
+bag holds /tf_static and /tf: where tf2_msgs is not importable the recorder writes them
+(``tf`` auto: synthesize), so each bag here has one /tf_static message and a /tf per /odom
+message that gives a transform.
 """
 
 import math
+import re
 import signal
 
 import pytest
 import yaml
 
 from fuzzy_apf_nav.bag import message_counts, read_bag_mcap, read_bag_rosbags, read_metadata
-from fuzzy_apf_nav.nodes.recorder import RecorderConfigError, resolve_topic_types
+from fuzzy_apf_nav.nodes.recorder import (
+    RecorderConfigError, resolve_tf_mode, resolve_topic_types, tf2_msgs_importable)
+from fuzzy_apf_nav.tf_frames import mount_transforms
 from ros_helpers import ManagedProcess, release_domain_id, reserve_domain_id, ros_env, RosTestNode
 
 RECORDER = 'fuzzy_apf_nav.nodes.recorder'
@@ -23,6 +29,15 @@ N_AT_SECOND_CLOCK = 10  # sent after /clock = T2
 N = N_BEFORE_CLOCK + N_AT_FIRST_CLOCK + N_AT_SECOND_CLOCK
 T1_NS = 100 * 10**9
 T2_NS = 200 * 10**9 + 5 * 10**8
+#: tf auto makes the recorder write /tf and /tf_static where tf2_msgs is not importable.
+SYNTHESIZED_TF = not tf2_msgs_importable()
+
+
+def tf_counts(odom: int = 0) -> dict:
+    """Return the /tf_static and /tf counts of a bag of ``odom`` transformable odometries."""
+    if SYNTHESIZED_TF:
+        return {'/tf_static': 1, '/tf': odom}
+    return {'/tf_static': 0, '/tf': 0}   # recorded as published: nobody publishes them here
 
 
 @pytest.fixture
@@ -114,9 +129,9 @@ def test_recorder_writes_exactly_what_was_published(tmp_path, domain_id):
     assert exit_code == 0, log
     assert 'finalized' in log, log
 
-    assert message_counts(bag_path) == {'/range/front': N, '/cmd_vel': N}
+    assert message_counts(bag_path) == {'/range/front': N, '/cmd_vel': N, **tf_counts()}
     info = read_metadata(bag_path)
-    assert info['message_count'] == 2 * N
+    assert info['message_count'] == 2 * N + tf_counts()['/tf_static']
     assert info['starting_time']['nanoseconds_since_epoch'] == T1_NS
     assert info['duration']['nanoseconds'] == T2_NS - T1_NS
     offered = {entry['topic_metadata']['name']: entry['topic_metadata']['offered_qos_profiles']
@@ -153,7 +168,9 @@ def test_recorder_refuses_an_existing_output(tmp_path, domain_id):
 
 
 @pytest.mark.parametrize('overrides, reason', [
-    ({'output': ''}, 'output: empty'),
+    ({'tf': 'sometimes'}, 'tf: expected one of'),
+    ({'robot.radius': -0.5}, 'robot.radius'),
+    ({'sensors.left.mount_angle': 4.0}, 'sensors.left.mount_angle'),
     ({'topics': ['/odom', '/cmd_vel'], 'topic_types': ['nav_msgs/msg/Odometry']}, 'parallel'),
     ({'topics': ['/x'], 'topic_types': ['no_such_msgs/msg/X']}, 'cannot import no_such_msgs'),
     ({'topics': ['/x'], 'topic_types': ['std_msgs/msg/NoSuchType']}, 'has no NoSuchType'),
@@ -217,7 +234,8 @@ def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
     wall_end = time.time_ns()
     assert exit_code == 0, recorder.output()
     assert 'subscribing with that instead of RELIABLE' in recorder.output()
-    assert message_counts(bag_path) == {'/goal_pose': 1, '/odom': 5}
+    # these odometries name no frames, so no /tf is made of them
+    assert message_counts(bag_path) == {'/goal_pose': 1, '/odom': 5, **tf_counts()}
     for messages in (read_bag_rosbags(bag_path), read_bag_mcap(bag_path)):
         [(goal_stamp, goal_msg)] = messages['/goal_pose']
         assert (goal_msg.pose.position.x, goal_msg.pose.position.y) == (6.0, 14.0)
@@ -264,7 +282,7 @@ def test_recorder_keeps_up_with_a_fast_reliable_stream(tmp_path, domain_id):
         recorder.send_signal(signal.SIGINT)
         exit_code = recorder.wait(timeout=20.0)
     assert exit_code == 0, recorder.output()
-    assert message_counts(bag_path) == {'/cmd_vel': count}
+    assert message_counts(bag_path) == {'/cmd_vel': count, **tf_counts()}
     twists = read_bag_rosbags(bag_path)['/cmd_vel']
     assert [msg.linear.x for _, msg in twists] == [float(i) for i in range(count)]
 
@@ -340,10 +358,12 @@ def test_recorder_regex_split_zstd_and_custom_data(tmp_path, domain_id):
         recorder.send_signal(signal.SIGINT)
         exit_code = recorder.wait(timeout=20.0)
     assert exit_code == 0, recorder.output()
-    assert message_counts(bag_path) == {'/cmd_vel': count, '/range/front': count}
+    assert message_counts(bag_path) == {'/cmd_vel': count, '/range/front': count,
+                                        **tf_counts()}
     info = read_metadata(bag_path)
     assert len(info['relative_file_paths']) > 3
-    assert sum(entry['message_count'] for entry in info['files']) == 2 * count
+    assert sum(entry['message_count'] for entry in info['files']) == \
+        2 * count + tf_counts()['/tf_static']
     assert info['custom_data'] == {'world': 'paper_static', 'note': 'a=b'}
     offered = {entry['topic_metadata']['name']: entry['topic_metadata']['offered_qos_profiles']
                for entry in info['topics_with_message_count']}
@@ -375,3 +395,127 @@ def test_recorder_refuses_bad_bag_options(tmp_path, domain_id, overrides, reason
             Recorder(context=ros.context, parameter_overrides=[
                 Parameter(name, value=value) for name, value in params.items()])
     assert not (tmp_path / 'bag').exists()
+
+
+def test_recorder_without_output_records_into_a_timestamped_folder(tmp_path, domain_id):
+    """No ``output``: ``rosbag2_YYYY_MM_DD-HH_MM_SS`` in the working directory, as ros2 bag.
+
+    The folder is named in the info line; Ctrl-C (SIGINT) finalizes it with its metadata.
+    """
+    workdir = tmp_path / 'cwd'
+    workdir.mkdir()
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'default.log',
+                              params={'topics': ['/cmd_vel']}, cwd=str(workdir))
+    with recorder:
+        assert recorder.wait_for_output('recording to ', 30.0), recorder.output()
+        recorder.send_signal(signal.SIGINT)
+        exit_code = recorder.wait(timeout=20.0)
+    log = recorder.output()
+    assert exit_code == 0, log
+    [folder] = list(workdir.iterdir())
+    assert re.fullmatch(r'rosbag2_\d{4}_\d{2}_\d{2}-\d{2}_\d{2}_\d{2}', folder.name), folder
+    assert f'recording to {folder} ' in log, log
+    info = read_metadata(folder)
+    assert info['relative_file_paths'] == [f'{folder.name}.mcap']
+    assert message_counts(folder) == {'/cmd_vel': 0, **tf_counts()}
+
+
+@pytest.mark.skipif(not SYNTHESIZED_TF, reason='tf2_msgs is importable: tf auto records /tf')
+def test_recorder_writes_tf_static_from_its_mounts_and_tf_from_odom(tmp_path, domain_id):
+    """/tf_static: base_link -> range_<name> at the mount parameters, latched in metadata.
+
+    /tf: one message per /odom message, its frames, pose and stamp, logged at its log time;
+    an odometry with a NaN pose gives none (one warning). Messages before the first /clock
+    (/tf_static included) are logged at that clock's time. Read back with rosbags and mcap.
+    """
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+
+    bag_path = tmp_path / 'bag'
+    mounts = {'front': 0.0, 'left': 1.0, 'right': -0.5}
+    params = {'output': str(bag_path), 'topics': ['/odom'], 'use_sim_time': True,
+              'robot.radius': 0.3, **{f'sensors.{name}.mount_angle': angle
+                                      for name, angle in mounts.items()}}
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'tf.log',
+                              params=params)
+    poses = [(0.1 * i, -0.2 * i, 0.3 * i) for i in range(5)]
+    with recorder, RosTestNode(domain_id, 'tf_test_publisher') as ros:
+        reliable = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        clock_pub = ros.node.create_publisher(Clock, '/clock', reliable)
+        odom_pub = ros.node.create_publisher(Odometry, '/odom', reliable)
+        assert ros.spin_until(lambda: clock_pub.get_subscription_count() >= 1
+                              and odom_pub.get_subscription_count() >= 1, 20.0)
+        assert recorder.wait_for_output('/odom: 1 publisher(s) matched', 20.0), \
+            recorder.output()
+
+        def odometry(index, x, y, yaw):
+            msg = Odometry()
+            msg.header.frame_id, msg.child_frame_id = 'odom', 'base_link'
+            msg.header.stamp.sec, msg.header.stamp.nanosec = 7 + index, 1000 * index
+            msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+            msg.pose.pose.orientation.z = math.sin(0.5 * yaw)
+            msg.pose.pose.orientation.w = math.cos(0.5 * yaw)
+            return msg
+
+        odom_pub.publish(odometry(0, *poses[0]))       # before any clock: held back
+        ros.spin_for(0.3)
+        clock = Clock()
+        clock.clock.sec = T1_NS // 10**9
+        for _ in range(3):
+            clock_pub.publish(clock)
+            ros.spin_for(0.1)
+        for index, pose in enumerate(poses[1:], start=1):
+            odom_pub.publish(odometry(index, *pose))
+            if index == 2:
+                odom_pub.publish(odometry(index, math.nan, 0.0, 0.0))
+            ros.spin_for(0.02)
+        ros.spin_for(0.5)
+        recorder.send_signal(signal.SIGINT)
+        exit_code = recorder.wait(timeout=20.0)
+    log = recorder.output()
+    assert exit_code == 0, log
+    assert log.count('no /tf for a message') == 1, log
+    assert message_counts(bag_path) == {'/odom': 6, '/tf_static': 1, '/tf': 5}
+    offered = {entry['topic_metadata']['name']: entry['topic_metadata']['offered_qos_profiles']
+               for entry in read_metadata(bag_path)['topics_with_message_count']}
+    assert [(p['reliability'], p['durability']) for p in offered['/tf_static']] == [
+        ('reliable', 'transient_local')]
+    assert [p['durability'] for p in offered['/tf']] == ['volatile']
+
+    expected_static = mount_transforms(0.3, mounts)
+    for messages in (read_bag_rosbags(bag_path), read_bag_mcap(bag_path)):
+        [(static_time, static)] = messages['/tf_static']
+        assert static_time == T1_NS
+        assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == [
+            ('base_link', f'range_{name}') for name in mounts]
+        for got, want in zip(static.transforms, expected_static):
+            translation = got.transform.translation
+            rotation = got.transform.rotation
+            assert (translation.x, translation.y, translation.z) == pytest.approx(
+                want.translation, abs=1e-12)
+            assert (rotation.x, rotation.y, rotation.z, rotation.w) == pytest.approx(
+                want.rotation, abs=1e-12)
+        finite = [(t, m) for t, m in messages['/odom'] if math.isfinite(m.pose.pose.position.x)]
+        assert [t for t, _ in messages['/tf']] == [t for t, _ in finite]
+        assert [t for t, _ in finite][0] == T1_NS
+        for (_, tf), (_, odom) in zip(messages['/tf'], finite):
+            [transform] = tf.transforms
+            assert (transform.header.frame_id, transform.child_frame_id) == ('odom', 'base_link')
+            assert (transform.header.stamp.sec, transform.header.stamp.nanosec) == (
+                odom.header.stamp.sec, odom.header.stamp.nanosec)
+            p, q = odom.pose.pose.position, odom.pose.pose.orientation
+            t, r = transform.transform.translation, transform.transform.rotation
+            assert (t.x, t.y, t.z, r.x, r.y, r.z, r.w) == (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+
+
+def test_tf_mode_choice():
+    """auto follows tf2_msgs; record without it is refused; a wrong word is refused."""
+    assert resolve_tf_mode('auto', False) == 'synthesize'
+    assert resolve_tf_mode('auto', True) == 'record'
+    assert resolve_tf_mode('synthesize', True) == 'synthesize'
+    assert resolve_tf_mode('record', True) == 'record'
+    with pytest.raises(RecorderConfigError, match='needs tf2_msgs'):
+        resolve_tf_mode('record', False)
+    with pytest.raises(RecorderConfigError, match='expected one of'):
+        resolve_tf_mode('never', False)

@@ -25,6 +25,23 @@ appear with a QoS every publisher seen can serve. Bag options as ``ros2 bag reco
 (seconds) to split into several files, ``custom_data`` (``key=value`` entries kept in
 ``metadata.yaml``; the launcher records the world file there).
 
+``output`` empty: the bag is ``rosbag2_YYYY_MM_DD-HH_MM_SS`` (local time) in the working
+directory, the name ``ros2 bag record`` gives; the info line ``recording to <folder> ...`` says
+where.
+
+TF (``tf``: ``auto``, ``synthesize`` or ``record``): every bag holds ``/tf_static`` and ``/tf``
+(``tf2_msgs/msg/TFMessage``), so a viewer places ``base_link`` and the range frames with no
+setting changed. ``synthesize`` (``auto`` where ``tf2_msgs`` is not importable): the recorder
+writes them itself, never subscribing to them: ``/tf_static`` once at start (``base_link`` ->
+``range_<name>`` at each cone's mount, from the parameters ``robot.radius`` and
+``sensors.<name>.mount_angle``, the simulator's names; ``fuzzy_apf_nav.tf_frames``), logged at
+the first clock with the held-back messages and kept with a transient-local offered QoS, as
+rosbag2 keeps a latched topic; ``/tf`` one message per recorded ``/odom`` message (its header
+frame -> its ``child_frame_id`` at its pose, same stamp, same log time; an odometry no
+transform can be made of gives none, with one warning). ``record`` (``auto`` where
+``tf2_msgs`` is importable): ``/tf`` and ``/tf_static`` are subscribed and recorded as
+published (the simulator publishes them live there; ``/tf_static`` transient local).
+
 SIGINT and SIGTERM end the recording the same way: in-flight messages are drained, the bag is
 finalized, counts per topic are logged, and the process exits 0.
 
@@ -35,6 +52,7 @@ hold a message or a match event of it; taking that raises ``InvalidHandle``. The
 """
 
 import importlib
+from pathlib import Path
 import re
 import signal
 import sys
@@ -44,6 +62,7 @@ import rclpy
 from rclpy._rclpy_pybind11 import InvalidHandle
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
@@ -53,7 +72,10 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 
 from fuzzy_apf_nav.bag import (
     BagError, BagWriter, COMPRESSIONS, normalize_msgtype, qos_profile_dict)
-from fuzzy_apf_nav.nodes.common import undeclared_overrides
+from fuzzy_apf_nav.nodes.common import ParameterSet, undeclared_overrides
+from fuzzy_apf_nav.nodes.robot_description import declare_robot, declare_sensor
+from fuzzy_apf_nav.tf_frames import mount_transforms, pose_transform
+from sim_world.sensors import default_sensors
 
 #: The graph's topics and their types (design card and architecture page).
 DEFAULT_TOPIC_TYPES = {
@@ -75,6 +97,18 @@ DEFAULT_TOPIC_TYPES = {
 DEFAULT_BEST_EFFORT_TOPICS = ['/range/front', '/range/left', '/range/right']
 DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/goal_pose', '/emergency_stop']
 DEFAULT_QUEUE_DEPTH = 1000
+#: The TF topics every bag holds (recorded live or written by the recorder, see ``tf``).
+TF_TOPIC_TYPES = {'/tf': 'tf2_msgs/msg/TFMessage', '/tf_static': 'tf2_msgs/msg/TFMessage'}
+TF_MODES = ('auto', 'synthesize', 'record')
+#: The topic whose messages give the synthesized ``/tf``.
+ODOM_TOPIC = '/odom'
+#: Offered QoS written into metadata.yaml for the synthesized TF topics (tf2's own profiles:
+#: dynamic reliable depth 100, static reliable transient local depth 1).
+TF_OFFERED_QOS = {
+    '/tf': qos_profile_dict(reliability='reliable', durability='volatile', depth=100),
+    '/tf_static': qos_profile_dict(reliability='reliable', durability='transient_local',
+                                   depth=1),
+}
 
 #: Wall-clock period of the QoS watch and the flush of held-back messages.
 WATCH_PERIOD_S = 0.1
@@ -98,6 +132,71 @@ def import_message_class(msgtype: str):
         return getattr(module, name)
     except AttributeError:
         raise RecorderConfigError(f'type {msgtype}: {package}.msg has no {name}') from None
+
+
+def default_output(now=None) -> str:
+    """Return ``rosbag2_YYYY_MM_DD-HH_MM_SS`` of local time ``now`` (seconds; default now)."""
+    return time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S', time.localtime(now))
+
+
+def tf2_msgs_importable() -> bool:
+    """Tell whether ``tf2_msgs.msg.TFMessage`` can be imported (a full ROS install)."""
+    try:
+        return hasattr(importlib.import_module('tf2_msgs.msg'), 'TFMessage')
+    except ImportError:
+        return False
+
+
+def resolve_tf_mode(choice: str, importable: bool) -> str:
+    """Return ``'synthesize'`` or ``'record'`` for the ``tf`` parameter ``choice``."""
+    if choice not in TF_MODES:
+        raise RecorderConfigError(f"tf: {choice!r}, expected one of: {', '.join(TF_MODES)}")
+    if choice == 'auto':
+        return 'record' if importable else 'synthesize'
+    if choice == 'record' and not importable:
+        raise RecorderConfigError("tf: 'record' needs tf2_msgs, which is not importable here "
+                                  "(use 'synthesize' or 'auto')")
+    return choice
+
+
+def encode_tf(typestore, transforms, sec: int = 0, nanosec: int = 0) -> bytes:
+    """Serialize ``transforms`` (``tf_frames.Transform``) as one tf2_msgs/TFMessage in CDR.
+
+    Every transform is stamped ``sec``, ``nanosec``; the message types are those of
+    ``typestore`` (rosbags), so no ``tf2_msgs`` package is needed.
+    """
+    types = typestore.types
+    time_type = types['builtin_interfaces/msg/Time']
+    stamped = []
+    for transform in transforms:
+        tx, ty, tz = transform.translation
+        qx, qy, qz, qw = transform.rotation
+        stamped.append(types['geometry_msgs/msg/TransformStamped'](
+            header=types['std_msgs/msg/Header'](stamp=time_type(sec=int(sec),
+                                                                nanosec=int(nanosec)),
+                                                frame_id=transform.parent),
+            child_frame_id=transform.child,
+            transform=types['geometry_msgs/msg/Transform'](
+                translation=types['geometry_msgs/msg/Vector3'](x=tx, y=ty, z=tz),
+                rotation=types['geometry_msgs/msg/Quaternion'](x=qx, y=qy, z=qz, w=qw))))
+    message = types['tf2_msgs/msg/TFMessage'](transforms=stamped)
+    return bytes(typestore.serialize_cdr(message, 'tf2_msgs/msg/TFMessage'))
+
+
+def odometry_tf(typestore, data: bytes) -> bytes:
+    """Return the /tf CDR of one nav_msgs/Odometry CDR: its frame -> child at its pose.
+
+    Raises ``ValueError`` when the message cannot be decoded or gives no transform (empty
+    frame, non-finite pose).
+    """
+    try:
+        odom = typestore.deserialize_cdr(bytes(data), 'nav_msgs/msg/Odometry')
+    except Exception as exc:  # rosbags raises several kinds on truncated or foreign bytes
+        raise ValueError(f'not a nav_msgs/Odometry ({type(exc).__name__}: {exc})') from None
+    p, q = odom.pose.pose.position, odom.pose.pose.orientation
+    transform = pose_transform(odom.header.frame_id, odom.child_frame_id,
+                               (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+    return encode_tf(typestore, [transform], odom.header.stamp.sec, odom.header.stamp.nanosec)
 
 
 def parse_custom_data(entries) -> dict:
@@ -148,10 +247,11 @@ def resolve_topic_types(topics, topic_types) -> dict:
             raise RecorderConfigError(f"topics: {topic!r} is not an absolute name ('/...')")
         msgtype = topic_types[index] if topic_types else ''
         if not msgtype:
-            if topic not in DEFAULT_TOPIC_TYPES:
+            known = {**DEFAULT_TOPIC_TYPES, **TF_TOPIC_TYPES}
+            if topic not in known:
                 raise RecorderConfigError(
                     f'topic_types: no type given for {topic} and it is not a graph topic')
-            msgtype = DEFAULT_TOPIC_TYPES[topic]
+            msgtype = known[topic]
         try:
             resolved[topic] = normalize_msgtype(msgtype)
         except BagError as exc:
@@ -181,7 +281,8 @@ class Recorder(Node):
         """Declare and check the parameters, open the bag and subscribe."""
         super().__init__('recorder', **kwargs)
         self.declare_parameter('output', '', ParameterDescriptor(
-            description='bag folder to create (rosbag2, MCAP storage); must not exist yet',
+            description='bag folder to create (rosbag2, MCAP storage); must not exist yet; '
+                        'empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory',
             read_only=True))
         self.declare_parameter('topics', list(DEFAULT_TOPIC_TYPES), ParameterDescriptor(
             description='exact topic names to record', read_only=True))
@@ -225,24 +326,32 @@ class Recorder(Node):
             integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)],
             read_only=True))
 
+        self.mounts = self._declare_tf()
+
         unknown = undeclared_overrides(self)
         if unknown:
             raise RecorderConfigError(f"unknown parameter(s) {', '.join(unknown)} "
                                       '(misspelt key in a params file or -p?)')
-        output = self.get_parameter('output').value
-        if not output:
-            raise RecorderConfigError('output: empty, give the bag folder to create')
+        output = self.get_parameter('output').value or default_output()
+        self.tf_mode = resolve_tf_mode(self.get_parameter('tf').value, tf2_msgs_importable())
         self.topics_regex = compile_topics_regex(self.get_parameter('topics_regex').value)
         if self.topics_regex is None:
             self.topic_types = resolve_topic_types(
                 self.get_parameter('topics').value, self.get_parameter_or('topic_types').value)
         else:
             self.topic_types = {}
+        for topic, msgtype in TF_TOPIC_TYPES.items():
+            if self.tf_mode == 'synthesize':
+                self.topic_types.pop(topic, None)   # written by the recorder, never subscribed
+            else:
+                self.topic_types.setdefault(topic, msgtype)
         self.message_classes = {
             topic: import_message_class(msgtype) for topic, msgtype in self.topic_types.items()}
         self.depth = self.get_parameter('queue_depth').value
         self.best_effort = set(self.get_parameter('best_effort_topics').value)
         self.transient_local = set(self.get_parameter('transient_local_topics').value)
+        if self.tf_mode == 'record':
+            self.transient_local.add('/tf_static')
         self.subscription_qos = {topic: self._configured_qos(topic) for topic in self.topic_types}
         compression = self.get_parameter('compression').value
         if compression not in COMPRESSIONS:
@@ -261,6 +370,9 @@ class Recorder(Node):
             raise RecorderConfigError(f'output: cannot create bag {output!r}: {exc}') from None
         self.received = {topic: 0 for topic in self.topic_types}
         self.held_back = []
+        self.tf_warned = False
+        if self.tf_mode == 'synthesize':
+            self._start_tf()
         self.last_message_wall = time.monotonic()
         self.subscriptions_by_topic = {}
         self.matched_publishers = {topic: 0 for topic in self.topic_types}
@@ -271,7 +383,56 @@ class Recorder(Node):
             WATCH_PERIOD_S, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         what = (f'topics matching {self.topics_regex.pattern!r}' if self.topics_regex
                 else f'{len(self.topic_types)} topics: ' + ', '.join(self.topic_types))
-        self.get_logger().info(f'recording to {output} ({compression} compression), {what}')
+        self.get_logger().info(f'recording to {Path(output).absolute()} ({compression} '
+                               f'compression), {what}')
+        if self.tf_mode == 'synthesize':
+            frames = ', '.join(t.child for t in self.mounts)
+            source = ('' if self.topics_regex or ODOM_TOPIC in self.topic_types
+                      else f'; {ODOM_TOPIC} is not recorded, so /tf stays empty')
+            self.get_logger().info(
+                f'tf: writing /tf_static (base_link -> {frames}) and /tf (one per '
+                f'{ODOM_TOPIC} message) into the bag{source}')
+        else:
+            self.get_logger().info('tf: recording /tf and /tf_static as published')
+
+    # --- TF ------------------------------------------------------------------------------
+    def _declare_tf(self) -> list:
+        """Declare ``tf`` and the mounts (``robot.radius``, ``sensors.<name>.mount_angle``).
+
+        Returns the static transforms ``base_link`` -> ``range_<name>``; a refused value
+        raises RecorderConfigError naming its parameter.
+        """
+        params = ParameterSet(self)
+        try:
+            params.declare('tf', 'auto', "who makes /tf and /tf_static in the bag: "
+                           "'synthesize' (the recorder writes them, from /odom and the "
+                           "mounts), 'record' (recorded as published), 'auto' (record where "
+                           "tf2_msgs is importable, else synthesize)",
+                           choices=TF_MODES, read_only=True)
+            radius = declare_robot(params, ('robot.radius',))['radius']
+            sensors = [declare_sensor(params, sensor, ('mount_angle',))
+                       for sensor in default_sensors()]
+        except ParameterException as exc:
+            raise RecorderConfigError(str(exc)) from None
+        return mount_transforms(radius, {s.name: s.mount_angle for s in sensors})
+
+    def _start_tf(self) -> None:
+        """Register the synthesized TF topics and write /tf_static (held back until a clock)."""
+        for topic, msgtype in TF_TOPIC_TYPES.items():
+            self.bag.add_topic(topic, msgtype, [TF_OFFERED_QOS[topic]])
+        self._record('/tf_static', encode_tf(self.bag.typestore, self.mounts))
+
+    def _synthesize_tf(self, data: bytes) -> None:
+        """Record the /tf of one /odom message (after it, so at the same log time)."""
+        try:
+            tf_data = odometry_tf(self.bag.typestore, data)
+        except ValueError as exc:
+            if not self.tf_warned:
+                self.tf_warned = True
+                self.get_logger().warning(f'{ODOM_TOPIC}: no /tf for a message ({exc}); '
+                                          'later ones are skipped silently')
+            return
+        self._record('/tf', tf_data)
 
     def _configured_qos(self, topic: str) -> QoSProfile:
         """Return the QoS of an explicitly listed topic (from the QoS parameters)."""
@@ -290,6 +451,7 @@ class Recorder(Node):
         """
         for topic, types in self.get_topic_names_and_types():
             if (topic in self.topic_types or topic in self.unrecordable
+                    or (self.tf_mode == 'synthesize' and topic in TF_TOPIC_TYPES)
                     or not self.topics_regex.search(topic)):
                 continue
             publishers = self.get_publishers_info_by_topic(topic)
@@ -396,6 +558,12 @@ class Recorder(Node):
         """Stamp a received message with the node clock and write it (or hold it back)."""
         self.received[topic] += 1
         self.last_message_wall = time.monotonic()
+        self._record(topic, data)
+        if topic == ODOM_TOPIC and self.tf_mode == 'synthesize':
+            self._synthesize_tf(data)
+
+    def _record(self, topic: str, data: bytes) -> None:
+        """Write ``data`` at the node clock's time, or hold it back while that is still 0."""
         now = self.get_clock().now().nanoseconds
         if now == 0:
             self.held_back.append((topic, data))
