@@ -37,6 +37,7 @@ from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, ParameterSet,
                                         run, SENSOR_QOS, stamp_ns)
 from fuzzy_apf_nav.nodes.robot_description import (declare_robot, declare_sensor,
                                                    ROBOT_PARAMETERS)
+from sim_world.live_tf import LiveTF
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors
 from sim_world.simulation import Simulation
@@ -119,6 +120,7 @@ class Simulator(Node):
         self.pub_ranges = {
             s.name: self.create_publisher(Range, f'range/{s.name}', SENSOR_QOS)
             for s in self.sensors}
+        self.live_tf = LiveTF(self, self.sim.params.radius, self.sensors, self.frame_base)
         self.create_subscription(JointState, 'wheel_command', self.on_wheel_command,
                                  RELIABLE_QOS)
         self.create_service(Trigger, 'sim/pause', self.on_pause)
@@ -264,6 +266,7 @@ class Simulator(Node):
                 self.pub_ranges[sensor.name].publish(self.range_msg(sensor, stamp, ranges))
         odometry = self.odometry(stamp)
         self.pub_odom.publish(odometry)
+        self.live_tf.publish(odometry)
         self.pub_truth.publish(PoseStamped(header=odometry.header, pose=odometry.pose.pose))
         if self.marker_every and self.tick % self.marker_every == 0:
             self.publish_markers(odometry, ranges)
