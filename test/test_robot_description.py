@@ -47,15 +47,18 @@ def test_the_simulator_s_description_is_passed_on_to_the_nodes_that_declare_it()
     node's own --set wins; other simulator keys (marker_every) stay the simulator's."""
     overrides = {'simulator': {'robot.radius': '0.25', 'motor.gain': '2.2',
                                'motor.voltage_noise': '0.1', 'control_period': '0.1',
-                               'sensors.front.max_range': '2.0', 'marker_every': '0'},
+                               'sensors.front.max_range': '2.0', 'marker_every': '0',
+                               'sensors.left.mount_angle': '0.9'},
                  'fuzzy_controller': {'robot.radius': '0.3'}}
     shared = with_shared_description(overrides)
     assert shared['simulator'] == overrides['simulator']
-    assert shared['planner'] == {'robot.radius': '0.25', 'sensors.front.max_range': '2.0'}
-    assert shared['fuzzy_controller'] == {'robot.radius': '0.3'}
+    assert shared['planner'] == {'robot.radius': '0.25', 'sensors.front.max_range': '2.0',
+                                 'sensors.left.mount_angle': '0.9'}
+    assert shared['fuzzy_controller'] == {'robot.radius': '0.3', 'sensors.left.mount_angle': '0.9'}
     assert shared['pid_controller'] == {'motor.gain': '2.2',     # no node takes the noise
                                         'control_period': '0.1'}     # the PID's dt
-    assert 'recorder' not in shared
+    assert shared['recorder'] == {'robot.radius': '0.25',          # the bag's /tf_static
+                                  'sensors.left.mount_angle': '0.9'}
     assert overrides['fuzzy_controller'] == {'robot.radius': '0.3'}     # not changed in place
 
 
