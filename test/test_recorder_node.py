@@ -13,6 +13,7 @@ import math
 import re
 import signal
 
+from hypothesis import given, settings, strategies as st
 import pytest
 import yaml
 
@@ -519,3 +520,17 @@ def test_tf_mode_choice():
         resolve_tf_mode('record', False)
     with pytest.raises(RecorderConfigError, match='expected one of'):
         resolve_tf_mode('never', False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(data=st.binary(max_size=600))
+def test_odometry_tf_takes_any_bytes(data):
+    """Garbage on /odom gives ValueError (one warning in the node), never another error."""
+    from rosbags.typesys import get_typestore, Stores
+
+    from fuzzy_apf_nav.nodes.recorder import odometry_tf
+
+    try:
+        assert isinstance(odometry_tf(get_typestore(Stores.ROS2_JAZZY), data), bytes)
+    except ValueError:
+        pass
