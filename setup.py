@@ -37,6 +37,7 @@ setup(
             'pid_controller = fuzzy_apf_nav.nodes.pid_controller:main',
             'simulator = sim_world.simulator_node:main',
             'recorder = fuzzy_apf_nav.nodes.recorder:main',
+            'live_view = fuzzy_apf_nav.nodes.live_view:main',
             'navigate = fuzzy_apf_nav.launcher:main',
             'fuzzy-apf-nav = fuzzy_apf_nav.cli:main',
         ],
