@@ -18,7 +18,8 @@ from ros_helpers import (REPO_ROOT, release_domain_id, reserve_domain_id, ros_en
                          RosTestNode)
 
 PACKAGE = 'fuzzy_apf_nav'
-NODE_EXECUTABLES = ['planner', 'fuzzy_controller', 'pid_controller', 'simulator', 'recorder']
+NODE_EXECUTABLES = ['planner', 'fuzzy_controller', 'pid_controller', 'simulator', 'recorder',
+                    'live_view']
 CLI_EXECUTABLES = ['navigate', 'fuzzy-apf-nav']
 SOURCES = ['package.xml', 'setup.py', 'setup.cfg', 'resource', 'fuzzy_apf_nav', 'sim_world',
            'config', 'launch']
@@ -84,6 +85,8 @@ def test_node_executable_starts(install, tmp_path, executable):
     args = [str(path)]
     if executable == 'recorder':
         args += ['--ros-args', '-p', f'output:={tmp_path / "bag"}']
+    if executable == 'live_view':   # a free port: the default one may be taken
+        args += ['--ros-args', '-p', 'port:=0']
     log = open(tmp_path / 'out.log', 'wb')
     proc = subprocess.Popen(args, env=installed_env(install, tmp_path, domain_id),
                             cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT)

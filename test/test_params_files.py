@@ -17,7 +17,7 @@ import sys
 import pytest
 import yaml
 
-from fuzzy_apf_nav.launcher import NODES
+from fuzzy_apf_nav.launcher import NODES as LAUNCHER_NODES
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config'
@@ -28,6 +28,12 @@ TABLE_END = '<!-- end of parameters of {node} -->'
 BUILTIN = {'use_sim_time', 'start_type_description_service'}
 #: Parameters the launcher gives each run (their value in the tables is not a default).
 GIVEN_PER_RUN = {'recorder': {'output'}}
+#: Every node with a params file: the launcher's and the live view.
+NODES = {**LAUNCHER_NODES, 'live_view': ('fuzzy_apf_nav.nodes.live_view', True)}
+#: Parameters this test gives over the params file: the live view listens on a free port,
+#: since its default port may be taken on the machine (its value is not checked, and its
+#: table shows the params file's).
+TEST_OVERRIDES = {'live_view': {'port': 0}}
 
 
 def params_file_entries(path) -> dict:
@@ -96,6 +102,7 @@ def start_nodes(start, tmp_path) -> None:
 
     for node, (module, _) in NODES.items():
         extra = {'output': str(tmp_path / 'bag')} if node == 'recorder' else {}
+        extra.update(TEST_OVERRIDES.get(node, {}))
         start(module, ros_args=['--params-file', str(CONFIG / f'{node}.yaml'),
                                 *param_args(extra)])
 
@@ -118,6 +125,8 @@ def parameter_table(node: str, declared: dict) -> str:
         shown = f'`{value!r}`' if value is not None else '(unset)'
         if name in GIVEN_PER_RUN.get(node, ()):
             shown = '(given per run)'
+        if name in TEST_OVERRIDES.get(node, {}):
+            shown = f'`{params_file_entries(CONFIG / f"{node}.yaml")[node][name]!r}`'
         text = descriptor.description.replace('|', '\\|')
         constraint = _constraint(descriptor).replace('|', '\\|')
         lines.append(f"| `{name}` | {shown} | {constraint} | "
@@ -155,6 +164,8 @@ def test_every_params_file_entry_is_declared_with_its_value(declared_by_node):
         assert undeclared(entries, declared_by_node) == [], path.name
         if path.stem in NODES:  # the node's own file, the one it was started with
             for name, value in entries[path.stem].items():
+                if name in TEST_OVERRIDES.get(path.stem, {}):
+                    continue
                 assert declared_by_node[path.stem][name][1] == value, f'{path.name}: {name}'
     # the check itself catches a typo
     typo = {'planner': {'zetta': 1.0, 'zeta': 1.0}}
