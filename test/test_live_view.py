@@ -174,8 +174,15 @@ def test_live_view_serves_odom_and_takes_goals(tmp_path, domain_id):
 
                 # a CDR goal, the way Foxglove's Publish pose sends it
                 cdr = client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped', 'cdr')
-                client.publish(cdr, pose_stamped_cdr(3.25, -1.5, 'odom', stamp_ns=CLOCK_NS))
+                # (sent again until one arrives: a reliable volatile sample published before
+                # the node's writer knows our reader is lost; later ones are sent once)
+                for _ in range(10):
+                    client.publish(cdr, pose_stamped_cdr(3.25, -1.5, 'odom', stamp_ns=CLOCK_NS))
+                    if ros.spin_until(lambda: goals, 1.0):
+                        break
                 goal = goal_arrives(1)
+                ros.spin_for(0.2)
+                del goals[1:]
                 assert (goal.pose.position.x, goal.pose.position.y,
                         goal.header.frame_id) == (3.25, -1.5, 'odom')
                 assert (goal.header.stamp.sec, goal.header.stamp.nanosec) == (42, 500_000_000)
