@@ -23,6 +23,13 @@ ticks); afterwards ``step`` does nothing. Everything is deterministic: no wall c
 optional motor and sensor noise come from seeded generators (``RobotParams.noise_seed``).
 ``reset()`` puts the run back to its start, noise generators included.
 
+Goals (a session, ``sim_world.goal_session``): ``set_goal(goal)`` makes ``goal`` (x, y,
+tolerance) the one the events check, with ``world.time_limit`` counted from the current time,
+and sets the outcome back to ``running``; ``clear_goal()`` leaves the robot with no goal, outcome
+``idle``: physics, obstacles and contacts go on, and no goal, time limit or stall is checked.
+``step`` advances while the outcome is ``running`` or ``idle``. ``Simulation(..., goal=None)``
+starts idle; by default the run starts with the world's goal and its time limit from 0.
+
 Broad phase: each obstacle's bounding circle (moved with the obstacle) gives a lower bound of its
 distance (for segments the exact capsule distance, vectorised); a static obstacle measured exactly
 at clearance ``c`` when the robot's odometer read ``s0`` is also at least ``c - (s - s0)`` away
@@ -46,6 +53,9 @@ RUNNING = 'running'
 REACHED = 'reached'
 COLLIDED = 'collided'
 TIMEOUT = 'timeout'
+IDLE = 'idle'
+#: Outcomes in which ``step`` advances.
+ACTIVE = (RUNNING, IDLE)
 
 
 def check_control_period(control_period, physics_dt):
@@ -61,10 +71,11 @@ class Simulation:
     """A world, a robot and its range sensors advanced in lockstep with the controller."""
 
     def __init__(self, world, robot=RobotParams(), sensors=None, control_period=0.05,
-                 stop_on_collision=None):
+                 stop_on_collision=None, goal='world'):
         """Place the robot at the world's start; check the events of time 0.
 
-        ``stop_on_collision`` None takes the world's ``stop_on_collision``.
+        ``stop_on_collision`` None takes the world's ``stop_on_collision``. ``goal`` is the
+        first goal (x, y, tolerance attributes): ``'world'`` the world's, None none (idle).
         """
         self.substeps = check_control_period(control_period, robot.physics_dt)
         self.world = world
@@ -88,6 +99,7 @@ class Simulation:
         self._seg_half = np.array([0.5 * world.obstacles[i].thickness for i in self._segments])
         self._moving = [i for i, o in enumerate(world.obstacles) if o.motion is not None]
         self._static = np.array([o.motion is None for o in world.obstacles], dtype=bool)
+        self._first_goal = world.goal if goal == 'world' else goal
         self.reset()
 
     def reset(self):
@@ -95,10 +107,14 @@ class Simulation:
         world = self.world
         self.robot = DiffDriveRobot(self.params, world.start.x, world.start.y, world.start.yaw)
         self.physics_steps = 0
-        self.outcome = RUNNING
+        self.goal = None
+        self.deadline = math.inf
+        self.outcome = IDLE
         self.time_to_goal = None
         self.stalled = False
         self._anchor = (world.start.x, world.start.y, 0.0)
+        if self._first_goal is not None:
+            self._start_goal(self._first_goal)
         self.collisions = 0
         self.contacts = []
         self.min_clearance = math.inf
@@ -115,6 +131,33 @@ class Simulation:
         self._check_events()
         self.trajectory = [(self.time,) + self.robot.pose()]
 
+    # ------------------------------------------------------------ goals
+
+    def _start_goal(self, goal):
+        self.goal = goal
+        self.deadline = self.time + self.world.time_limit
+        self.outcome = RUNNING
+        self.time_to_goal = None
+        self.stalled = False
+        x, y = self.robot.x, self.robot.y
+        self._anchor = (x, y, self.time)
+
+    def set_goal(self, goal):
+        """Make ``goal`` (x, y, tolerance) the goal, its time limit counted from now; check it."""
+        self._start_goal(goal)
+        self._check_goal(self.robot.x, self.robot.y)
+
+    def clear_goal(self):
+        """Leave the robot without a goal: outcome ``idle``, only physics and contacts go on."""
+        self.goal = None
+        self.deadline = math.inf
+        self.outcome = IDLE
+
+    @property
+    def active(self):
+        """Return True while ``step`` advances (outcome ``running`` or ``idle``)."""
+        return self.outcome in ACTIVE
+
     # ------------------------------------------------------------ time and stepping
 
     @property
@@ -124,7 +167,7 @@ class Simulation:
 
     def step(self, u_left, u_right):
         """Advance one control period with the wheel voltages held; no-op once the run ended."""
-        if self.outcome != RUNNING:
+        if self.outcome not in ACTIVE:
             return
         self._snapshot = None
         self._ranges = None
@@ -134,7 +177,7 @@ class Simulation:
             if self._moving:
                 self._move_obstacles()
             self._check_events()
-            if self.outcome != RUNNING:
+            if self.outcome not in ACTIVE:
                 break
         self.trajectory.append((self.time,) + self.robot.pose())
 
@@ -189,7 +232,7 @@ class Simulation:
         if touching is not None and not self._in_contact:
             self.collisions += 1
             self.contacts.append((self.time,) + touching)
-            if self.stop_on_collision:
+            if self.stop_on_collision and self.outcome == RUNNING:
                 self.outcome = COLLIDED
         self._in_contact = touching is not None
         if not self._moving and len(lower):
@@ -203,14 +246,14 @@ class Simulation:
     def _check_goal(self, x, y):
         """End the run as reached when the centre is inside the goal's tolerance circle."""
         if self.outcome == RUNNING:
-            goal = self.world.goal
+            goal = self.goal
             if math.hypot(x - goal.x, y - goal.y) <= goal.tolerance:
                 self.outcome = REACHED
                 self.time_to_goal = self.time
             elif self._stalled_at(x, y):
                 self.outcome = TIMEOUT
                 self.stalled = True
-            elif self.time >= self.world.time_limit - 1e-9:
+            elif self.time >= self.deadline - 1e-9:
                 self.outcome = TIMEOUT
 
     def _stalled_at(self, x, y):
