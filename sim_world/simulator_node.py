@@ -11,6 +11,15 @@ command older than ``command_timeout`` simulated seconds (the pid controller hun
 replaced by zero volts, logged once when it starts and once when commands return, so a lost
 controller never leaves the robot driving. A non-finite wheel command counts as zero volts.
 
+Session mode (``session: true``, the default of ``ros2 launch`` and ``fuzzy-apf-nav session``): the
+robot starts with no goal and waits; each goal the planner takes (``apf/goal``, latched, an
+empty frame: none) starts a goal whose ``time_limit`` counts from its arrival, preempting one
+under way; a reached goal leaves the robot waiting for the next. A goal that ends ``timeout``
+or ``collided`` is called off on ``goal_pose`` (an empty frame, the planner's cancel), so the
+robot stops. Each goal's record (``sim_world.goal_session``) is on ``sim/status`` as a status
+named ``goal N`` whose message is its outcome. Without ``session`` the world's goal is the
+one goal, from time 0, as before.
+
 Services (std_srvs/Trigger): ``/sim/pause``, ``/sim/resume`` (the first resume of a
 ``start_paused`` node publishes tick 0) and ``/sim/reset`` (back to the world's start at time 0;
 the simulated clock jumps back, so the navigation nodes must be restarted or accept it).
@@ -33,21 +42,25 @@ from visualization_msgs.msg import MarkerArray
 
 from fuzzy_apf_nav import markers
 from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
-from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, ParameterSet, RELIABLE_QOS,
-                                        run, SENSOR_QOS, stamp_ns)
+from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, LATCHED_QOS, ParameterSet,
+                                        RELIABLE_QOS, run, SENSOR_QOS, stamp_ns)
 from fuzzy_apf_nav.nodes.robot_description import (declare_robot, declare_sensor,
                                                    ROBOT_PARAMETERS)
 from sim_world.live_tf import LiveTF
 from sim_world.robot import RobotParams
 from sim_world.sensors import default_sensors
-from sim_world.simulation import Simulation
+from sim_world.goal_session import GoalSession, SessionGoal
+from sim_world.simulation import COLLIDED, Simulation, TIMEOUT
 from sim_world.world import load_world
 
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
 #: Real time: the most ticks one timer call may run to catch up with the wall clock.
 MAX_CATCH_UP = 10
 STATUS_LEVEL = {'running': DiagnosticStatus.OK, 'reached': DiagnosticStatus.OK,
-                'timeout': DiagnosticStatus.WARN, 'collided': DiagnosticStatus.ERROR}
+                'idle': DiagnosticStatus.OK, 'timeout': DiagnosticStatus.WARN,
+                'collided': DiagnosticStatus.ERROR}
+#: Goal outcomes after which the session calls the goal off, so the navigation stops.
+CALLED_OFF = (TIMEOUT, COLLIDED)
 
 
 def time_msg(t_ns):
@@ -86,6 +99,9 @@ class Simulator(Node):
             '(simulated s) is replaced by zero volts', low=0.01, high=600.0))
         paused = params.declare('start_paused', False,
                                 'wait for the resume service before the first tick')
+        self.session = params.declare(
+            'session', False, 'interactive session: no goal at start, goal after goal from '
+            'apf/goal, each time limit from the goal\'s arrival', read_only=True)
         self.frame_odom = params.declare('odom_frame', 'odom', 'world-fixed frame',
                                          read_only=True)
         self.frame_base = params.declare('base_frame', 'base_link', 'robot body frame',
@@ -97,7 +113,9 @@ class Simulator(Node):
                             **declare_robot(params, ROBOT_PARAMETERS))
         self.sensors = tuple(declare_sensor(params, sensor) for sensor in default_sensors())
         self.sim = Simulation(self.world, robot=robot, sensors=self.sensors,
-                              control_period=control_period)
+                              control_period=control_period,
+                              goal=None if self.session else 'world')
+        self.goals = GoalSession(self.sim, keep_going=self.session)
         self.paused = paused
         self.command = (0.0, 0.0)
         self.command_time = 0
@@ -123,6 +141,9 @@ class Simulator(Node):
         self.live_tf = LiveTF(self, self.sim.params.radius, self.sensors, self.frame_base)
         self.create_subscription(JointState, 'wheel_command', self.on_wheel_command,
                                  RELIABLE_QOS)
+        if self.session:
+            self.create_subscription(PoseStamped, 'apf/goal', self.on_goal, LATCHED_QOS)
+            self.pub_call_off = self.create_publisher(PoseStamped, 'goal_pose', RELIABLE_QOS)
         self.create_service(Trigger, 'sim/pause', self.on_pause)
         self.create_service(Trigger, 'sim/resume', self.on_resume)
         self.create_service(Trigger, 'sim/reset', self.on_reset)
@@ -133,7 +154,8 @@ class Simulator(Node):
         self.status_timer = self.create_timer(0.5, self.publish_status, clock=self.wall)
         self.get_logger().info(
             f"world '{self.world.name}', {'lockstep' if self.lockstep else 'real time'}, "
-            f"{'paused' if paused else 'running'}")
+            f"{'paused' if paused else 'running'}"
+            f"{', session: waiting for goals' if self.session else ''}")
         if not paused:
             self.publish_tick()
 
@@ -180,6 +202,7 @@ class Simulator(Node):
     def on_reset(self, request, response):
         """Put the run back at the world's start, time 0; publish tick 0 unless paused."""
         self.sim.reset()
+        self.goals = GoalSession(self.sim, keep_going=self.session)
         self.command = (0.0, 0.0)
         self.command_time = 0
         self.published = 0
@@ -191,6 +214,33 @@ class Simulator(Node):
             self.publish_tick()
         response.success, response.message = True, 'reset to t=0'
         return response
+
+    def on_goal(self, msg):
+        """Session: start the goal the planner took (an empty frame: call the goal off)."""
+        if not msg.header.frame_id:
+            ended = self.goals.cancel()
+        else:
+            goal = SessionGoal(msg.pose.position.x, msg.pose.position.y,
+                               self.world.goal.tolerance)
+            preempted = self.goals.start(goal)
+            self.log_goal(preempted)
+            self.get_logger().info(f'goal {len(self.goals.records())}: ({goal.x:.2f}, '
+                                   f'{goal.y:.2f}) at t={self.sim.time:.2f} s')
+            ended = None if self.goals.current else self.goals.records()[-1]   # reached at once
+        self.log_goal(ended)
+        self.publish_status()
+
+    def log_goal(self, record):
+        """Log a goal's end, and call it off on goal_pose when it timed out or collided."""
+        if record is None:
+            return
+        self.get_logger().info(
+            f"goal {record['goal']}: {record['outcome']} after {record['time_s']:.2f} s, "
+            f"path {record['path_m']:.2f} m")
+        if self.session and record['outcome'] in CALLED_OFF:
+            call_off = PoseStamped()
+            call_off.header.stamp = time_msg(self.now_ns)
+            self.pub_call_off.publish(call_off)
 
     def on_wheel_command(self, msg):
         """Take the wheel voltages; in lockstep, advance when they answer the current tick."""
@@ -211,7 +261,7 @@ class Simulator(Node):
 
     def on_timer(self):
         """Real time: advance one tick. Lockstep: watch for a command that does not come."""
-        if self.paused or self.published == 0 or self.sim.outcome != 'running':
+        if self.paused or self.published == 0 or not self.sim.active:
             return
         if not self.lockstep:
             self.advance_real_time()
@@ -240,7 +290,7 @@ class Simulator(Node):
 
     def advance(self):
         """Step the physics one control period and publish the new tick."""
-        if self.sim.outcome != 'running':
+        if not self.sim.active:
             return
         if not self.lockstep and self.now_ns - self.command_time > self.command_timeout_ns:
             self.faults.report('wheel_command', f'no wheel command for more than '
@@ -248,9 +298,11 @@ class Simulator(Node):
             self.command = (0.0, 0.0)
         self.sim.step(*self.command)
         self.tick += 1
+        ended = self.goals.after_step()
         self.publish_tick()
-        if self.sim.outcome != 'running':
+        if ended and not self.session:
             self.get_logger().info(f'outcome: {self.sim.outcome} at t={self.sim.time:.2f} s')
+        self.log_goal(ended)
 
     def publish_tick(self):
         """Publish clock, joint states, ranges, odometry and status of the current tick."""
@@ -342,8 +394,18 @@ class Simulator(Node):
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg = DiagnosticArray()
         msg.header.stamp = time_msg(self.now_ns)
-        msg.status = [status]
+        msg.status = [status] + [goal_status(record, self.world.name)
+                                 for record in self.goals.records()]
         self.pub_status.publish(msg)
+
+
+def goal_status(record, world_name):
+    """Return one goal's record (``sim_world.goal_session``) as a status named ``goal N``."""
+    status = DiagnosticStatus(name=f"goal {record['goal']}", hardware_id=world_name)
+    status.level = STATUS_LEVEL.get(record['outcome'], DiagnosticStatus.WARN)
+    status.message = record['outcome']
+    status.values = [KeyValue(key=k, value=str(v)) for k, v in record.items() if k != 'goal']
+    return status
 
 
 def main(args=None):
