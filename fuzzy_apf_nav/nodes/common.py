@@ -8,6 +8,7 @@ one stop command per tick while they hold), :func:`rep117_range`, :func:`finite`
 that the node does not declare.
 """
 
+from collections import deque
 import math
 import sys
 
@@ -16,6 +17,7 @@ from rclpy._rclpy_pybind11 import RCLError
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Bool
@@ -27,6 +29,32 @@ RELIABLE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 #: The goal: reliable and latched, so a late subscriber still gets the last goal.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def subscribe_any_durability(node, msg_type, topic, callback):
+    """Subscribe ``topic``: volatile and transient-local publishers alike reach ``callback``.
+
+    For a latched state that a node starting late must still learn (the emergency stop). Two
+    reliable subscriptions: a volatile one (depth 10), which matches every reliable publisher
+    (``ros2 topic pub``, RViz, Foxglove: volatile), and a transient-local one (depth 1), which
+    also hands over the last sample a latched publisher holds. A sample both take is passed on
+    once: a sample is known by its source timestamp and publication sequence number. The
+    transient-local subscription's incompatible-QoS event for a volatile publisher is expected
+    and not logged here; a volatile publisher does log it on its side (its samples reach the
+    volatile subscription all the same). Returns the two subscriptions.
+    """
+    seen = deque(maxlen=32)
+
+    def once(msg, info):
+        key = (info.get('source_timestamp'), info.get('publication_sequence_number'))
+        if key in seen:
+            return
+        seen.append(key)
+        callback(msg)
+
+    quiet = SubscriptionEventCallbacks(incompatible_qos=lambda event: None)
+    return (node.create_subscription(msg_type, topic, once, RELIABLE_QOS),
+            node.create_subscription(msg_type, topic, once, LATCHED_QOS, event_callbacks=quiet))
 
 
 class ParameterSet:
@@ -339,14 +367,14 @@ class InputWatchdog:
 
 
 class EmergencyStop:
-    """The ``emergency_stop`` input (std_msgs/Bool, latched): True overrides every command."""
+    """The ``emergency_stop`` input (std_msgs/Bool, any durability): True stops every command."""
 
     def __init__(self, node, on_change=None):
         """Subscribe on ``node``; call ``on_change(engaged)`` when the state changes."""
         self.engaged = False
         self._logger = node.get_logger()
         self._on_change = on_change
-        node.create_subscription(Bool, 'emergency_stop', self._on_message, LATCHED_QOS)
+        subscribe_any_durability(node, Bool, 'emergency_stop', self._on_message)
 
     def _on_message(self, msg):
         engaged = bool(msg.data)

@@ -5,9 +5,19 @@ Subscribes ``odom``, ``range/{front,left,right}`` and ``goal_pose``; publishes
 heading, its norm the desired speed) once per tick, stamped with the tick it was computed from.
 The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.core.navigation.PlannerStep``.
 
+Goals: ``goal_pose`` is subscribed reliable and volatile, which every reliable publisher
+matches, volatile (``ros2 topic pub``, RViz's "2D Goal Pose", Foxglove) or transient local (the
+launcher), with no QoS warning on either side; a launcher re-sends its goal until ``apf/goal``
+shows it taken. A new goal preempts the one under way. A goal with
+an empty ``frame_id``, or the ``cancel_goal`` service (std_srvs/Trigger), cancels it: the
+setpoint is zero and the robot stops. The goal pursued is published on ``apf/goal``
+(PoseStamped, reliable, latched; an empty frame when there is none), the simulator's session
+referee follows it.
+
 Fail safe: goals refused by ``nodes.common.goal_refusal`` (non-finite, another frame, within the
-robot radius of a sensed obstacle) are logged and dropped; a tick with non-finite odometry or a
-non-finite result gives a zero setpoint; ranges are read per REP 117.
+robot radius of a sensed obstacle) are logged and dropped, and the goal under way is kept; a
+tick with non-finite odometry or a non-finite result gives a zero setpoint; ranges are read per
+REP 117.
 
 The robot's radius and its cones (``robot.radius``, ``sensors.<name>.mount_angle``, ``.fov``,
 ``.max_range``) are parameters of the simulator's names (``nodes/robot_description.py``); a
@@ -20,6 +30,7 @@ from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Range
+from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from fuzzy_apf_nav import markers
@@ -177,18 +188,53 @@ class Planner(Node):
         for name in SENSOR_NAMES:
             self.create_subscription(Range, f'range/{name}',
                                      lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
-        self.create_subscription(PoseStamped, 'goal_pose', self.on_goal, LATCHED_QOS)
+        self.pub_goal = self.create_publisher(PoseStamped, 'apf/goal', LATCHED_QOS)
+        self.create_subscription(PoseStamped, 'goal_pose', self.on_goal, RELIABLE_QOS)
+        self.create_service(Trigger, 'cancel_goal', self.on_cancel)
 
     def on_goal(self, msg):
-        """Take a new goal; refuse non-finite ones and ones in a frame other than odom."""
+        """Take a new goal (preempting), cancel on an empty frame; refuse bad goals, log why."""
+        if not msg.header.frame_id:
+            self.cancel('a goal with an empty frame_id')
+            return
         x, y = msg.pose.position.x, msg.pose.position.y
         reason = goal_refusal(x, y, msg.header.frame_id, self.frame, self.step.map.points(),
                               self.step.geometry.radius)
         if reason:
             self.get_logger().error(f'goal refused: {reason}')
             return
+        if self.goal is not None:
+            self.get_logger().info(f'goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}) preempted')
         self.goal = (x, y, self.tolerance)
+        self.step.escape.reset()
         self.get_logger().info(f'goal ({x:.2f}, {y:.2f})')
+        self.publish_goal(x, y)
+
+    def on_cancel(self, request, response):
+        """Serve cancel_goal: cancel the goal under way (success False if there is none)."""
+        response.success = self.cancel('the cancel_goal service')
+        response.message = 'goal cancelled' if response.success else 'no goal to cancel'
+        return response
+
+    def cancel(self, by):
+        """Drop the goal under way (the setpoint goes to zero); return False if there was none."""
+        if self.goal is None:
+            self.get_logger().info(f'cancel by {by}: no goal under way')
+            return False
+        self.get_logger().info(f'goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}) cancelled by {by}')
+        self.goal = None
+        self.publish_goal(None, None)
+        return True
+
+    def publish_goal(self, x, y):
+        """Publish the goal pursued on apf/goal; ``x`` None: none (an empty frame)."""
+        msg = PoseStamped()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        if x is not None:
+            msg.header.frame_id = self.frame
+            msg.pose.position.x, msg.pose.position.y = float(x), float(y)
+            msg.pose.orientation.w = 1.0
+        self.pub_goal.publish(msg)
 
     def on_odom(self, msg):
         """Store odometry of a tick."""
