@@ -9,9 +9,10 @@ time of the first ``/clock``, so no sample is stamped 0 unless no clock ever cam
 
 QoS: keep-last ``queue_depth`` everywhere; reliable and volatile, except best effort for
 ``best_effort_topics`` (the sensor-data range topics) and transient local for
-``transient_local_topics`` (``/goal_pose``, so a latched goal is recorded). A steady-clock timer
-watches the publishers: a subscription whose reliability or durability no publisher can offer
-is re-created with the weaker policy, so a topic is never silently lost to a QoS mismatch. The
+``transient_local_topics`` (``/goal_pose``, ``/apf/goal``, so a latched goal is recorded). A
+steady-clock timer watches the publishers: a subscription whose reliability or durability no
+publisher can offer is re-created with the weaker policy, so a topic is never silently lost to a
+QoS mismatch. The
 publishers' offered QoS goes into ``metadata.yaml``. Every change in the publishers matched on a
 topic is logged as ``<topic>: <n> publisher(s) matched``: the recorder's side of discovery is
 then done, which a launcher or a test can wait for before sending best-effort samples (a
@@ -85,6 +86,7 @@ DEFAULT_TOPIC_TYPES = {
     '/range/left': 'sensor_msgs/msg/Range',
     '/range/right': 'sensor_msgs/msg/Range',
     '/goal_pose': 'geometry_msgs/msg/PoseStamped',
+    '/apf/goal': 'geometry_msgs/msg/PoseStamped',
     '/apf/desired_velocity': 'geometry_msgs/msg/Vector3Stamped',
     '/cmd_vel': 'geometry_msgs/msg/Twist',
     '/joint_states': 'sensor_msgs/msg/JointState',
@@ -95,7 +97,7 @@ DEFAULT_TOPIC_TYPES = {
     '/emergency_stop': 'std_msgs/msg/Bool',
 }
 DEFAULT_BEST_EFFORT_TOPICS = ['/range/front', '/range/left', '/range/right']
-DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/goal_pose', '/emergency_stop']
+DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/goal_pose', '/apf/goal', '/emergency_stop']
 DEFAULT_QUEUE_DEPTH = 1000
 #: The TF topics every bag holds (recorded live or written by the recorder, see ``tf``).
 TF_TOPIC_TYPES = {'/tf': 'tf2_msgs/msg/TFMessage', '/tf_static': 'tf2_msgs/msg/TFMessage'}
