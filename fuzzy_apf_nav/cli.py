@@ -1,6 +1,7 @@
 """The umbrella command ``fuzzy-apf-nav``: one verb per task, each its own module's ``main``.
 
-Verbs: ``run WORLD`` (one world through the whole ROS graph), ``world check|show`` (validate or
+Verbs: ``run WORLD`` (one world through the whole ROS graph), ``session WORLD`` (the graph
+waiting for goal after goal, with a live view), ``world check|show`` (validate or
 draw a world file), ``tune-pid`` (PSO tuning of the PID gains), ``report RUN`` (a run's summary
 and plots rebuilt from its bag) and ``bench`` (navigation benchmarks).
 """
@@ -8,9 +9,11 @@ and plots rebuilt from its bag) and ``bench`` (navigation benchmarks).
 import importlib
 import sys
 
-#: verb -> (module with a ``main(argv)``, one-line help)
+#: verb -> (``module`` with a ``main(argv)``, or ``module:function``; one-line help)
 VERBS = {
     'run': ('fuzzy_apf_nav.launcher', 'run one world through the whole ROS graph'),
+    'session': ('fuzzy_apf_nav.launcher:session_main',
+                'an interactive session: goal after goal from RViz, Foxglove or ros2 topic pub'),
     'world': ('sim_world.world_cli', 'check or show a world file'),
     'tune-pid': ('fuzzy_apf_nav.tune_pid', 'tune the PID gains with PSO (paper section VI)'),
     'report': ('fuzzy_apf_nav.report', "rebuild a run's summary and plots from its bag"),
@@ -36,8 +39,8 @@ def main(argv=None):
     if verb not in VERBS:
         print(f"fuzzy-apf-nav: unknown verb '{verb}'\n\n{usage()}", file=sys.stderr)
         return 2
-    module = importlib.import_module(VERBS[verb][0])
-    code = module.main(rest)
+    module_name, _, function = VERBS[verb][0].partition(':')
+    code = getattr(importlib.import_module(module_name), function or 'main')(rest)
     return 0 if code is None else code
 
 

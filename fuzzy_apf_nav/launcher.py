@@ -1,9 +1,20 @@
-"""The launcher: one run of a world through the whole ROS graph, recorded and summarised.
+"""The launcher: a world through the whole ROS graph, recorded and summarised.
 
-Each node runs as its own process on a domain of its own with localhost-only discovery. The
-launcher sends the world's goal, resumes the simulator, waits for the outcome (reached, collided,
-timeout) or a node's death, stops every process, and leaves ``runs/<world>-<stamp>/`` with the
-bag, ``summary.json`` and ``trajectory.png``. Exit status 0 only when the goal was reached.
+Each node runs as its own process on a domain of its own with localhost-only discovery; what
+runs, with which params files and parameters, is ``fuzzy_apf_nav.graph`` (the launch file reads
+the same table). Two modes:
+
+- ``run`` (``fuzzy-apf-nav run WORLD``): one goal. The launcher sends the world's goal, resumes
+  the simulator, waits for the outcome (reached, collided, timeout) or a node's death, stops
+  every process. Exit status 0 only when the goal was reached.
+- ``session`` (``fuzzy-apf-nav session WORLD``): interactive. The simulator runs in real time
+  and waits for goal after goal on ``/goal_pose`` (RViz, Foxglove, ``ros2 topic pub``, the
+  live view); each goal's end is printed as it comes. Ctrl-C (or ``--duration``) ends it: exit
+  status 0, unless a node died (1).
+
+Either leaves ``runs/<world>-<stamp>/`` with the bag, ``summary.json`` (``goals``: every goal's
+outcome, time and path) and ``trajectory.png``. With ``--live`` (the default of a session) the
+``live_view`` node serves the graph to Foxglove over its WebSocket protocol.
 
 Failures (README, "Safety and failure behaviour"): a node that exits is noticed within 0.05 s,
 the others are stopped (SIGINT, then SIGTERM, then SIGKILL) and reaped, the recorder last so the
@@ -23,6 +34,7 @@ import argparse
 import ctypes
 import fcntl
 import json
+import math
 import os
 from pathlib import Path
 import signal
@@ -30,34 +42,28 @@ import subprocess
 import sys
 import time
 
-from fuzzy_apf_nav.core.navigation import CONTROLLERS
+from fuzzy_apf_nav.core.presets import CONTROLLERS
 from fuzzy_apf_nav.domain import release_domain_id, reserve_domain_id
+from fuzzy_apf_nav.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
+                                 parameter_text, params_files)
 from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED, declared_names, shared_with_nodes
-from fuzzy_apf_nav.resources import config_file
 from sim_world.world import load_world, WorldError
 
-NODES = {
-    # process name: (python module, uses simulated time)
-    'simulator': ('sim_world.simulator_node', False),
-    'planner': ('fuzzy_apf_nav.nodes.planner', True),
-    'fuzzy_controller': ('fuzzy_apf_nav.nodes.fuzzy_controller', True),
-    'pid_controller': ('fuzzy_apf_nav.nodes.pid_controller', True),
-    'recorder': ('fuzzy_apf_nav.nodes.recorder', True),
-}
-#: Parameters the launcher sets from the world and the run folder (``RunSession.drive``).
+#: Parameters the launcher sets from the world, the mode and the run folder (``drive``).
 WORLD_AND_RUN_OWNED = {
-    'simulator': ('world', 'start_paused'),
+    'simulator': ('world', 'start_paused', 'session'),
     'planner': ('goal_tolerance', 'world'),
     'recorder': ('output', 'custom_data'),
+    LIVE_NODE: ('address', 'port'),
 }
 #: Parameters the launcher sets itself, from the world, the run folder and ``--controller``
 #: (``node_settings.CONTROLLER_OWNED``, shared with the in-process loop): not for ``--set``.
 LAUNCHER_OWNED = {node: WORLD_AND_RUN_OWNED.get(node, ()) + CONTROLLER_OWNED.get(node, ())
                   for node in NODES}
-#: Node -> a second params file layered over its own when present (a later file wins).
-PARAMS_OVERLAYS = {'pid_controller': 'pid_gains'}
 #: Wall seconds for every node to start and discover the others (slow on a loaded machine).
 GRAPH_UP_TIMEOUT = 120.0
+#: Wall seconds between two sends of a run's goal until the planner shows it on /apf/goal.
+GOAL_RESEND = 1.0
 #: Wall seconds between the graph looking ready and the first tick (``RunSession.drive``).
 STARTUP_SETTLE = 3.0
 #: Subscriptions that must be matched before the first tick: topic -> number of subscribers.
@@ -66,6 +72,8 @@ READY_SUBSCRIBERS = {
     '/apf/desired_velocity': 2, '/cmd_vel': 2, '/joint_states': 2, '/wheel_command': 2,
     '/goal_pose': 2, '/clock': 4,
 }
+#: Default address of the live view (Foxglove WebSocket server).
+LIVE_ADDRESS = '127.0.0.1:8765'
 
 
 def run_environment(domain_id, log_dir):
@@ -135,6 +143,20 @@ def with_shared_description(overrides):
     return result
 
 
+def node_command(name, params):
+    """Return the command line of node ``name``: its params files, then ``-p`` for ``params``.
+
+    The params files are ``graph.params_files`` (the tuned PID gains over the PID's own file);
+    ``params`` (``{name: value}``) is given as ``-p NAME:=VALUE``, in order, winning over them.
+    """
+    cmd = [sys.executable, '-m', NODES[name][0], '--ros-args']
+    for path in params_files(name):
+        cmd += ['--params-file', str(path)]
+    for key, value in params.items():
+        cmd += ['-p', f'{key}:={parameter_text(value)}']
+    return cmd
+
+
 def make_run_dir(runs_dir, world_name):
     """Create a new ``<runs_dir>/<world>-<stamp>`` folder; never reuse an existing one."""
     stamp = time.strftime('%Y%m%d-%H%M%S')
@@ -157,19 +179,9 @@ class Graph:
         self.log_dir = Path(log_dir)
         self.procs = {}
 
-    def start(self, name, extra_params):
-        """Start node ``name`` with its params file and ``extra_params`` (-p key:=value)."""
-        module, sim_time = NODES[name]
-        cmd = [sys.executable, '-m', module, '--ros-args',
-               '--params-file', str(config_file(name)),
-               '-p', f'use_sim_time:={str(sim_time).lower()}']
-        if name in PARAMS_OVERLAYS:             # e.g. the tuned gains of tune-pid, when present
-            try:
-                cmd += ['--params-file', str(config_file(PARAMS_OVERLAYS[name]))]
-            except FileNotFoundError:
-                pass
-        for key, value in extra_params.items():
-            cmd += ['-p', f'{key}:={value}']
+    def start(self, name, params):
+        """Start node ``name`` (:func:`node_command`) with ``params`` beside its params files."""
+        cmd = node_command(name, params)
         out = open(self.log_dir / f'{name}.log', 'wb')
         self.procs[name] = (subprocess.Popen(cmd, env=self.env, stdout=out,
                                              stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
@@ -214,13 +226,15 @@ class Graph:
 
 
 class RunSession:
-    """One run: the graph's processes, an observer node, the outcome and the run folder."""
+    """One run or session: the graph's processes, an observer node, the goals and the folder."""
 
     def __init__(self, world, args):
-        """Prepare a run of ``world`` with the command-line options ``args``."""
+        """Prepare a run of ``world`` with the command-line options ``args`` (``args.mode``)."""
         self.world = world
         self.args = args
+        self.session = args.mode == 'session'
         self.status = {}
+        self.goals = {}
         self.interrupted = None
         self.dead_node = None
 
@@ -229,11 +243,22 @@ class RunSession:
         self.interrupted = signal.Signals(signum).name
 
     def on_status(self, msg):
-        """Keep the simulator's latest run status (outcome and metrics)."""
+        """Keep the simulator's latest status and every goal's record; print goals that end."""
+        from fuzzy_apf_nav.summary import parse_value
         for status in msg.status:
             if status.name == 'simulator':
                 self.status = {kv.key: kv.value for kv in status.values}
                 self.status['outcome'] = status.message
+            elif status.name.startswith('goal '):
+                number = int(status.name.split()[1])
+                record = {'goal': number, 'outcome': status.message}
+                record.update({kv.key: parse_value(kv.value) for kv in status.values})
+                previous = self.goals.get(number, {}).get('outcome', 'running')
+                self.goals[number] = record
+                if self.session and previous == 'running' and record['outcome'] != 'running':
+                    print(f"goal {number} ({record['x']:.2f}, {record['y']:.2f}): "
+                          f"{record['outcome']} after {record['time_s']:.2f} s, "
+                          f"path {record['path_m']:.2f} m", flush=True)
 
     def execute(self):
         """Run the world; return the process exit code."""
@@ -265,24 +290,55 @@ class RunSession:
         try:
             failure = self.drive(graph, env, domain, run_dir)
         finally:
-            graph.stop(['simulator', 'planner', 'fuzzy_controller', 'pid_controller'])
+            graph.stop([name for name in graph.procs if name != 'recorder'])
             graph.stop(['recorder'], timeout=15.0)
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
             release_domain_id(domain)
         summary = self.summarise(run_dir, failure, time.monotonic() - started, domain)
-        print(f"{summary['world']}: {summary['outcome']} in {summary['sim_time_s']} s simulated "
-              f"({summary['wall_time_s']:.1f} s wall), path {summary['path_length_m']} m, "
-              f"min clearance {summary['min_clearance_m']} m, "
-              f"{summary['collisions']} collisions -> {run_dir}")
-        if failure:
+        if self.session:
+            print(f"{summary['world']}: session {summary['outcome']} after "
+                  f"{summary['sim_time_s']} s simulated ({summary['wall_time_s']:.1f} s wall), "
+                  f"{len(summary['goals'])} goals: "
+                  + (', '.join(f"{g['goal']} {g['outcome']}" for g in summary['goals'])
+                     or 'none') + f' -> {run_dir}')
+        else:
+            print(f"{summary['world']}: {summary['outcome']} in {summary['sim_time_s']} s "
+                  f"simulated ({summary['wall_time_s']:.1f} s wall), path "
+                  f"{summary['path_length_m']} m, min clearance {summary['min_clearance_m']} m, "
+                  f"{summary['collisions']} collisions -> {run_dir}")
+        if failure and not (self.session and failure.startswith('interrupted')):
             print(f'failure: {failure}', file=sys.stderr)
+        if self.session:
+            return 1 if summary['outcome'] == 'failed' else 0
         if summary['outcome'] == 'interrupted':
             return 128 + signal.Signals[self.interrupted].value
         return 0 if summary['outcome'] == 'reached' else 1
 
+    def node_parameters(self, world_file, run_dir):
+        """Return ``{node: {name: value}}`` of every node to start: the graph's, then --set."""
+        nodes = GRAPH_NODES + ((LIVE_NODE,) if self.args.live else ())
+        params = graph_parameters(
+            self.args.controller, world_file, self.world.goal.tolerance, self.args.mode,
+            self.args.realtime, nodes=nodes)
+        notes = [f'world={world_file}', f'controller={self.args.controller}',
+                 f'mode={self.args.mode}'] + [f'{n}.{k}={v}' for n, k, v in self.args.overrides]
+        params['recorder'].update(output=str(run_dir / 'bag'), custom_data=json.dumps(notes))
+        if not self.session:
+            params['simulator']['start_paused'] = True
+        if self.args.live:
+            host, _, port = self.args.live.rpartition(':')
+            params[LIVE_NODE].update(address=host, port=int(port))
+        overrides = {}
+        for node_name, name, value in self.args.overrides:
+            overrides.setdefault(node_name, {})[name] = value
+        for name, values in with_shared_description(overrides).items():
+            if name in params:
+                params[name].update(values)
+        return params
+
     def drive(self, graph, env, domain, run_dir):
-        """Start the nodes, send the goal, wait for the end; return a failure text or None."""
+        """Start the nodes, send the goal (a run), wait for the end; return a failure or None."""
         import rclpy
         from rclpy.signals import SignalHandlerOptions
         from diagnostic_msgs.msg import DiagnosticArray
@@ -293,26 +349,8 @@ class RunSession:
         world_file = self.args.world
         if Path(world_file).is_file():
             world_file = str(Path(world_file).resolve())
-        overrides = {}
-        for node_name, name, value in self.args.overrides:
-            overrides.setdefault(node_name, {})[name] = value
-        overrides = with_shared_description(overrides)
-
-        def start(name, params):
-            graph.start(name, {**params, **overrides.get(name, {})})
-
-        notes = [f'world={world_file}', f'controller={self.args.controller}'] + [
-            f'{n}.{k}={v}' for n, k, v in self.args.overrides]
-        start('recorder', {'output': str(run_dir / 'bag'), 'custom_data': json.dumps(notes)})
-        sim_params = {'world': world_file, 'start_paused': 'true'}
-        if self.args.realtime is not None:
-            sim_params.update(lockstep='false', real_time_factor=self.args.realtime)
-        start('simulator', sim_params)
-        variant, mode, escape = CONTROLLERS[self.args.controller]
-        start('planner', {'goal_tolerance': self.world.goal.tolerance, 'world': world_file,
-                          'variant': variant, 'escape': str(escape).lower()})
-        start('fuzzy_controller', {'mode': mode})
-        start('pid_controller', {})
+        for name, params in self.node_parameters(world_file, run_dir).items():
+            graph.start(name, params)
         (run_dir / 'pids.json').write_text(
             json.dumps({'launcher': os.getpid(), **graph.pids()}, indent=2) + '\n')
 
@@ -326,7 +364,6 @@ class RunSession:
         try:
             node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
                                      RELIABLE_QOS)
-            goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
             resume = node.create_client(Trigger, '/sim/resume')
 
             def wait(predicate, seconds):
@@ -350,12 +387,27 @@ class RunSession:
             if failure or not ready:
                 return failure or (f'the graph did not come up within {GRAPH_UP_TIMEOUT} s: '
                                    'missing ' + ', '.join(missing()))
+            if self.session:
+                return self.attend(graph, wait)
+            goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
             goal = PoseStamped()
             goal.header.frame_id = 'odom'
             goal.pose.position.x = float(self.world.goal.x)
             goal.pose.position.y = float(self.world.goal.y)
             goal.pose.orientation.w = 1.0
-            goal_pub.publish(goal)
+            taken = []
+            node.create_subscription(
+                PoseStamped, '/apf/goal', lambda msg: taken.append(
+                    msg.header.frame_id == 'odom'
+                    and (msg.pose.position.x, msg.pose.position.y)
+                    == (goal.pose.position.x, goal.pose.position.y)), LATCHED_QOS)
+            for _ in range(int(GRAPH_UP_TIMEOUT / GOAL_RESEND)):   # until the planner took it
+                goal_pub.publish(goal)
+                if wait(lambda: any(taken), GOAL_RESEND):
+                    break
+            failure = self.check(graph)
+            if failure or not any(taken):
+                return failure or f'the planner did not take the goal within {GRAPH_UP_TIMEOUT} s'
             # The counts above are this node's view of the graph; give every other node time
             # to match the same endpoints, or tick 0 can be lost to a subscription not yet
             # matched and be published again (which has made a run differ from in-process).
@@ -372,6 +424,14 @@ class RunSession:
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=context)
+
+    def attend(self, graph, wait):
+        """Session: say how to drive it, then wait for Ctrl-C, ``--duration`` or a node's end."""
+        print(f"session of '{self.world.name}' ready: send goals on /goal_pose (frame odom)"
+              + (f'; live view on ws://{self.args.live}' if self.args.live else '')
+              + '; Ctrl-C ends it', flush=True)
+        wait(lambda: False, self.args.duration or math.inf)   # --duration out: a normal end
+        return self.check(graph)
 
     def check(self, graph):
         """Return a failure text for an interruption or a dead node, else None."""
@@ -394,6 +454,11 @@ class RunSession:
             extra = {'failed_node': self.dead_node[0], 'exit_code': self.dead_node[1]}
         extra['parameters'] = {f'{node}.{name}': value
                                for node, name, value in self.args.overrides}
+        extra['mode'] = self.args.mode
+        extra['goals'] = [self.goals[n] for n in sorted(self.goals)]
+        if self.session:
+            ended = failure is None or failure.startswith('interrupted')
+            extra['outcome'] = 'ended' if ended else 'failed'
         return run_summary(self.world, run_dir, self.status, failure, wall_time,
                            controller=self.args.controller, domain_id=domain, extra=extra)
 
@@ -421,37 +486,70 @@ def node_parameter(text):
     return node, name, value
 
 
-def parse_args(argv=None):
-    """Command line of ``fuzzy-apf-nav run``."""
-    parser = argparse.ArgumentParser(prog='fuzzy-apf-nav run', description=__doc__.split('\n')[0])
+def live_address(text):
+    """Parse ``--live HOST:PORT``; return it as given. Refused: no port or a port out of range."""
+    host, sep, port = text.rpartition(':')
+    if not sep or not host or not port.isdigit() or not 0 <= int(port) <= 65535:
+        raise argparse.ArgumentTypeError(f'expected HOST:PORT (port 0-65535), got {text!r}')
+    return text
+
+
+def parse_args(argv=None, mode='run'):
+    """Command line of ``fuzzy-apf-nav run`` (``mode`` run) or ``fuzzy-apf-nav session``."""
+    session = mode == 'session'
+    description = ('an interactive session: the graph waits in real time for goal after goal'
+                   if session else __doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(prog=f'fuzzy-apf-nav {mode}', description=description)
     parser.add_argument('world', help='an installed world name or a world YAML file')
     parser.add_argument('--controller', default='fuzzy_apf', choices=sorted(CONTROLLERS),
                         help='navigation method (default fuzzy_apf, the paper\'s)')
     parser.add_argument('--runs-dir', default='runs', help='where run folders go (default runs)')
     parser.add_argument('--run-dir', metavar='DIR',
                         help='the run folder itself (created; refused when it holds anything)')
-    parser.add_argument('--realtime', nargs='?', const=1.0, type=float, metavar='FACTOR',
-                        help='real-time mode at FACTOR (default 1.0) instead of lockstep')
+    if session:
+        parser.add_argument('--realtime', type=float, default=1.0, metavar='FACTOR',
+                            help='simulated seconds per wall second (default 1.0)')
+        parser.add_argument('--duration', type=float, metavar='SECONDS',
+                            help='end the session after this many wall seconds (default: '
+                                 'at Ctrl-C)')
+        parser.add_argument('--live', default=LIVE_ADDRESS, type=live_address,
+                            metavar='HOST:PORT', help='address of the live view (Foxglove '
+                            f'WebSocket; default {LIVE_ADDRESS})')
+        parser.add_argument('--no-live', dest='live', action='store_const', const=None,
+                            help='no live view')
+    else:
+        parser.add_argument('--realtime', nargs='?', const=1.0, type=float, metavar='FACTOR',
+                            help='real-time mode at FACTOR (default 1.0) instead of lockstep')
+        parser.add_argument('--wall-timeout', type=float, default=600.0,
+                            help='give up after this many wall seconds (default 600)')
+        parser.add_argument('--live', nargs='?', const=LIVE_ADDRESS, type=live_address,
+                            metavar='HOST:PORT', help='serve the graph to Foxglove over its '
+                            f'WebSocket protocol (default address {LIVE_ADDRESS})')
     parser.add_argument('--domain-id', type=int, choices=range(1, 102), metavar='1..101',
                         help='ROS domain of the run (default: one no other run here holds)')
-    parser.add_argument('--wall-timeout', type=float, default=600.0,
-                        help='give up after this many wall seconds (default 600)')
     parser.add_argument('--set', dest='overrides', action='append', default=[],
                         type=node_parameter, metavar='NODE.NAME=VALUE',
                         help='set one node parameter over its params file, e.g. '
                              'planner.escape_source=map (repeatable)')
-    return parser.parse_args(argv)
+    args = parser.parse_args(argv)
+    args.mode = mode
+    return args
 
 
-def main(argv=None):
-    """Run one world through the graph; exit 0 only when the goal was reached."""
-    args = parse_args(argv)
+def main(argv=None, mode='run'):
+    """Run one world through the graph (exit 0 only when the goal was reached), or a session."""
+    args = parse_args(argv, mode)
     try:
         world = load_world(args.world)
     except WorldError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2
     return RunSession(world, args).execute()
+
+
+def session_main(argv=None):
+    """``fuzzy-apf-nav session WORLD``: the interactive graph; exit 0 unless a node died."""
+    return main(argv, mode='session')
 
 
 if __name__ == '__main__':

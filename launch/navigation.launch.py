@@ -1,80 +1,98 @@
 """Launch the fuzzy_apf_nav graph on a full ROS 2 install: ``ros2 launch fuzzy_apf_nav ...``.
 
-The same nodes as the Python launcher (``fuzzy-apf-nav run``, table
-``fuzzy_apf_nav.launcher.NODES``): simulator, planner, fuzzy_controller, pid_controller and
-recorder, each with its params file from the package's share directory
-(``share/fuzzy_apf_nav/config/<node>.yaml``), ``use_sim_time`` true for every node but the
-simulator (which owns ``/clock``), and no remappings (the topic names are the design card's).
-Unlike the launcher, nothing sends the goal: publish ``/goal_pose`` (RViz or Foxglove "2D Goal
-Pose", or ``ros2 topic pub``) and the robot goes.
+What runs is ``fuzzy_apf_nav.graph``, the table the Python launcher (``fuzzy-apf-nav run`` and
+``session``) reads too: the same nodes, params files (the tuned PID gains of
+``config/pid_gains.yaml`` over ``config/pid_controller.yaml``), ``--controller`` presets and
+``use_sim_time`` (every node but the simulator, which owns ``/clock``); no remappings.
 
-Arguments: ``world`` (installed name or YAML path), ``variant`` (planner: ``apf`` or
-``modified_apf``), ``mode`` (fuzzy_controller: ``fuzzy`` or ``follow``), ``record`` (``true``
-starts the recorder) and ``bag`` (the bag folder to create).
+By default it is an interactive session: the simulator runs in real time and waits for goal
+after goal on ``/goal_pose`` (RViz's or Foxglove's "2D Goal Pose", ``ros2 topic pub``); each
+goal's time limit counts from its arrival, and ``/sim/status`` tells each goal's outcome. An
+empty ``frame_id`` on ``/goal_pose`` or ``ros2 service call /cancel_goal std_srvs/srv/Trigger``
+cancels the goal. Ctrl-C ends it; the bag (``record:=true``) is finalized.
+
+Arguments: ``world`` (installed name or YAML path), ``controller`` (``apf``, ``modified_apf``,
+``fuzzy_apf``), ``session`` (``false``: one goal, the world's, in lockstep, as ``fuzzy-apf-nav
+run`` but with nothing sending the goal), ``real_time_factor``, ``record``, ``bag`` (the bag
+folder; empty: ``rosbag2_<date>-<time>`` in the working directory), ``live`` (``true`` also
+starts the ``live_view`` node, Foxglove's WebSocket protocol) and ``live_port``.
 """
 
-import os
-import time
-
-from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
-from launch.conditions import IfCondition
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from fuzzy_apf_nav import graph
+
 PACKAGE = 'fuzzy_apf_nav'
-#: node (= executable and params file name): uses simulated time
-NODES = {
-    'simulator': False,
-    'planner': True,
-    'fuzzy_controller': True,
-    'pid_controller': True,
-    'recorder': True,
+#: argument -> (default, description)
+ARGUMENTS = {
+    'world': ('paper_static', 'world to simulate: installed name or YAML path'),
+    'controller': (graph.DEFAULT_CONTROLLER, 'navigation method: '
+                   + ', '.join(sorted(graph.CONTROLLERS)) + " (fuzzy_apf: the paper's)"),
+    'session': ('true', 'true: real time, goal after goal; false: one goal in lockstep'),
+    'real_time_factor': ('1.0', 'simulated seconds per wall second (a session)'),
+    'record': ('true', 'start the recorder (rosbag2, MCAP storage)'),
+    'bag': ('', 'bag folder the recorder creates (empty: rosbag2_<date>-<time> here)'),
+    'live': ('false', 'also serve the graph to Foxglove (WebSocket, the live_view node)'),
+    'live_port': ('8765', 'port of the live view on 127.0.0.1'),
 }
 #: Remappings per node: none, the topic names are the graph's own (see docs/ros_interface.md).
-REMAPPINGS = {name: [] for name in NODES}
+REMAPPINGS = []
 
 
 def launch_arguments():
-    """Return the declared arguments: world, variant, mode, record, bag."""
-    return [
-        DeclareLaunchArgument('world', default_value='paper_static',
-                              description='world to simulate: installed name or YAML path'),
-        DeclareLaunchArgument('variant', default_value='modified_apf',
-                              description='planner variant: apf (eq. 1-8) or modified_apf '
-                                          '(eq. 9-12)'),
-        DeclareLaunchArgument('mode', default_value='fuzzy',
-                              description='fuzzy_controller mode: fuzzy (the paper) or follow'),
-        DeclareLaunchArgument('record', default_value='true',
-                              description='start the recorder (rosbag2, MCAP storage)'),
-        DeclareLaunchArgument('bag', default_value=time.strftime('bag-%Y%m%d-%H%M%S'),
-                              description='bag folder the recorder creates (must not exist)'),
-    ]
+    """Return the declared arguments (:data:`ARGUMENTS`)."""
+    return [DeclareLaunchArgument(name, default_value=default, description=description)
+            for name, (default, description) in ARGUMENTS.items()]
 
 
-def node_parameters():
-    """Return, per node, the parameters beside its params file (as the launcher sets them)."""
-    return {
-        'simulator': {'world': LaunchConfiguration('world')},
-        'planner': {'variant': LaunchConfiguration('variant')},
-        'fuzzy_controller': {'mode': LaunchConfiguration('mode')},
-        'pid_controller': {},
-        'recorder': {'output': LaunchConfiguration('bag')},
-    }
+def truth(text, name):
+    """Return a launch argument's ``true``/``false`` as a bool; ValueError naming it if neither."""
+    if text.lower() not in ('true', 'false'):
+        raise ValueError(f'{name}: expected true or false, got {text!r}')
+    return text.lower() == 'true'
+
+
+def node_specs(values):
+    """Return ``[(node name, params files, parameters)]`` for the argument ``values`` (text).
+
+    The parameters are ``graph.graph_parameters`` of the controller, the world (its goal
+    tolerance read from the world file) and the mode, with the recorder's ``bag`` and the live
+    view's port; ValueError (naming the argument) for a value that is not one of the choices.
+    """
+    from sim_world.world import load_world
+
+    if values['controller'] not in graph.CONTROLLERS:
+        raise ValueError(f"controller: expected one of {', '.join(sorted(graph.CONTROLLERS))}, "
+                         f"got {values['controller']!r}")
+    session = truth(values['session'], 'session')
+    nodes = list(graph.GRAPH_NODES)
+    if not truth(values['record'], 'record'):
+        nodes.remove('recorder')
+    if truth(values['live'], 'live'):
+        nodes.append(graph.LIVE_NODE)
+    params = graph.graph_parameters(
+        values['controller'], values['world'], load_world(values['world']).goal.tolerance,
+        'session' if session else 'run',
+        float(values['real_time_factor']) if session else None, nodes=tuple(nodes))
+    if 'recorder' in params:
+        params['recorder']['output'] = values['bag']
+    if graph.LIVE_NODE in params:
+        params[graph.LIVE_NODE].update(address='127.0.0.1', port=int(values['live_port']))
+    return [(name, [str(path) for path in graph.params_files(name)], params[name])
+            for name in nodes]
+
+
+def launch_nodes(context):
+    """Return the Node actions for the arguments as given on the command line."""
+    values = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
+    return [Node(package=PACKAGE, executable=name, name=name, output='screen',
+                 parameters=[*files, params], remappings=REMAPPINGS)
+            for name, files, params in node_specs(values)]
 
 
 def generate_launch_description():
-    """Return the launch description: the arguments and the five nodes."""
-    config = os.path.join(get_package_share_directory(PACKAGE), 'config')
-    extra = node_parameters()
-    nodes = []
-    for name, sim_time in NODES.items():
-        nodes.append(Node(
-            package=PACKAGE, executable=name, name=name, output='screen',
-            parameters=[os.path.join(config, f'{name}.yaml'),
-                        {'use_sim_time': sim_time, **extra[name]}],
-            remappings=REMAPPINGS[name],
-            condition=IfCondition(LaunchConfiguration('record')) if name == 'recorder' else None,
-        ))
-    return LaunchDescription(launch_arguments() + nodes)
+    """Return the launch description: the arguments, then the nodes they ask for."""
+    return LaunchDescription(launch_arguments() + [OpaqueFunction(function=launch_nodes)])

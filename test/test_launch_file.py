@@ -1,19 +1,13 @@
-"""``launch/navigation.launch.py``: what can be checked without ``launch`` and ``launch_ros``.
+"""``launch/navigation.launch.py`` starts what the launcher starts: one table, ``fuzzy_apf_nav.graph``.
 
-Those packages come with a full ROS 2 install and are not installable here, so the test checks:
-
-1. the file parses (``ast``) and every public function has a docstring;
-2. the executables it starts are exactly setup.py's console_scripts that run a node (every
-   console script whose module is one of the launcher's ``NODES``), read from setup.py's AST;
-3. with tiny fakes of ``launch``, ``launch.actions``, ``launch.conditions``,
-   ``launch.substitutions``, ``launch_ros.actions`` and ``ament_index_python.packages`` put
-   in ``sys.modules`` (the share directory faked as the source tree), running
-   ``generate_launch_description()`` gives the launcher's node list: the same names, a params
-   file per node that exists under ``config/`` and is the one the launcher loads,
-   ``use_sim_time`` as in ``fuzzy_apf_nav.launcher.NODES``, the same extra parameter names as
-   the launcher passes, and the same (no) remappings.
+``launch`` and ``launch_ros`` come with a full ROS 2 install (test_ros2_launch.py runs the file
+under the upstream ``ros2 launch``); here tiny stand-ins of their modules let the file be
+loaded, and the test compares, for every ``controller:=`` and both modes, the nodes, params
+files (the tuned PID gains included) and parameters the launch file gives each node with the
+command line the Python launcher (``fuzzy-apf-nav run`` / ``session``) builds for it.
 """
 
+import argparse
 import ast
 import importlib.util
 from pathlib import Path
@@ -22,18 +16,29 @@ import types
 
 import pytest
 
-from fuzzy_apf_nav.launcher import NODES
-from fuzzy_apf_nav.resources import config_file
+from fuzzy_apf_nav import graph
+from fuzzy_apf_nav.launcher import node_command, parse_args, RunSession
+from sim_world.world import load_world
 
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_FILE = ROOT / 'launch' / 'navigation.launch.py'
-#: The parameters the launcher passes beside the params file (fuzzy_apf_nav/launcher.py drive),
-#: less its run control: ``start_paused`` (it resumes the simulator after sending the goal) and
-#: the planner's ``goal_tolerance`` from the world file (the params file's default is used).
-LAUNCHER_EXTRA_PARAMETERS = {
-    'simulator': {'world'}, 'planner': {'variant'}, 'fuzzy_controller': {'mode'},
-    'pid_controller': set(), 'recorder': {'output'},
-}
+#: What only the launcher sets: its run folder, run control and the live view's address.
+LAUNCHER_ONLY = {'recorder': {'output', 'custom_data'}, 'simulator': {'start_paused'},
+                 graph.LIVE_NODE: {'address', 'port'}}
+
+
+class _Recorded:
+    """A stand-in launch entity: keeps the arguments it was built with."""
+
+    def __init__(self, *args, **kwargs):
+        self.args, self.kwargs = args, kwargs
+
+
+class _Configuration(_Recorded):
+    """A stand-in LaunchConfiguration: ``perform`` reads the stand-in context's values."""
+
+    def perform(self, context):
+        return context[self.args[0]]
 
 
 def _console_scripts():
@@ -49,53 +54,47 @@ def _console_scripts():
     raise AssertionError('setup.py: no console_scripts')
 
 
-class _Recorded:
-    """A fake launch entity: keeps the arguments it was built with."""
-
-    def __init__(self, *args, **kwargs):
-        self.args, self.kwargs = args, kwargs
-
-
-class _LaunchConfiguration(_Recorded):
-    """A fake substitution that remembers the argument it names."""
-
-    def __repr__(self):
-        return f'LaunchConfiguration({self.args[0]!r})'
-
-
-def _fake_modules():
-    """Return fake ``launch``/``launch_ros``/``ament_index_python`` modules by name."""
+@pytest.fixture
+def launch_file(monkeypatch):
+    """Return the launch file loaded as a module, over stand-ins of launch and launch_ros."""
     def module(name, **attributes):
         fake = types.ModuleType(name)
         fake.__dict__.update(attributes)
         return fake
 
-    return {
-        'launch': module('launch', LaunchDescription=_Recorded),
-        'launch.actions': module('launch.actions', DeclareLaunchArgument=_Recorded),
-        'launch.conditions': module('launch.conditions', IfCondition=_Recorded),
-        'launch.substitutions': module('launch.substitutions',
-                                       LaunchConfiguration=_LaunchConfiguration),
-        'launch_ros': module('launch_ros'),
-        'launch_ros.actions': module('launch_ros.actions', Node=_Recorded),
-        'ament_index_python.packages': module(
-            'ament_index_python.packages', get_package_share_directory=lambda name: str(ROOT)),
-    }
-
-
-@pytest.fixture
-def description(monkeypatch):
-    """Run generate_launch_description() with the fakes; return (arguments, nodes)."""
-    for name, fake in _fake_modules().items():
+    for name, fake in {
+            'launch': module('launch', LaunchDescription=_Recorded),
+            'launch.actions': module('launch.actions', DeclareLaunchArgument=_Recorded,
+                                     OpaqueFunction=_Recorded),
+            'launch.substitutions': module('launch.substitutions',
+                                           LaunchConfiguration=_Configuration),
+            'launch_ros': module('launch_ros'),
+            'launch_ros.actions': module('launch_ros.actions', Node=_Recorded)}.items():
         monkeypatch.setitem(sys.modules, name, fake)
     spec = importlib.util.spec_from_file_location('navigation_launch', LAUNCH_FILE)
     launch_module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(launch_module)
-    result = launch_module.generate_launch_description()
-    [entities] = result.args
-    arguments = [e for e in entities if 'package' not in e.kwargs]
-    nodes = [e for e in entities if 'package' in e.kwargs]
-    return arguments, nodes
+    return launch_module
+
+
+def _defaults(launch_file, **values):
+    """Return the launch arguments' defaults with ``values`` over them (text)."""
+    return {**{name: default for name, (default, _) in launch_file.ARGUMENTS.items()},
+            **{name: str(value) for name, value in values.items()}}
+
+
+def _launcher_command(tmp_path, argv, mode):
+    """Return ``{node: (params files, {name: value text})}`` of the launcher's command lines."""
+    args = parse_args(argv, mode)
+    session = RunSession(load_world(args.world), args)
+    commands = {}
+    for name, params in session.node_parameters(args.world, tmp_path).items():
+        command = node_command(name, params)
+        files = [command[i + 1] for i, word in enumerate(command) if word == '--params-file']
+        values = dict(command[i + 1].split(':=', 1) for i, word in enumerate(command)
+                      if word == '-p')
+        commands[name] = (files, values)
+    return commands
 
 
 def test_launch_file_parses_and_documents_itself():
@@ -107,36 +106,63 @@ def test_launch_file_parses_and_documents_itself():
     assert all(ast.get_docstring(f) for f in functions)
 
 
-def test_executables_are_the_node_console_scripts(description):
-    """The launched executables are exactly the console scripts that run the launcher's nodes."""
+def test_description_declares_every_argument_and_defers_the_nodes(launch_file):
+    """Every argument is declared with its default; the nodes come from one OpaqueFunction."""
+    description = launch_file.generate_launch_description()
+    [entities] = description.args
+    declared = {e.args[0]: e.kwargs['default_value'] for e in entities[:-1]}
+    assert declared == {name: d for name, (d, _) in launch_file.ARGUMENTS.items()}
+    assert entities[-1].kwargs['function'] is launch_file.launch_nodes
+    nodes = launch_file.launch_nodes(_defaults(launch_file))
     scripts = _console_scripts()
-    node_modules = {module for module, _ in NODES.values()}
-    node_scripts = {name for name, module in scripts.items() if module in node_modules}
-    _, nodes = description
-    executables = [node.kwargs['executable'] for node in nodes]
-    assert sorted(executables) == sorted(node_scripts) == sorted(NODES)
-    for node in nodes:
-        assert scripts[node.kwargs['executable']] == NODES[node.kwargs['name']][0]
-        assert node.kwargs['package'] == 'fuzzy_apf_nav'
-
-
-def test_nodes_parameters_and_remappings_match_the_launcher(description):
-    """Params files, use_sim_time, extra parameter names and remappings as the launcher's."""
-    arguments, nodes = description
-    assert [node.kwargs['name'] for node in nodes] == list(NODES)
+    assert [node.kwargs['name'] for node in nodes] == list(graph.GRAPH_NODES)
     for node in nodes:
         name = node.kwargs['name']
-        params_file, overrides = node.kwargs['parameters']
-        assert Path(params_file).is_file(), params_file
-        assert Path(params_file).resolve() == config_file(name).resolve()
-        assert Path(params_file).parent == ROOT / 'config'
-        assert overrides['use_sim_time'] is NODES[name][1]
-        assert set(overrides) - {'use_sim_time'} == LAUNCHER_EXTRA_PARAMETERS[name]
-        assert node.kwargs['remappings'] == []  # the launcher remaps nothing
-    declared = {argument.args[0] for argument in arguments}
-    used = {repr(value) for node in nodes for value in node.kwargs['parameters'][1].values()
-            if isinstance(value, _LaunchConfiguration)}
-    assert used
-    assert {f'LaunchConfiguration({name!r})' for name in declared} >= used
-    recorder = nodes[-1]
-    assert recorder.kwargs['condition'].args[0].args == ('record',)
+        assert node.kwargs['executable'] == name and node.kwargs['package'] == 'fuzzy_apf_nav'
+        assert scripts[name] == graph.NODES[name][0]          # ros2 run starts that module
+        assert node.kwargs['remappings'] == []
+    # the session, recorded by default, the live view on request
+    names = [n.kwargs['name'] for n in launch_file.launch_nodes(
+        _defaults(launch_file, record='false', live='true'))]
+    assert 'recorder' not in names and graph.LIVE_NODE in names
+
+
+@pytest.mark.parametrize('controller', sorted(graph.CONTROLLERS))
+@pytest.mark.parametrize('mode', graph.MODES)
+def test_launch_file_and_launcher_start_the_same_graph(launch_file, tmp_path, controller, mode):
+    """Same nodes, params files (tuned gains too) and parameters as the launcher's commands."""
+    session = mode == 'session'
+    specs = launch_file.node_specs(_defaults(
+        launch_file, controller=controller, session=str(session).lower(), live='true'))
+    argv = ['paper_static', '--controller', controller]
+    argv += ['--live', '127.0.0.1:8765'] if not session else []
+    commands = _launcher_command(tmp_path, argv, mode)
+    assert [name for name, _, _ in specs] == list(commands)
+    for name, files, params in specs:
+        launcher_files, launcher_values = commands[name]
+        assert files == launcher_files
+        launched = {k: graph.parameter_text(v) for k, v in params.items()
+                    if k not in LAUNCHER_ONLY.get(name, ())}
+        expected = {k: v for k, v in launcher_values.items()
+                    if k not in LAUNCHER_ONLY.get(name, ())}
+        assert launched == expected, name
+    pid_files = dict((n, f) for n, f, _ in specs)['pid_controller']
+    assert [Path(f).name for f in pid_files] == ['pid_controller.yaml', 'pid_gains.yaml']
+    planner = dict((n, p) for n, _, p in specs)['planner']
+    variant, _, escape = graph.CONTROLLERS[controller]
+    assert (planner['variant'], planner['escape']) == (variant, escape)
+
+
+def test_bad_arguments_are_refused_with_their_name(launch_file):
+    """A controller or a flag that is not one of the choices is refused, naming it."""
+    for values, text in (({'controller': 'nav2'}, 'controller: expected one of'),
+                         ({'session': 'yes'}, 'session: expected true or false')):
+        with pytest.raises(ValueError, match=text):
+            launch_file.node_specs(_defaults(launch_file, **values))
+
+
+def test_parse_args_namespace_has_a_mode():
+    """``parse_args`` says which mode it parsed for (the launcher's RunSession reads it)."""
+    assert isinstance(parse_args(['paper_static']), argparse.Namespace)
+    assert parse_args(['paper_static']).mode == 'run'
+    assert parse_args(['paper_static'], 'session').mode == 'session'

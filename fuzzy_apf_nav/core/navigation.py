@@ -24,16 +24,11 @@ from fuzzy_apf_nav.core.escape import Escape, EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyCollisionController, FuzzyParams
 from fuzzy_apf_nav.core.kinematics import wheels_to_body, wrap_angle
 from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
+from fuzzy_apf_nav.core.presets import CONTROLLERS  # noqa: F401  (the presets, re-exported)
 from fuzzy_apf_nav.core.pid import (DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS,
                                     WheelVelocityController)
 
 SENSOR_NAMES = ('front', 'left', 'right')
-#: ``--controller`` names -> (planner variant, collision-avoidance mode, escape on).
-CONTROLLERS = {
-    'apf': ('apf', 'follow', False),
-    'modified_apf': ('modified_apf', 'follow', False),
-    'fuzzy_apf': ('modified_apf', 'fuzzy', True),
-}
 OBSTACLE_SOURCES = ('sensed', 'map')
 MODES = ('follow', 'fuzzy')
 #: Mount angles of the three cones in base_link (rad), as the simulator's defaults.

@@ -1,0 +1,229 @@
+"""An interactive session, for real: ``fuzzy-apf-nav session`` driven the way ROS users drive it.
+
+One session process (the whole graph, in real time) on a world with a 6 s time
+limit and a wall 3.5 m ahead. The test joins its domain and, as ``ros2 topic pub --once``,
+RViz2's "2D Goal Pose" and Foxglove publish (reliable, volatile, depth 1 or 10):
+
+1. waits 12 s simulated with no goal: the robot stays idle, no goal times out;
+2. sends goal 1, which is reached;
+3. sends four bad goals (frame ``map``, NaN, inf, a point of the wall where the robot's map
+   holds a return: the front cone's return from a wall straight ahead goes on its edge):
+   each is refused, logged once, and changes nothing;
+4. sends goal 2 and, while it is under way, goal 3: goal 2 ends ``preempted``, goal 3 is
+   reached;
+5. sends goal 4 and cancels it with an empty frame, then goal 5 cancelled by the
+   ``/cancel_goal`` service: each ends ``cancelled`` and the robot comes to rest;
+6. Ctrl-C: exit 0, ``summary.json`` lists the five goals with their outcomes, the bag is
+   finalized and holds every goal message sent.
+"""
+
+import json
+import math
+from pathlib import Path
+import signal
+import subprocess
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+import pytest
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
+
+from fuzzy_apf_nav.bag import read_bag_rosbags
+from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
+from fuzzy_apf_nav.summary import parse_value
+from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode
+
+pytestmark = [pytest.mark.ros, pytest.mark.e2e]
+
+WORLD = """\
+name: session_wall
+description: open floor, a wall 3.5 m ahead of the start
+start: {x: 0.0, y: 0.0, yaw: 0.0}
+goal: {x: 2.5, y: 0.0, tolerance: 0.25}
+time_limit: 6.0
+bounds: {x_min: -1.5, x_max: 4.5, y_min: -3.0, y_max: 3.0, walls: true}
+obstacles:
+  - {shape: segment, points: [[3.5, -2.5], [3.5, 2.5]], thickness: 0.2}
+"""
+#: Simulated seconds per wall second of the session.
+RATE = 1.0
+
+
+def interactive(command, env, log_path):
+    """Start ``command`` with SIGINT at its default (as from a terminal); return the Popen."""
+    log = open(log_path, 'wb')
+    return subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT,
+                            stdin=subprocess.DEVNULL,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+class Session:
+    """The test's view of a session: status, odometry, goal publishers."""
+
+    def __init__(self, ros):
+        """Subscribe the status and odometry."""
+        self.ros = ros
+        self.simulator = {}
+        self.goals = {}
+        self.odom = None
+        ros.node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
+                                     RELIABLE_QOS)
+        ros.node.create_subscription(Odometry, '/odom', self.on_odom, RELIABLE_QOS)
+        #: RViz2's "2D Goal Pose" publisher: reliable, volatile, depth 10, kept for the session
+        self.rviz = ros.node.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
+            depth=10, reliability=ReliabilityPolicy.RELIABLE))
+
+    def on_status(self, msg):
+        """Keep the simulator's values and every goal's record."""
+        for status in msg.status:
+            values = {kv.key: parse_value(kv.value) for kv in status.values}
+            values['outcome'] = status.message
+            if status.name == 'simulator':
+                self.simulator = values
+            elif status.name.startswith('goal '):
+                self.goals[int(status.name.split()[1])] = values
+
+    def on_odom(self, msg):
+        """Keep the latest odometry."""
+        self.odom = msg
+
+    def position(self):
+        """Return the robot's (x, y)."""
+        p = self.odom.pose.pose.position
+        return p.x, p.y
+
+    def speed(self):
+        """Return the robot's |v| + |omega| from odometry."""
+        twist = self.odom.twist.twist
+        return abs(twist.linear.x) + abs(twist.angular.z)
+
+    def sim_time(self):
+        """Return the simulated time of the latest status (s)."""
+        return self.simulator.get('sim_time_s') or 0.0
+
+    def pose(self, x, y, frame='odom'):
+        """Return a goal message."""
+        msg = PoseStamped()
+        msg.header.frame_id = frame
+        msg.pose.position.x, msg.pose.position.y = float(x), float(y)
+        msg.pose.orientation.w = 1.0
+        return msg
+
+    def pub_once(self, msg):
+        """Publish as ``ros2 topic pub --once`` does: a new volatile depth-1 publisher."""
+        pub = self.ros.node.create_publisher(
+            PoseStamped, '/goal_pose', QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE))
+        assert self.ros.spin_until(lambda: pub.get_subscription_count() >= 2, 20.0)
+        pub.publish(msg)
+        self.ros.spin_for(0.3)
+        self.ros.node.destroy_publisher(pub)
+
+    def wait_goal(self, number, outcome, seconds):
+        """Spin until goal ``number`` has ``outcome``; return its record."""
+        self.ros.spin_until(lambda: self.goals.get(number, {}).get('outcome') == outcome,
+                            seconds)
+        return self.goals.get(number, {})
+
+    def wait_driven(self, number, metres, seconds=30.0):
+        """Spin until goal ``number`` is under way and has driven ``metres``."""
+        assert self.ros.spin_until(
+            lambda: self.goals.get(number, {}).get('outcome') == 'running'
+            and (self.goals[number].get('path_m') or 0.0) > metres, seconds), self.goals
+
+
+def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
+    """Idle past the time limit, then reached, refused, preempted and cancelled goals."""
+    world = tmp_path / 'session_wall.yaml'
+    world.write_text(WORLD)
+    run_dir = tmp_path / 'run'
+    domain = reserve_domain_id()
+    env = ros_env(tmp_path, domain)
+    proc = interactive([sys.executable, '-m', 'fuzzy_apf_nav.cli', 'session', str(world),
+                        '--run-dir', str(run_dir), '--domain-id', str(domain), '--no-live',
+                        '--realtime', str(RATE)], env, tmp_path / 'session.out')
+    out = tmp_path / 'session.out'
+    try:
+        with RosTestNode(domain) as ros:
+            session = Session(ros)
+            assert ros.spin_until(lambda: 'ready' in out.read_text() or proc.poll() is not None,
+                                  180.0), out.read_text()
+            assert proc.poll() is None, out.read_text()
+
+            # 1. no goal: idle past twice the world's time limit
+            assert ros.spin_until(lambda: session.sim_time() > 12.0, 60.0), session.simulator
+            assert session.simulator['outcome'] == 'idle' and session.goals == {}
+            start = session.position()
+            assert math.hypot(*start) < 0.01
+
+            # 2. goal 1, by ros2 topic pub --once
+            session.pub_once(session.pose(2.5, 0.0))
+            first = session.wait_goal(1, 'reached', 30.0)
+            assert first.get('outcome') == 'reached', session.goals
+            assert first['time_s'] < 6.0 and first['path_m'] > 2.0
+            ros.spin_until(lambda: session.speed() < 0.02, 10.0)
+            ros.spin_for(1.0)                   # facing the wall: the planner's map holds it
+
+            # 3. bad goals: refused, logged once each, nothing changes
+            for bad in (session.pose(2.0, 1.0, frame='map'), session.pose(math.nan, 0.0),
+                        session.pose(1.0, math.inf), session.pose(3.4, -0.49)):
+                session.rviz.publish(bad)
+                ros.spin_for(0.5)
+            planner_log = run_dir / 'logs' / 'planner.log'
+            assert ros.spin_until(
+                lambda: planner_log.read_text().count('goal refused') >= 4, 10.0), \
+                planner_log.read_text()
+            refusals = [line for line in planner_log.read_text().splitlines()
+                        if 'goal refused' in line]
+            assert len(refusals) == 4, refusals
+            assert "frame 'map'" in refusals[0] and 'not finite' in refusals[1]
+            assert 'not finite' in refusals[2] and 'sensed obstacle' in refusals[3]
+            ros.spin_for(1.0)
+            assert sorted(session.goals) == [1] and session.simulator['outcome'] == 'idle'
+
+            # 4. goal 2 (RViz), preempted while under way by goal 3 (ros2 topic pub)
+            session.rviz.publish(session.pose(0.5, 0.0))
+            session.wait_driven(2, 0.3)
+            session.pub_once(session.pose(1.0, 1.0))
+            assert session.wait_goal(2, 'preempted', 5.0).get('outcome') == 'preempted'
+            third = session.wait_goal(3, 'reached', 30.0)
+            assert third.get('outcome') == 'reached', session.goals
+
+            # 5. goal 4 cancelled by an empty frame, goal 5 by the service: the robot stops
+            session.rviz.publish(session.pose(-0.5, 1.5))
+            session.wait_driven(4, 0.3)
+            session.rviz.publish(session.pose(0.0, 0.0, frame=''))
+            assert session.wait_goal(4, 'cancelled', 5.0).get('outcome') == 'cancelled'
+            assert ros.spin_until(lambda: session.speed() < 0.02, 5.0), session.odom.twist
+            rest = session.position()
+            ros.spin_for(1.0)
+            assert math.dist(rest, session.position()) < 0.02
+            session.rviz.publish(session.pose(0.0, -1.0))
+            session.wait_driven(5, 0.2)
+            cancel = ros.node.create_client(Trigger, '/cancel_goal')
+            assert ros.call(cancel, Trigger.Request()).success
+            assert session.wait_goal(5, 'cancelled', 5.0).get('outcome') == 'cancelled'
+            assert ros.spin_until(lambda: session.speed() < 0.02, 5.0)
+
+        # 6. Ctrl-C ends it: summary of every goal, bag finalized
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=60) == 0, out.read_text()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        release_domain_id(domain)
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert summary['mode'] == 'session' and summary['outcome'] == 'ended'
+    assert [g['outcome'] for g in summary['goals']] == [
+        'reached', 'preempted', 'reached', 'cancelled', 'cancelled'], summary['goals']
+    assert [(g['x'], g['y']) for g in summary['goals']] == [
+        (2.5, 0.0), (0.5, 0.0), (1.0, 1.0), (-0.5, 1.5), (0.0, -1.0)]
+    assert 'goal 5 (0.00, -1.00): cancelled' in out.read_text()
+    bag = read_bag_rosbags(run_dir / 'bag')
+    frames = [msg.header.frame_id for _, msg in bag['/goal_pose']]
+    # 5 goals, 4 refused, 1 cancel by the session (empty frame), as published
+    assert frames.count('odom') >= 5 and 'map' in frames and '' in frames, frames
+    assert Path(run_dir / 'trajectory.png').is_file()
