@@ -11,9 +11,14 @@ ifeq ($(PYTHON312),)
 PYTHON312 := $(lastword $(sort $(wildcard $(PYENV_ROOT)/versions/3.12*/bin/python3.12)))
 endif
 
+# The upstream ROS 2 command line (ros2 launch / topic / param ...), as wheels beside the project
+# when present (CI has it; a user's clone need not): installed into the venv by `make setup`.
+ROS2_CLI := ../shared/ros2-cli
+ROS2_CLI_STAMP := $(if $(wildcard $(ROS2_CLI)/install),$(VENV)/.ros2-cli)
+
 .PHONY: setup test demo bench soak lint clean
 
-setup: $(STAMP)
+setup: $(STAMP) $(ROS2_CLI_STAMP)
 
 $(STAMP): requirements.txt setup.py setup.cfg
 	@if [ -z "$(PYTHON312)" ]; then \
@@ -24,6 +29,10 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	@touch $(STAMP)
+
+$(VENV)/.ros2-cli: $(STAMP) $(wildcard $(ROS2_CLI)/install $(ROS2_CLI)/*.whl)
+	$(ROS2_CLI)/install $(PY)
+	@touch $@
 
 test: setup
 	$(PY) -m pytest test -q
