@@ -37,6 +37,7 @@ import json
 import math
 import os
 from pathlib import Path
+import re
 import signal
 import subprocess
 import sys
@@ -380,6 +381,8 @@ class RunSession:
                            if node.count_subscribers(t) < n]
                 if not resume.service_is_ready():
                     lacking.append('/sim/resume service')
+                if self.args.live and not self.live_url(run_dir):
+                    lacking.append(f'the live view listening ({LIVE_NODE}.log)')
                 return lacking
 
             ready = wait(lambda: not missing(), GRAPH_UP_TIMEOUT)
@@ -388,7 +391,9 @@ class RunSession:
                 return failure or (f'the graph did not come up within {GRAPH_UP_TIMEOUT} s: '
                                    'missing ' + ', '.join(missing()))
             if self.session:
-                return self.attend(graph, wait)
+                return self.attend(graph, wait, run_dir)
+            if self.args.live:
+                print(f'live view on {self.live_url(run_dir)}', flush=True)
             goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
             goal = PoseStamped()
             goal.header.frame_id = 'odom'
@@ -425,10 +430,18 @@ class RunSession:
             node.destroy_node()
             rclpy.try_shutdown(context=context)
 
-    def attend(self, graph, wait):
+    @staticmethod
+    def live_url(run_dir):
+        """Return the URL the live view logged it listens on (``live view: ws://...``), or ''."""
+        log = Path(run_dir) / 'logs' / f'{LIVE_NODE}.log'
+        text = log.read_text(errors='replace') if log.is_file() else ''
+        found = re.search(r'live view: (ws://\S+)', text)
+        return found.group(1) if found else ''
+
+    def attend(self, graph, wait, run_dir):
         """Session: say how to drive it, then wait for Ctrl-C, ``--duration`` or a node's end."""
         print(f"session of '{self.world.name}' ready: send goals on /goal_pose (frame odom)"
-              + (f'; live view on ws://{self.args.live}' if self.args.live else '')
+              + (f'; live view on {self.live_url(run_dir)}' if self.args.live else '')
               + '; Ctrl-C ends it', flush=True)
         wait(lambda: False, self.args.duration or math.inf)   # --duration out: a normal end
         return self.check(graph)
