@@ -1,4 +1,4 @@
-"""``launch/navigation.launch.py`` starts what the launcher starts: one table, ``fuzzy_apf_nav.graph``.
+"""``launch/navigation.launch.py`` starts what the launcher starts: one table, ``graph``.
 
 ``launch`` and ``launch_ros`` come with a full ROS 2 install (test_ros2_launch.py runs the file
 under the upstream ``ros2 launch``); here tiny stand-ins of their modules let the file be
