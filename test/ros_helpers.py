@@ -9,11 +9,15 @@
   domain, with :meth:`RosTestNode.spin_until`.
 - pytest fixtures :func:`ros_domain` and :func:`ros_processes` (import them into a
   ``conftest.py`` or a test module to use them).
+- :func:`colcon_build` / :func:`installed_env`: the package built by colcon from a copy of its
+  sources (conftest.py's session fixture ``colcon_install`` builds it once per test session) and
+  the environment of that install, sourced.
 
 rclpy is imported lazily, so tests that only need processes or environments do not load it.
 """
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -51,6 +55,62 @@ def ros_env(tmp_path, domain_id: int | None = None) -> dict:
         'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp',
         'PYTHONPATH': os.pathsep.join(python_path),
     })
+    return env
+
+
+#: The package's name, as colcon and the ament index know it.
+PACKAGE = 'fuzzy_apf_nav'
+#: What a colcon workspace's ``src/fuzzy_apf_nav`` holds: the package, without the tests.
+PACKAGE_SOURCES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'fuzzy_apf_nav',
+                   'sim_world', 'config', 'launch')
+
+
+def colcon_build(base) -> Path:
+    """Build a copy of the package with colcon in workspace ``base``; return the install base.
+
+    The sources are copied into ``base/src/fuzzy_apf_nav``; the build uses the colcon beside
+    this Python (the venv's). Fails the calling test with colcon's output if the build fails.
+    """
+    base = Path(base)
+    src = base / 'src' / PACKAGE
+    src.mkdir(parents=True, exist_ok=True)
+    for name in PACKAGE_SOURCES:
+        origin = REPO_ROOT / name
+        if origin.is_dir():
+            shutil.copytree(origin, src / name,
+                            ignore=shutil.ignore_patterns('__pycache__', '*.egg-info'))
+        elif origin.exists():
+            shutil.copy2(origin, src / name)
+    colcon = Path(sys.executable).with_name('colcon')
+    result = subprocess.run(
+        [str(colcon), '--log-base', str(base / 'log'), 'build', '--base-paths', str(base / 'src'),
+         '--build-base', str(base / 'build'), '--install-base', str(base / 'install')],
+        cwd=base, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return base / 'install'
+
+
+def installed_env(install, tmp_path, domain_id, inherit: bool = False) -> dict:
+    """Return the environment of a sourced colcon ``install`` on ``domain_id`` (:func:`ros_env`).
+
+    ``inherit`` false: the ament index and Python path of the install only (what ``ros2 run``
+    needs). True, as ``source install/setup.bash`` over an environment that already has ROS: the
+    install first, then this environment's ``AMENT_PREFIX_PATH`` and ``PYTHONPATH`` (without the
+    repository root) and the ament index of this Python's prefix (the venv's ROS wheels), where
+    there is one.
+    """
+    env = ros_env(tmp_path, domain_id)
+    prefix = Path(install) / PACKAGE
+    site = next(prefix.glob('lib/python3*/site-packages'))
+    ament, python = [str(prefix)], [str(site)]
+    if inherit:
+        ament += [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+        if (Path(sys.prefix) / 'share' / 'ament_index').is_dir() and sys.prefix not in ament:
+            ament.append(sys.prefix)
+        python += [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep)
+                   if p and Path(p).resolve() != REPO_ROOT]
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join(ament)
+    env['PYTHONPATH'] = os.pathsep.join(python)
     return env
 
 

@@ -7,54 +7,24 @@ install of a copy of the sources.
 
 import os
 from pathlib import Path
-import shutil
 import signal
 import subprocess
 import sys
 
 import pytest
 
-from ros_helpers import (REPO_ROOT, release_domain_id, reserve_domain_id, ros_env,
+from ros_helpers import (installed_env, PACKAGE, release_domain_id, reserve_domain_id,
                          RosTestNode)
 
-PACKAGE = 'fuzzy_apf_nav'
 NODE_EXECUTABLES = ['planner', 'fuzzy_controller', 'pid_controller', 'simulator', 'recorder',
                     'live_view']
 CLI_EXECUTABLES = ['navigate', 'fuzzy-apf-nav']
-SOURCES = ['package.xml', 'setup.py', 'setup.cfg', 'resource', 'fuzzy_apf_nav', 'sim_world',
-           'config', 'launch']
 
 
-@pytest.fixture(scope='module')
-def install(tmp_path_factory):
-    """Build a copy of the package with colcon; return the install prefix."""
-    base = tmp_path_factory.mktemp('colcon')
-    src = base / 'src' / PACKAGE
-    for name in SOURCES:
-        origin = REPO_ROOT / name
-        if origin.is_dir():
-            shutil.copytree(origin, src / name,
-                            ignore=shutil.ignore_patterns('__pycache__', '*.egg-info'))
-        elif origin.exists():
-            src.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(origin, src / name)
-    colcon = Path(sys.executable).with_name('colcon')
-    result = subprocess.run(
-        [str(colcon), '--log-base', str(base / 'log'), 'build', '--base-paths', str(base / 'src'),
-         '--build-base', str(base / 'build'), '--install-base', str(base / 'install')],
-        cwd=base, capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stdout + result.stderr
-    return base / 'install'
-
-
-def installed_env(install, tmp_path, domain_id):
-    """Environment of a sourced install: ament index and Python path of the install only."""
-    env = ros_env(tmp_path, domain_id)
-    prefix = install / PACKAGE
-    site = next(prefix.glob('lib/python3*/site-packages'))
-    env['AMENT_PREFIX_PATH'] = str(prefix)
-    env['PYTHONPATH'] = str(site)
-    return env
+@pytest.fixture
+def install(colcon_install):
+    """Return the install base of the session's colcon build (conftest.py)."""
+    return colcon_install
 
 
 def resolve(install, executable):
