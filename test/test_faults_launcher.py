@@ -9,8 +9,9 @@ Two launchers run at once on two worlds, each on its own domain:
   outcome ``failed``, ``failed_node`` planner and exit code -9, exit 1, leave no process behind
   and a bag that both readers read;
 - run B (``corridor``, real time at a quarter speed, so that it is still running when run A's
-  faults are done: in lockstep the corridor is reached in under 20 s of wall time) gets
-  SIGTERM: outcome ``interrupted``, exit 143, no process left, bag readable;
+  faults are done: in lockstep the corridor is reached in under 20 s of wall time, with the
+  live view on a free port) gets SIGTERM: outcome ``interrupted``, exit 143, no process left
+  (the live view's neither), bag readable;
 - a third launcher on run A's folder is refused (exit 2), and each bag holds only its own world.
 """
 
@@ -135,7 +136,8 @@ def faults(tmp_path_factory):
     a = launcher('paper_static', seen['run_a'], env, '--realtime', '1.0',
                  '--domain-id', str(domain))
     own_domain = {k: v for k, v in env.items() if k != 'ROS_DOMAIN_ID'}
-    b = launcher('corridor', seen['run_b'], own_domain, '--realtime', '0.25')
+    b = launcher('corridor', seen['run_b'], own_domain, '--realtime', '0.25',
+                 '--live', '127.0.0.1:0')
     try:
         assert wait_for_file(seen['run_a'] / 'pids.json', a), 'run A did not start'
         second = subprocess.run(
@@ -206,6 +208,9 @@ def test_sigterm_interrupts_the_run_cleanly(faults):
     assert faults['code_b'] == 128 + signal.SIGTERM
     summary, bag = assert_cleanly_ended(faults['run_b'], 'interrupted')
     assert summary['failed_node'] is None
+    assert 'live_view' in json.loads((faults['run_b'] / 'pids.json').read_text())
+    printed = Path(str(faults['run_b']) + '.out').read_text()
+    assert 'live view on ws://127.0.0.1:' in printed and ':0\n' not in printed, printed
     start = load_world('corridor').start
     first = bag['/odom'][0][1].pose.pose.position
     assert bag_worlds(bag) == {'corridor'}
