@@ -11,11 +11,14 @@ venv's, installed by ``make setup`` from ``../shared/ros2-cli`` when that folder
    default QoS (reliable, volatile; ``-w`` the number of ``/goal_pose`` subscribers, so it
    publishes once the planner and the recorder both matched): each is reached (``goal N`` on
    ``/sim/status``);
+   goal 3, under way, is cancelled by an empty ``frame_id`` sent the same way, goal 4 by
+   ``ros2 service call /cancel_goal std_srvs/srv/Trigger``;
 4. ``ros2 param get /pid_controller velocity_kp`` and ``angle_kp`` print the tuned gains of
    config/pid_gains.yaml;
 5. SIGINT (Ctrl-C): ``ros2 launch`` exits 0, every node finished cleanly and none is left, and the
-   bag ``rosbag2_<date>-<time>`` in the working directory is finalized: metadata.yaml, both goals
-   on ``/goal_pose``, both reached on ``/sim/status``, ``/tf`` and ``/tf_static``.
+   bag ``rosbag2_<date>-<time>`` in the working directory is finalized: metadata.yaml, the four
+   goals and the cancel on ``/goal_pose``, their outcomes on ``/sim/status``, ``/tf`` and
+   ``/tf_static``.
 
 ``ros2 param`` gets ``--no-daemon`` and the domain's ``ros2 daemon`` is stopped at the end, so
 nothing outlives the test.
@@ -39,15 +42,17 @@ pytestmark = [pytest.mark.ros, pytest.mark.e2e]
 
 ROS2_CLI = REPO_ROOT.parent / 'shared' / 'ros2-cli'
 WORLD = """\
-name: open_two_goals
-description: open floor, two goals 1.5 m apart
+name: open_floor
+description: open floor, goals 1.5 m apart, two more far away
 start: {x: 0.0, y: 0.0, yaw: 0.0}
 goal: {x: 1.5, y: 0.0, tolerance: 0.25}
 time_limit: 20.0
-bounds: {x_min: -2.0, x_max: 4.0, y_min: -2.0, y_max: 3.5, walls: true}
+bounds: {x_min: -5.5, x_max: 6.0, y_min: -3.0, y_max: 4.0, walls: true}
 obstacles: []
 """
 GOALS = [(1.5, 0.0), (1.5, 1.5)]
+#: Goals 3 and 4, cancelled while under way (an empty frame, then the cancel_goal service).
+CANCELLED = [(-4.0, 1.5), (4.5, -1.5)]    # 5 m and more away: cancelled long before reached
 #: Simulated seconds per wall second of the session. At 2.0 on two loaded cores the nodes'
 #: staleness checks trip while a ``ros2`` command starts, and the paths wander (once a collision).
 RATE = 1.0
@@ -152,11 +157,30 @@ def param_get(ros2, env, cwd, node, name, attempts=3):
     raise AssertionError(f'ros2 param get {node} {name}: {result}')
 
 
-def test_ros2_launch_session_two_goals_param_get_ctrl_c(ros2, colcon_install, tmp_path):
-    """ros2 launch, two goals by ros2 topic pub, the tuned gains by ros2 param get, Ctrl-C."""
+def cancel_goal(ros2, env, cwd, cancelled, attempts=3):
+    """Call ``ros2 service call /cancel_goal std_srvs/srv/Trigger``; return its output.
+
+    Called again if it hangs (a reply can be dropped when its writer had not matched the
+    client yet) unless ``cancelled()`` says the first request was served.
+    """
+    for _ in range(attempts):
+        try:
+            result = run_cli(ros2, ['service', 'call', '/cancel_goal', 'std_srvs/srv/Trigger'],
+                             env, cwd, timeout=30.0)
+        except subprocess.TimeoutExpired:
+            if cancelled():
+                return 'timed out after the goal was cancelled'
+            continue
+        assert result.returncode == 0, result
+        return result.stdout
+    raise AssertionError('ros2 service call /cancel_goal: no answer')
+
+
+def test_ros2_launch_goals_cancel_param_get_ctrl_c(ros2, colcon_install, tmp_path):
+    """ros2 launch, goals by ros2 topic pub, two cancels, ros2 param get, Ctrl-C and the bag."""
     from fuzzy_apf_nav.bag import read_bag_rosbags
 
-    world = tmp_path / 'open_two_goals.yaml'
+    world = tmp_path / 'open_floor.yaml'
     world.write_text(WORLD)
     work = tmp_path / 'work'
     work.mkdir()
@@ -186,19 +210,42 @@ def test_ros2_launch_session_two_goals_param_get_ctrl_c(ros2, colcon_install, tm
             pids = started_pids(output())
             assert sorted(pids) == sorted(NODES), output()
 
+            def pub(values):
+                """ros2 topic pub --once a PoseStamped on /goal_pose, default QoS."""
+                result = run_cli(ros2, ['topic', 'pub', '--once', '-w', str(listeners),
+                                        '--max-wait-time-secs', '30', '/goal_pose',
+                                        'geometry_msgs/msg/PoseStamped', values], env, work)
+                assert result.returncode == 0 and 'publishing #1' in result.stdout, result
+
+            def wait_goal(number, done, seconds):
+                """Spin until goal ``number``'s record satisfies ``done``; return the record."""
+                ros.spin_until(lambda: done(status.goals.get(number, {}))
+                               or proc.poll() is not None, seconds)
+                return status.goals.get(number, {})
+
             # 3. goal after goal by ros2 topic pub --once, default QoS (reliable, volatile)
             for number, (x, y) in enumerate(GOALS, start=1):
-                pub = run_cli(ros2, ['topic', 'pub', '--once', '-w', str(listeners),
-                                     '--max-wait-time-secs', '30', '/goal_pose',
-                                     'geometry_msgs/msg/PoseStamped', goal_yaml(x, y)], env, work)
-                assert pub.returncode == 0 and 'publishing #1' in pub.stdout, pub
-                assert ros.spin_until(
-                    lambda: status.goals.get(number, {}).get('outcome') not in (None, 'running')
-                    or proc.poll() is not None, 60.0), (status.goals, output())
-                record = status.goals[number]
-                assert record['outcome'] == 'reached', (status.goals, output())
+                pub(goal_yaml(x, y))
+                record = wait_goal(number, lambda r: r.get('outcome') not in (None, 'running'),
+                                   60.0)
+                assert record.get('outcome') == 'reached', (status.goals, output())
                 assert (record['x'], record['y']) == (x, y)
                 assert record['time_s'] < 20.0 and record['path_m'] > 1.0, record
+
+            # goal 3 cancelled by an empty frame, goal 4 by the cancel_goal service
+            def under_way(record):
+                return record.get('outcome') == 'running' and record['path_m'] > 0.1
+
+            pub(goal_yaml(*CANCELLED[0]))
+            assert wait_goal(3, under_way, 30.0).get('outcome') == 'running', status.goals
+            pub("{header: {frame_id: ''}}")
+            assert wait_goal(3, lambda r: r['outcome'] != 'running', 10.0)['outcome'] == \
+                'cancelled', status.goals
+            pub(goal_yaml(*CANCELLED[1]))
+            assert wait_goal(4, under_way, 30.0).get('outcome') == 'running', status.goals
+            call = cancel_goal(ros2, env, work, lambda: status.goals[4]['outcome'] != 'running')
+            assert wait_goal(4, lambda r: r['outcome'] != 'running', 10.0)['outcome'] == \
+                'cancelled', (status.goals, call)
 
         # 4. the tuned gains, read back by ros2 param get
         tuned = yaml.safe_load(GAINS_FILE.read_text())['pid_controller']['ros__parameters']
@@ -240,11 +287,13 @@ def test_ros2_launch_session_two_goals_param_get_ctrl_c(ros2, colcon_install, tm
     bag = read_bag_rosbags(bags[0])
     goals = [(msg.pose.position.x, msg.pose.position.y) for _, msg in bag['/goal_pose']
              if msg.header.frame_id == 'odom']
-    assert goals == GOALS, bag['/goal_pose']
+    assert goals == GOALS + CANCELLED, bag['/goal_pose']
+    assert [msg.header.frame_id for _, msg in bag['/goal_pose']].count('') >= 1
     outcomes = {}
     for _, msg in bag['/sim/status']:
         for entry in msg.status:
             if entry.name.startswith('goal '):
                 outcomes[entry.name] = entry.message
-    assert outcomes == {'goal 1': 'reached', 'goal 2': 'reached'}, outcomes
+    assert outcomes == {'goal 1': 'reached', 'goal 2': 'reached', 'goal 3': 'cancelled',
+                        'goal 4': 'cancelled'}, outcomes
     assert bag['/tf'] and bag['/tf_static'], sorted(bag)
