@@ -12,14 +12,11 @@ session with exit 0 and both goals in ``summary.json``.
 import json
 import math
 import signal
-import sys
-import time
 
 import pytest
 
 from foxglove_ws_client import FoxgloveClient, pose_stamped_cdr
-from ros_helpers import release_domain_id, reserve_domain_id, ros_env
-from test_session import interactive, WORLD
+from test_session import running_session
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]
 
@@ -42,21 +39,8 @@ def wait_outcome(client, number, outcome, seconds):
 
 def test_a_goal_clicked_in_foxglove_is_reached(tmp_path):
     """Subscribe, decode /odom, publish goals (CDR, JSON) and garbage; both goals reached."""
-    world = tmp_path / 'session_wall.yaml'
-    world.write_text(WORLD)
-    run_dir = tmp_path / 'run'
-    domain = reserve_domain_id()
-    out = tmp_path / 'session.out'
-    proc = interactive([sys.executable, '-m', 'fuzzy_apf_nav.cli', 'session', str(world),
-                        '--run-dir', str(run_dir), '--domain-id', str(domain),
-                        '--live', '127.0.0.1:0'], ros_env(tmp_path, domain), out)
-    try:
-        deadline = time.monotonic() + 180.0
-        while 'ready' not in out.read_text() and proc.poll() is None \
-                and time.monotonic() < deadline:
-            time.sleep(0.1)
+    with running_session(tmp_path, '--live', '127.0.0.1:0') as (proc, run_dir, out, _):
         text = out.read_text()
-        assert 'ready' in text and proc.poll() is None, text
         url = text.split('live view on ')[1].split(';')[0]
         assert url.startswith('ws://127.0.0.1:') and not url.endswith(':0'), url
         with FoxgloveClient(url, timeout=20.0) as client:
@@ -84,11 +68,6 @@ def test_a_goal_clicked_in_foxglove_is_reached(tmp_path):
             assert wait_outcome(client, 2, 'reached', 30.0).get(2) == 'reached'
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=60) == 0, out.read_text()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        release_domain_id(domain)
     summary = json.loads((run_dir / 'summary.json').read_text())
     assert [(g['x'], g['y'], g['outcome']) for g in summary['goals']] == [
         (2.0, 0.5, 'reached'), (0.5, -0.5, 'reached')]

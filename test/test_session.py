@@ -17,12 +17,14 @@ RViz2's "2D Goal Pose" and Foxglove publish (reliable, volatile, depth 1 or 10):
    finalized and holds every goal message sent.
 """
 
+from contextlib import contextmanager
 import json
 import math
 from pathlib import Path
 import signal
 import subprocess
 import sys
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -58,6 +60,33 @@ def interactive(command, env, log_path):
     return subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT,
                             stdin=subprocess.DEVNULL,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+@contextmanager
+def running_session(tmp_path, *options):
+    """Run ``fuzzy-apf-nav session`` on :data:`WORLD` with ``options``; always end it.
+
+    Yields ``(process, run folder, output file, domain id)`` once it printed that it is ready.
+    """
+    world = tmp_path / 'session_wall.yaml'
+    world.write_text(WORLD)
+    run_dir, out = tmp_path / 'run', tmp_path / 'session.out'
+    domain = reserve_domain_id()
+    proc = interactive([sys.executable, '-m', 'fuzzy_apf_nav.cli', 'session', str(world),
+                        '--run-dir', str(run_dir), '--domain-id', str(domain), *options],
+                       ros_env(tmp_path, domain), out)
+    try:
+        deadline = time.monotonic() + 180.0
+        while 'ready' not in out.read_text() and proc.poll() is None \
+                and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert 'ready' in out.read_text() and proc.poll() is None, out.read_text()
+        yield proc, run_dir, out, domain
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        release_domain_id(domain)
 
 
 class Session:
@@ -136,21 +165,10 @@ class Session:
 
 def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
     """Idle past the time limit, then reached, refused, preempted and cancelled goals."""
-    world = tmp_path / 'session_wall.yaml'
-    world.write_text(WORLD)
-    run_dir = tmp_path / 'run'
-    domain = reserve_domain_id()
-    env = ros_env(tmp_path, domain)
-    proc = interactive([sys.executable, '-m', 'fuzzy_apf_nav.cli', 'session', str(world),
-                        '--run-dir', str(run_dir), '--domain-id', str(domain), '--no-live',
-                        '--realtime', str(RATE)], env, tmp_path / 'session.out')
-    out = tmp_path / 'session.out'
-    try:
+    with running_session(tmp_path, '--no-live', '--realtime', str(RATE)) as (
+            proc, run_dir, out, domain):
         with RosTestNode(domain) as ros:
             session = Session(ros)
-            assert ros.spin_until(lambda: 'ready' in out.read_text() or proc.poll() is not None,
-                                  180.0), out.read_text()
-            assert proc.poll() is None, out.read_text()
 
             # 1. no goal: idle past twice the world's time limit
             assert ros.spin_until(lambda: session.sim_time() > 12.0, 60.0), session.simulator
@@ -210,11 +228,6 @@ def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
         # 6. Ctrl-C ends it: summary of every goal, bag finalized
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=60) == 0, out.read_text()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        release_domain_id(domain)
     summary = json.loads((run_dir / 'summary.json').read_text())
     assert summary['mode'] == 'session' and summary['outcome'] == 'ended'
     assert [g['outcome'] for g in summary['goals']] == [
