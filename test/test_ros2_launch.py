@@ -5,8 +5,9 @@ venv's, installed by ``make setup`` from ``../shared/ros2-cli`` when that folder
 ``ros2`` on PATH; the test skips, saying so, when there is neither):
 
 1. the package built by colcon (the session's build, conftest.py) and its install sourced;
-2. ``ros2 launch fuzzy_apf_nav navigation.launch.py world:=<an open world> real_time_factor:=1.0``
-   in an empty working directory, SIGINT at its default as from a terminal;
+2. ``ros2 launch fuzzy_apf_nav navigation.launch.py world:=open_floor.yaml real_time_factor:=1.0``
+   in a working directory holding only that world (an open floor), SIGINT at its default as
+   from a terminal;
 3. once the graph is up, goal 1 and then goal 2 sent by ``ros2 topic pub --once`` with its
    default QoS (reliable, volatile; ``-w`` the number of ``/goal_pose`` subscribers, so it
    publishes once the planner and the recorder both matched): each is reached (``goal N`` on
@@ -43,7 +44,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.e2e]
 ROS2_CLI = REPO_ROOT.parent / 'shared' / 'ros2-cli'
 WORLD = """\
 name: open_floor
-description: open floor, goals 1.5 m apart, two more far away
+description: an open floor for goals from the ros2 command line
 start: {x: 0.0, y: 0.0, yaw: 0.0}
 goal: {x: 1.5, y: 0.0, tolerance: 0.25}
 time_limit: 20.0
@@ -180,16 +181,15 @@ def test_ros2_launch_goals_cancel_param_get_ctrl_c(ros2, colcon_install, tmp_pat
     """ros2 launch, goals by ros2 topic pub, two cancels, ros2 param get, Ctrl-C and the bag."""
     from fuzzy_apf_nav.bag import read_bag_rosbags
 
-    world = tmp_path / 'open_floor.yaml'
-    world.write_text(WORLD)
     work = tmp_path / 'work'
     work.mkdir()
+    (work / 'open_floor.yaml').write_text(WORLD)
     domain = reserve_domain_id()
     env = installed_env(colcon_install, tmp_path, domain, inherit=True)
     log_path = tmp_path / 'launch.log'
     log = open(log_path, 'wb')
     proc = subprocess.Popen(
-        [ros2, 'launch', 'fuzzy_apf_nav', 'navigation.launch.py', f'world:={world}',
+        [ros2, 'launch', 'fuzzy_apf_nav', 'navigation.launch.py', 'world:=open_floor.yaml',
          f'real_time_factor:={RATE}'],
         env=env, cwd=work, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
         start_new_session=True,
