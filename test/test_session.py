@@ -11,9 +11,13 @@ RViz2's "2D Goal Pose" and Foxglove publish (reliable, volatile, depth 1 or 10):
    each is refused, logged once, and changes nothing;
 4. sends goal 2 and, while it is under way, goal 3: goal 2 ends ``preempted``, goal 3 is
    reached;
-5. sends goal 4 and cancels it with an empty frame, then goal 5 cancelled by the
-   ``/cancel_goal`` service: each ends ``cancelled`` and the robot comes to rest;
-6. Ctrl-C: exit 0, ``summary.json`` lists the five goals with their outcomes, the bag is
+5. sends goal 4, stops the robot with an emergency stop from a volatile publisher (as
+   ``ros2 topic pub /emergency_stop``) and releases it, then cancels goal 4 with an empty
+   frame, then goal 5 by the ``/cancel_goal`` service: each ends ``cancelled`` and the robot
+   comes to rest;
+6. sends goal 6 beyond the arena's wall: it ends ``timeout`` 6 s after its arrival and the
+   session calls it off, so the robot stops;
+7. Ctrl-C: exit 0, ``summary.json`` lists the six goals with their outcomes, the bag is
    finalized and holds every goal message sent.
 """
 
@@ -31,6 +35,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from fuzzy_apf_nav.bag import read_bag_rosbags
@@ -212,6 +217,13 @@ def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
             # 5. goal 4 cancelled by an empty frame, goal 5 by the service: the robot stops
             session.rviz.publish(session.pose(-0.5, 1.5))
             session.wait_driven(4, 0.3)
+            estop = ros.node.create_publisher(Bool, '/emergency_stop', QoSProfile(
+                depth=1, reliability=ReliabilityPolicy.RELIABLE))
+            assert ros.spin_until(lambda: estop.get_subscription_count() >= 2, 10.0)
+            estop.publish(Bool(data=True))
+            assert ros.spin_until(lambda: session.speed() < 0.02, 5.0), session.odom.twist
+            estop.publish(Bool(data=False))
+            assert ros.spin_until(lambda: session.speed() > 0.1, 5.0)
             session.rviz.publish(session.pose(0.0, 0.0, frame=''))
             assert session.wait_goal(4, 'cancelled', 5.0).get('outcome') == 'cancelled'
             assert ros.spin_until(lambda: session.speed() < 0.02, 5.0), session.odom.twist
@@ -225,18 +237,27 @@ def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
             assert session.wait_goal(5, 'cancelled', 5.0).get('outcome') == 'cancelled'
             assert ros.spin_until(lambda: session.speed() < 0.02, 5.0)
 
-        # 6. Ctrl-C ends it: summary of every goal, bag finalized
+            # 6. a goal no robot can reach: timeout from its arrival, called off, at rest
+            session.rviz.publish(session.pose(5.5, 0.0))
+            session.wait_driven(6, 0.2)
+            sixth = session.wait_goal(6, 'timeout', 15.0)
+            assert sixth.get('outcome') == 'timeout', session.goals
+            assert sixth['time_s'] == pytest.approx(6.0, abs=0.06)
+            assert ros.spin_until(lambda: session.speed() < 0.02, 5.0), session.odom.twist
+            assert 'cancelled by a goal with an empty frame_id' in planner_log.read_text()
+
+        # 7. Ctrl-C ends it: summary of every goal, bag finalized
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=60) == 0, out.read_text()
     summary = json.loads((run_dir / 'summary.json').read_text())
     assert summary['mode'] == 'session' and summary['outcome'] == 'ended'
     assert [g['outcome'] for g in summary['goals']] == [
-        'reached', 'preempted', 'reached', 'cancelled', 'cancelled'], summary['goals']
+        'reached', 'preempted', 'reached', 'cancelled', 'cancelled', 'timeout'], summary['goals']
     assert [(g['x'], g['y']) for g in summary['goals']] == [
-        (2.5, 0.0), (0.5, 0.0), (1.0, 1.0), (-0.5, 1.5), (0.0, -1.0)]
+        (2.5, 0.0), (0.5, 0.0), (1.0, 1.0), (-0.5, 1.5), (0.0, -1.0), (5.5, 0.0)]
     assert 'goal 5 (0.00, -1.00): cancelled' in out.read_text()
     bag = read_bag_rosbags(run_dir / 'bag')
     frames = [msg.header.frame_id for _, msg in bag['/goal_pose']]
-    # 5 goals, 4 refused, 1 cancel by the session (empty frame), as published
-    assert frames.count('odom') >= 5 and 'map' in frames and '' in frames, frames
+    # 6 goals, 4 refused, a cancel by the test and one by the session (empty frames)
+    assert frames.count('odom') >= 7 and 'map' in frames and frames.count('') >= 2, frames
     assert Path(run_dir / 'trajectory.png').is_file()
