@@ -18,7 +18,7 @@ under way; a reached goal leaves the robot waiting for the next. A goal that end
 or ``collided`` is called off on ``goal_pose`` (an empty frame, the planner's cancel), so the
 robot stops. Each goal's record (``sim_world.goal_session``) is on ``sim/status`` as a status
 named ``goal N`` whose message is its outcome. Without ``session`` the world's goal is the
-one goal, from time 0, as before.
+one goal, from time 0.
 
 Services (std_srvs/Trigger): ``/sim/pause``, ``/sim/resume`` (the first resume of a
 ``start_paused`` node publishes tick 0) and ``/sim/reset`` (back to the world's start at time 0;
