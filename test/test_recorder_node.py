@@ -196,7 +196,8 @@ def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
 
     By default /odom is subscribed reliable, which a best-effort publisher cannot serve: the
     recorder must notice the publisher and re-subscribe best effort. /goal_pose is subscribed
-    transient local, so the one goal published before the recorder matched arrives anyway.
+    transient local here (``transient_local_topics``), so the one goal published before the
+    recorder matched arrives anyway.
     Without sim time the stamps are wall-clock times taken while the test ran. SIGTERM ends
     the recording like SIGINT: bag finalized, exit 0.
     """
@@ -208,7 +209,8 @@ def test_recorder_adapts_qos_and_records_a_latched_goal(tmp_path, domain_id):
 
     bag_path = tmp_path / 'bag'
     recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'qos.log',
-                              params={'output': str(bag_path), 'topics': ['/goal_pose', '/odom']})
+                              params={'output': str(bag_path), 'topics': ['/goal_pose', '/odom'],
+                                      'transient_local_topics': ['/goal_pose']})
     wall_start = time.time_ns()
     with recorder, RosTestNode(domain_id, 'qos_test_publisher') as ros:
         goal_pub = ros.node.create_publisher(

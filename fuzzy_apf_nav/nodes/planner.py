@@ -179,6 +179,7 @@ class Planner(Node):
         self.step = PlannerStep(apf, geometry, config, world=world)
         self.check_cone = ConeCheck(self.get_logger(), geometry, ('fov', 'max_range'))
         self.goal = None
+        self.odometry = None
         self.faults = EpisodeLog(self.get_logger())
         self.inputs = StampedInputs(('odom',) + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
@@ -203,12 +204,19 @@ class Planner(Node):
         if reason:
             self.get_logger().error(f'goal refused: {reason}')
             return
-        if self.goal is not None:
+        if self.goal is not None and not self.at_goal():
             self.get_logger().info(f'goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}) preempted')
         self.goal = (x, y, self.tolerance)
         self.step.escape.reset()
         self.get_logger().info(f'goal ({x:.2f}, {y:.2f})')
         self.publish_goal(x, y)
+
+    def at_goal(self):
+        """Return True when the last odometry is within ``goal_tolerance`` of the goal."""
+        if self.goal is None or self.odometry is None:
+            return False
+        p = self.odometry.pose.pose.position
+        return math.hypot(p.x - self.goal[0], p.y - self.goal[1]) <= self.goal[2]
 
     def on_cancel(self, request, response):
         """Serve cancel_goal: cancel the goal under way (success False if there is none)."""
@@ -249,6 +257,7 @@ class Planner(Node):
         if ready is None:
             return
         stamp, latest = ready
+        self.odometry = latest['odom']
         ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES}
         fault = odometry_fault(latest['odom'])
         vx, vy = (math.nan, math.nan) if fault else self.step(

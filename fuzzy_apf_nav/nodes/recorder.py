@@ -9,7 +9,9 @@ time of the first ``/clock``, so no sample is stamped 0 unless no clock ever cam
 
 QoS: keep-last ``queue_depth`` everywhere; reliable and volatile, except best effort for
 ``best_effort_topics`` (the sensor-data range topics) and transient local for
-``transient_local_topics`` (``/goal_pose``, ``/apf/goal``, so a latched goal is recorded). A
+``transient_local_topics`` (``/apf/goal``, so the goal the planner pursues is recorded however
+late the recorder starts; ``/goal_pose`` is volatile, as the planner reads it, so the goals of
+``ros2 topic pub``, RViz and Foxglove meet no incompatible QoS). A
 steady-clock timer watches the publishers: a subscription whose reliability or durability no
 publisher can offer is re-created with the weaker policy, so a topic is never silently lost to a
 QoS mismatch. The
@@ -97,7 +99,7 @@ DEFAULT_TOPIC_TYPES = {
     '/emergency_stop': 'std_msgs/msg/Bool',
 }
 DEFAULT_BEST_EFFORT_TOPICS = ['/range/front', '/range/left', '/range/right']
-DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/goal_pose', '/apf/goal', '/emergency_stop']
+DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/apf/goal', '/emergency_stop']
 DEFAULT_QUEUE_DEPTH = 1000
 #: The TF topics every bag holds (recorded live or written by the recorder, see ``tf``).
 TF_TOPIC_TYPES = {'/tf': 'tf2_msgs/msg/TFMessage', '/tf_static': 'tf2_msgs/msg/TFMessage'}
