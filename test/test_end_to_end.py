@@ -1,43 +1,24 @@
 """End to end: ``fuzzy-apf-nav run paper_static`` through the whole graph, bag read back.
 
+The run is conftest's ``paper_static_run`` (once per test session, shared with test_report).
+
 Every node runs as its own process (the launcher starts them). The bag is read with ``rosbags``
 and its counts compared with what the simulator says it published, tick by tick.
 """
 
 import json
 import math
-import subprocess
-import sys
 
 import pytest
 
 from fuzzy_apf_nav.bag import read_bag_rosbags, read_metadata
 from fuzzy_apf_nav.tf_frames import mount_transforms
-from ros_helpers import release_domain_id, reserve_domain_id, ros_env
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]
 
 TICK_TOPICS = ['/clock', '/odom', '/range/front', '/range/left', '/range/right',
                '/joint_states']
 ANSWER_TOPICS = ['/apf/desired_velocity', '/cmd_vel', '/wheel_command']
-
-
-@pytest.fixture(scope='module')
-def paper_static_run(tmp_path_factory):
-    """Run paper_static once with the launcher; return (exit code, run folder, output)."""
-    runs = tmp_path_factory.mktemp('runs')
-    domain_id = reserve_domain_id()
-    try:
-        env = ros_env(runs, domain_id)
-        result = subprocess.run(
-            [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', 'paper_static',
-             '--runs-dir', str(runs), '--wall-timeout', '300'],
-            env=env, capture_output=True, text=True, timeout=420)
-    finally:
-        release_domain_id(domain_id)
-    folders = sorted(p for p in runs.iterdir() if p.name.startswith('paper_static-'))
-    assert len(folders) == 1, result.stdout + result.stderr
-    return result, folders[0]
 
 
 def test_run_reaches_goal_without_collision(paper_static_run):

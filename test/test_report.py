@@ -10,8 +10,6 @@ times agree exactly.
 import json
 import math
 import shutil
-import subprocess
-import sys
 
 import pytest
 
@@ -19,27 +17,17 @@ from fuzzy_apf_nav.bag import message_counts, read_bag_mcap, read_bag_rosbags
 from fuzzy_apf_nav.report import (
     locate_bag, main, make_report, min_clearance, obstacle_points, path_length, ReportError,
     time_to_goal)
-from ros_helpers import release_domain_id, reserve_domain_id, ros_env
 from sim_world.world import Circle, load_world, Polygon
 
 FIGURES = ('trajectory.png', 'speeds.png', 'ranges.png', 'potential_field.png')
 
 
 @pytest.fixture(scope='module')
-def live_run(tmp_path_factory):
-    """Run paper_static once through the graph; return (run folder, its summary)."""
-    runs = tmp_path_factory.mktemp('report_runs')
-    domain_id = reserve_domain_id()
-    try:
-        result = subprocess.run(
-            [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', 'paper_static',
-             '--runs-dir', str(runs), '--wall-timeout', '300'],
-            env=ros_env(runs, domain_id), capture_output=True, text=True, timeout=420)
-    finally:
-        release_domain_id(domain_id)
-    folders = sorted(p for p in runs.iterdir() if p.name.startswith('paper_static-'))
-    assert result.returncode == 0 and len(folders) == 1, result.stdout + result.stderr
-    return folders[0], json.loads((folders[0] / 'summary.json').read_text())
+def live_run(paper_static_run):
+    """The paper_static run through the graph (conftest); return (run folder, its summary)."""
+    result, run_dir = paper_static_run
+    assert result.returncode == 0, result.stdout + result.stderr
+    return run_dir, json.loads((run_dir / 'summary.json').read_text())
 
 
 @pytest.fixture(scope='module')

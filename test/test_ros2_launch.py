@@ -213,7 +213,8 @@ def test_ros2_launch_goals_cancel_param_get_ctrl_c(ros2, colcon_install, tmp_pat
             def pub(values):
                 """ros2 topic pub --once a PoseStamped on /goal_pose, default QoS."""
                 result = run_cli(ros2, ['topic', 'pub', '--once', '-w', str(listeners),
-                                        '--max-wait-time-secs', '30', '/goal_pose',
+                                        '--keep-alive', '2', '--max-wait-time-secs', '30',
+                                        '/goal_pose',
                                         'geometry_msgs/msg/PoseStamped', values], env, work)
                 assert result.returncode == 0 and 'publishing #1' in result.stdout, result
 

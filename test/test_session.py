@@ -17,7 +17,12 @@ RViz2's "2D Goal Pose" and Foxglove publish (reliable, volatile, depth 1 or 10):
    comes to rest;
 6. sends goal 6 beyond the arena's wall: it ends ``timeout`` 6 s after its arrival and the
    session calls it off, so the robot stops;
-7. Ctrl-C: exit 0, ``summary.json`` lists the six goals with their outcomes, the bag is
+7. drives it from Foxglove alone: a real WebSocket client of the live view (served on a free
+   port, ``foxglove_ws_client``) decodes ``/odom`` and ``/sim/status`` from the advertised
+   ``ros2msg`` schemas, clicks goal 7 as the 3D panel's "Publish pose" does (a client channel
+   on ``/goal_pose``, CDR), sees the robot reach it, sends garbage (bytes that are no CDR,
+   JSON of another shape), then goal 8 in JSON, reached too;
+8. Ctrl-C: exit 0, ``summary.json`` lists the eight goals with their outcomes, the bag is
    finalized and holds every goal message sent.
 """
 
@@ -38,6 +43,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
+from foxglove_ws_client import FoxgloveClient, pose_stamped_cdr
 from fuzzy_apf_nav.bag import read_bag_rosbags
 from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
 from fuzzy_apf_nav.summary import parse_value
@@ -92,6 +98,21 @@ def running_session(tmp_path, *options):
             proc.kill()
             proc.wait()
         release_domain_id(domain)
+
+
+def foxglove_position(odom):
+    """Return (x, y) of an /odom decoded from the live view."""
+    return odom.pose.pose.position.x, odom.pose.pose.position.y
+
+
+def foxglove_outcome(client, number, outcome, seconds):
+    """Read /sim/status from the live view until goal ``number`` has ``outcome``; return it."""
+    seen = None
+    for _, status in client.messages('/sim/status', timeout=seconds):
+        seen = {s.name: s.message for s in status.status}.get(f'goal {number}')
+        if seen == outcome:
+            break
+    return seen
 
 
 class Session:
@@ -170,7 +191,7 @@ class Session:
 
 def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
     """Idle past the time limit, then reached, refused, preempted and cancelled goals."""
-    with running_session(tmp_path, '--no-live', '--realtime', str(RATE)) as (
+    with running_session(tmp_path, '--live', '127.0.0.1:0', '--realtime', str(RATE)) as (
             proc, run_dir, out, domain):
         with RosTestNode(domain) as ros:
             session = Session(ros)
@@ -246,18 +267,47 @@ def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
             assert ros.spin_until(lambda: session.speed() < 0.02, 5.0), session.odom.twist
             assert 'cancelled by a goal with an empty frame_id' in planner_log.read_text()
 
-        # 7. Ctrl-C ends it: summary of every goal, bag finalized
+            # 7. goals clicked in Foxglove, through the live view
+            url = out.read_text().split('live view on ')[1].split(';')[0]
+            assert url.startswith('ws://127.0.0.1:') and not url.endswith(':0'), url
+            with FoxgloveClient(url, timeout=20.0) as client:
+                _, odom = next(client.messages('/odom', timeout=20.0))
+                assert odom.header.frame_id == 'odom' and odom.child_frame_id == 'base_link'
+                ros.spin_for(0.2)
+                assert math.dist(foxglove_position(odom), session.position()) < 0.02
+                client.unsubscribe('/odom')
+                client.subscribe('/sim/status')
+                goal = client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped', 'cdr')
+                client.publish(goal, pose_stamped_cdr(2.0, 0.5, 'odom'))
+                assert foxglove_outcome(client, 7, 'reached', 30.0) == 'reached', session.goals
+                _, odom = next(client.messages('/odom', timeout=10.0))
+                assert math.dist(foxglove_position(odom), (2.0, 0.5)) < 0.3
+                client.publish(goal, b'\x00\x01 not a pose')
+                json_goal = client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped',
+                                             'json')
+                client.publish(json_goal, {'header': {'frame_id': 'odom'}, 'speed': 3})
+                client.publish(json_goal, {'header': {'frame_id': 'odom'},
+                                           'pose': {'position': {'x': 0.5, 'y': -0.5},
+                                                    'orientation': {'w': 1.0}}})
+                assert foxglove_outcome(client, 8, 'reached', 30.0) == 'reached', session.goals
+            warned = [line for line in (run_dir / 'logs' / 'live_view.log').read_text()
+                      .splitlines() if 'WARN' in line and '/goal_pose' in line]
+            assert len(warned) == 2, warned        # once per bad client channel
+
+        # 8. Ctrl-C ends it: summary of every goal, bag finalized
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=60) == 0, out.read_text()
     summary = json.loads((run_dir / 'summary.json').read_text())
     assert summary['mode'] == 'session' and summary['outcome'] == 'ended'
     assert [g['outcome'] for g in summary['goals']] == [
-        'reached', 'preempted', 'reached', 'cancelled', 'cancelled', 'timeout'], summary['goals']
+        'reached', 'preempted', 'reached', 'cancelled', 'cancelled', 'timeout', 'reached',
+        'reached'], summary['goals']
     assert [(g['x'], g['y']) for g in summary['goals']] == [
-        (2.5, 0.0), (0.5, 0.0), (1.0, 1.0), (-0.5, 1.5), (0.0, -1.0), (5.5, 0.0)]
+        (2.5, 0.0), (0.5, 0.0), (1.0, 1.0), (-0.5, 1.5), (0.0, -1.0), (5.5, 0.0), (2.0, 0.5),
+        (0.5, -0.5)]
     assert 'goal 5 (0.00, -1.00): cancelled' in out.read_text()
     bag = read_bag_rosbags(run_dir / 'bag')
     frames = [msg.header.frame_id for _, msg in bag['/goal_pose']]
-    # 6 goals, 4 refused, a cancel by the test and one by the session (empty frames)
-    assert frames.count('odom') >= 7 and 'map' in frames and frames.count('') >= 2, frames
+    # 8 goals, 4 refused, 2 garbage, a cancel by the test and one by the session (empty frames)
+    assert frames.count('odom') >= 9 and 'map' in frames and frames.count('') >= 2, frames
     assert Path(run_dir / 'trajectory.png').is_file()
