@@ -143,14 +143,30 @@ def doc_table(text: str, node: str) -> str:
     return text[text.index(begin):text.index(end) + len(end)]
 
 
-@pytest.fixture
-def declared_by_node(ros_processes, tmp_path):
-    """Start every node with its params file; return ``{node: read_declared(...)}``."""
-    from ros_helpers import RosTestNode
+@pytest.fixture(scope='module')
+def declared_by_node(tmp_path_factory):
+    """Start every node with its params file once; return ``{node: read_declared(...)}``."""
+    from ros_helpers import (ManagedProcess, release_domain_id, reserve_domain_id, ros_env,
+                             RosTestNode)
 
-    start_nodes(ros_processes, tmp_path)
-    with RosTestNode(ros_processes.domain_id, 'params_file_test') as ros:
-        return {node: read_declared(ros, node) for node in NODES}
+    folder = tmp_path_factory.mktemp('params_files')
+    domain_id = reserve_domain_id()
+    env, started = ros_env(folder, domain_id), []
+
+    def start(module, **kwargs):
+        process = ManagedProcess(module, env, folder / f'{module.rsplit(".", 1)[-1]}.log',
+                                 **kwargs)
+        started.append(process)
+        return process.start()
+
+    try:
+        start_nodes(start, folder)
+        with RosTestNode(domain_id, 'params_file_test') as ros:
+            return {node: read_declared(ros, node) for node in NODES}
+    finally:
+        for process in reversed(started):
+            process.stop()
+        release_domain_id(domain_id)
 
 
 @pytest.mark.ros

@@ -29,10 +29,7 @@ from dataclasses import dataclass
 import functools
 import math
 
-import networkx as nx
 import numpy as np
-import skfuzzy as fuzz
-from skfuzzy import control as ctrl
 
 from fuzzy_apf_nav.core.fuzzy_fast import CompiledFuzzySystem, reference_evaluate
 from fuzzy_apf_nav.core.fuzzy_rules import (ANGLE_TERMS, mirror_inputs, MIRROR_INDEX,
@@ -81,7 +78,15 @@ def _grid(low, high, step):
 
 
 def build_control_system(params=None):
-    """Build the scikit-fuzzy ``ControlSystem`` of the controller from the rule table."""
+    """Build the scikit-fuzzy ``ControlSystem`` of the controller from the rule table.
+
+    scikit-fuzzy (and networkx, matplotlib behind it) is imported here, not with the module:
+    a process that never builds a fuzzy system (the planner, the simulator) does not load it.
+    """
+    import networkx as nx
+    import skfuzzy as fuzz
+    from skfuzzy import control as ctrl
+
     params = params or FuzzyParams()
     variables = {}
     distance = _grid(0.0, params.max_range, params.distance_step)
@@ -153,6 +158,8 @@ class ReferenceController:
     def __init__(self, params=None, control_system=None):
         """Wrap a simulation of ``control_system`` (built from ``params`` if not given)."""
         self.control_system = control_system or build_control_system(params)
+        from skfuzzy import control as ctrl
+
         self.simulation = ctrl.ControlSystemSimulation(self.control_system)
 
     def evaluate(self, **inputs):
