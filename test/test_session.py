@@ -4,7 +4,7 @@ One session process (the whole graph, in real time) on a world with a 6 s time
 limit and a wall 3.5 m ahead. The test joins its domain and, as ``ros2 topic pub --once``,
 RViz2's "2D Goal Pose" and Foxglove publish (reliable, volatile, depth 1 or 10):
 
-1. waits 12 s simulated with no goal: the robot stays idle, no goal times out;
+1. waits 12 s simulated with no goal (at 4x real time, set live): the robot stays idle;
 2. sends goal 1, which is reached;
 3. sends four bad goals (frame ``map``, NaN, inf, a point of the wall where the robot's map
    holds a return: the front cone's return from a wall straight ahead goes on its edge):
@@ -39,6 +39,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 import pytest
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
@@ -145,6 +147,13 @@ class Session:
         """Keep the latest odometry."""
         self.odom = msg
 
+    def set_rate(self, factor):
+        """Set the simulator's ``real_time_factor`` live (the parameter service, as ros2 param)."""
+        client = self.ros.node.create_client(SetParameters, '/simulator/set_parameters')
+        value = Parameter('real_time_factor', value=float(factor)).to_parameter_msg()
+        [result] = self.ros.call(client, SetParameters.Request(parameters=[value])).results
+        assert result.successful, result.reason
+
     def position(self):
         """Return the robot's (x, y)."""
         p = self.odom.pose.pose.position
@@ -196,8 +205,10 @@ def test_session_takes_goal_after_goal_from_volatile_publishers(tmp_path):
         with RosTestNode(domain) as ros:
             session = Session(ros)
 
-            # 1. no goal: idle past twice the world's time limit
+            # 1. no goal: idle past twice the world's time limit (at 4x, set live)
+            session.set_rate(4.0)
             assert ros.spin_until(lambda: session.sim_time() > 12.0, 60.0), session.simulator
+            session.set_rate(RATE)
             assert session.simulator['outcome'] == 'idle' and session.goals == {}
             start = session.position()
             assert math.hypot(*start) < 0.01
