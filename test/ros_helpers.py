@@ -385,3 +385,34 @@ def ros_processes(tmp_path, ros_domain):
     finally:
         for process in reversed(started):
             process.stop()
+
+
+class SimStatus:
+    """``/sim/status`` as a test sees it: the simulator's values and each goal's record.
+
+    ``simulator`` holds the status ``simulator``'s values with ``outcome`` (its message);
+    ``goals`` maps each goal number to its record (status ``goal N``) with ``outcome``.
+    """
+
+    def __init__(self, ros):
+        """Subscribe ``/sim/status`` on the :class:`RosTestNode` ``ros``."""
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
+
+        self.ros = ros
+        self.simulator, self.goals = {}, {}
+        ros.node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
+                                     RELIABLE_QOS)
+
+    def on_status(self, msg):
+        """Keep the simulator's values and every goal's record (outcome = message)."""
+        from fuzzy_apf_nav.summary import parse_value
+
+        for status in msg.status:
+            values = {kv.key: parse_value(kv.value) for kv in status.values}
+            values['outcome'] = status.message
+            if status.name == 'simulator':
+                self.simulator = values
+            elif status.name.startswith('goal '):
+                self.goals[int(status.name.split()[1])] = values

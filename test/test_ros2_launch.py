@@ -37,7 +37,7 @@ import pytest
 import yaml
 
 from ros_helpers import (installed_env, release_domain_id, REPO_ROOT, reserve_domain_id,
-                         RosTestNode)
+                         RosTestNode, SimStatus)
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]
 
@@ -87,32 +87,6 @@ def goal_yaml(x, y):
     """Return the goal as ``ros2 topic pub`` takes it (YAML)."""
     return (f'{{header: {{frame_id: odom}}, pose: {{position: {{x: {x}, y: {y}}}, '
             'orientation: {w: 1.0}}}')
-
-
-class Status:
-    """``/sim/status`` as the test sees it: the simulator's values and each goal's record."""
-
-    def __init__(self, ros):
-        """Subscribe ``/sim/status``."""
-        from diagnostic_msgs.msg import DiagnosticArray
-
-        from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
-
-        self.simulator, self.goals = {}, {}
-        ros.node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
-                                     RELIABLE_QOS)
-
-    def on_status(self, msg):
-        """Keep the simulator's values and every goal's record (outcome = message)."""
-        from fuzzy_apf_nav.summary import parse_value
-
-        for status in msg.status:
-            values = {kv.key: parse_value(kv.value) for kv in status.values}
-            values['outcome'] = status.message
-            if status.name == 'simulator':
-                self.simulator = values
-            elif status.name.startswith('goal '):
-                self.goals[int(status.name.split()[1])] = values
 
 
 def goal_subscribers(ros):
@@ -198,7 +172,7 @@ def test_ros2_launch_goals_cancel_param_get_ctrl_c(ros2, colcon_install, tmp_pat
     pids = {}
     try:
         with RosTestNode(domain) as ros:
-            status = Status(ros)
+            status = SimStatus(ros)
             # 2. the graph is up: the simulator's status arrives, planner and recorder listen
             assert ros.spin_until(
                 lambda: proc.poll() is not None or (

@@ -35,7 +35,6 @@ import subprocess
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 import pytest
@@ -48,8 +47,7 @@ from std_srvs.srv import Trigger
 from foxglove_ws_client import FoxgloveClient, pose_stamped_cdr
 from fuzzy_apf_nav.bag import read_bag_rosbags
 from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
-from fuzzy_apf_nav.summary import parse_value
-from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode
+from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode, SimStatus
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]
 
@@ -117,31 +115,17 @@ def foxglove_outcome(client, number, outcome, seconds):
     return seen
 
 
-class Session:
+class Session(SimStatus):
     """The test's view of a session: status, odometry, goal publishers."""
 
     def __init__(self, ros):
         """Subscribe the status and odometry."""
-        self.ros = ros
-        self.simulator = {}
-        self.goals = {}
+        super().__init__(ros)
         self.odom = None
-        ros.node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
-                                     RELIABLE_QOS)
         ros.node.create_subscription(Odometry, '/odom', self.on_odom, RELIABLE_QOS)
         #: RViz2's "2D Goal Pose" publisher: reliable, volatile, depth 10, kept for the session
         self.rviz = ros.node.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
             depth=10, reliability=ReliabilityPolicy.RELIABLE))
-
-    def on_status(self, msg):
-        """Keep the simulator's values and every goal's record."""
-        for status in msg.status:
-            values = {kv.key: parse_value(kv.value) for kv in status.values}
-            values['outcome'] = status.message
-            if status.name == 'simulator':
-                self.simulator = values
-            elif status.name.startswith('goal '):
-                self.goals[int(status.name.split()[1])] = values
 
     def on_odom(self, msg):
         """Keep the latest odometry."""
