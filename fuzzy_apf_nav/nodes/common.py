@@ -13,7 +13,6 @@ import math
 import sys
 
 import rclpy
-from rclpy._rclpy_pybind11 import RCLError
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
@@ -458,9 +457,11 @@ class CommandGuard:
 def run(node_class, args=None):
     """Entry point of a node: init, spin until Ctrl-C or SIGTERM, then shut down cleanly.
 
-    A parameter refused at start-up (by its range, a relation, or the ``ValueError`` of the
-    algorithm's parameter class), or an override of a parameter the node does not declare (a
-    misspelt key in a params file), ends the process with exit code 2 and the reason.
+    Ctrl-C or SIGTERM ends it with exit code 0 at any point, also when the context is shut down
+    while the executor is taking a message. A parameter refused at start-up (by its range, a
+    relation, or the ``ValueError`` of the algorithm's parameter class), or an override of a
+    parameter the node does not declare (a misspelt key in a params file), ends the process
+    with exit code 2 and the reason.
     """
     rclpy.init(args=args)
     node = None
@@ -478,10 +479,11 @@ def run(node_class, args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
+    except RuntimeError:           # RCLError among them
         if rclpy.ok():
             raise
-        # Ctrl-C or SIGTERM during start-up shut the context down before spinning began.
+        # Ctrl-C or SIGTERM shut the context down under the executor: before spinning began
+        # (RCLError), or while it took a message (rclpy's take raises a RuntimeError then).
     except ParameterException as error:
         print(f'{node_class.__name__}: refused: {error}', file=sys.stderr)
         code = 2
