@@ -18,20 +18,12 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TransformStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from fuzzy_apf_nav.nodes.common import import_tf_message
 from fuzzy_apf_nav.tf_frames import BASE_FRAME, mount_transforms, pose_transform
 
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 TF_STATIC_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def import_tf_message():
-    """Return the ``tf2_msgs.msg.TFMessage`` class, or None where it cannot be imported."""
-    try:
-        from tf2_msgs.msg import TFMessage
-    except ImportError:
-        return None
-    return TFMessage
 
 
 def transform_msg(transform, stamp):

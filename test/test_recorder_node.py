@@ -18,8 +18,9 @@ import pytest
 import yaml
 
 from fuzzy_apf_nav.bag import message_counts, read_bag_mcap, read_bag_rosbags, read_metadata
+from fuzzy_apf_nav.nodes.common import import_tf_message
 from fuzzy_apf_nav.nodes.recorder import (
-    RecorderConfigError, resolve_tf_mode, resolve_topic_types, tf2_msgs_importable)
+    RecorderConfigError, resolve_tf_mode, resolve_topic_types)
 from fuzzy_apf_nav.tf_frames import mount_transforms
 from ros_helpers import ManagedProcess, release_domain_id, reserve_domain_id, ros_env, RosTestNode
 
@@ -31,7 +32,7 @@ N = N_BEFORE_CLOCK + N_AT_FIRST_CLOCK + N_AT_SECOND_CLOCK
 T1_NS = 100 * 10**9
 T2_NS = 200 * 10**9 + 5 * 10**8
 #: tf auto makes the recorder write /tf and /tf_static where tf2_msgs is not importable.
-SYNTHESIZED_TF = not tf2_msgs_importable()
+SYNTHESIZED_TF = import_tf_message() is None
 
 
 def tf_counts(odom: int = 0) -> dict:

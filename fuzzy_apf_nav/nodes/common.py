@@ -30,6 +30,36 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def import_tf_message():
+    """Return the ``tf2_msgs.msg.TFMessage`` class, or None where it cannot be imported.
+
+    ``tf2_msgs`` comes with a full ROS install, not with the wheels: the simulator publishes
+    TF live where it exists, and the recorder writes TF into the bag where it does not.
+    """
+    try:
+        from tf2_msgs.msg import TFMessage
+    except ImportError:
+        return None
+    return TFMessage
+
+
+def weakened_qos(current, offered):
+    """Return ``current`` weakened so that every publisher QoS in ``offered`` serves it.
+
+    A best-effort publisher makes the reliability best effort, a volatile one the durability
+    volatile; history and depth stay. None when ``current`` needs no change.
+    """
+    reliability, durability = current.reliability, current.durability
+    if any(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in offered):
+        reliability = ReliabilityPolicy.BEST_EFFORT
+    if any(p.durability == DurabilityPolicy.VOLATILE for p in offered):
+        durability = DurabilityPolicy.VOLATILE
+    if (reliability, durability) == (current.reliability, current.durability):
+        return None
+    return QoSProfile(history=current.history, depth=current.depth, reliability=reliability,
+                      durability=durability)
+
+
 def subscribe_any_durability(node, msg_type, topic, callback):
     """Subscribe ``topic``: volatile and transient-local publishers alike reach ``callback``.
 

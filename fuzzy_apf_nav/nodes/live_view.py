@@ -61,7 +61,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import deserialize_message
 
 from fuzzy_apf_nav.bag import BagError, normalize_msgtype, ros2msg_definition
-from fuzzy_apf_nav.nodes.common import ParameterSet, run
+from fuzzy_apf_nav.nodes.common import ParameterSet, run, weakened_qos
 from fuzzy_apf_nav.nodes.recorder import (DEFAULT_TOPIC_TYPES, import_message_class,
                                           RecorderConfigError)
 
@@ -391,21 +391,13 @@ class LiveView(Node):
 
     def _adapt_qos(self, topic: str) -> None:
         """Re-subscribe ``topic`` with a weaker policy when a publisher cannot serve it."""
-        current = self.subscription_qos[topic]
-        profiles = self._publisher_profiles(topic)
-        reliability, durability = current.reliability, current.durability
-        if any(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in profiles):
-            reliability = ReliabilityPolicy.BEST_EFFORT
-        if any(p.durability == DurabilityPolicy.VOLATILE for p in profiles):
-            durability = DurabilityPolicy.VOLATILE
-        if (reliability, durability) == (current.reliability, current.durability):
+        weaker = weakened_qos(self.subscription_qos[topic], self._publisher_profiles(topic))
+        if weaker is None:
             return
         self.get_logger().info(
-            f'{topic}: a publisher offers {reliability.name} / {durability.name}; '
+            f'{topic}: a publisher offers {weaker.reliability.name} / {weaker.durability.name}; '
             're-subscribing with that')
-        self.subscription_qos[topic] = QoSProfile(
-            history=current.history, depth=current.depth,
-            reliability=reliability, durability=durability)
+        self.subscription_qos[topic] = weaker
         self._subscribe(topic, self.subscriptions_by_topic[topic].msg_type)
 
     def _on_message(self, topic: str, data: bytes) -> None:

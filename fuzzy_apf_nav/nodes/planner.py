@@ -8,9 +8,9 @@ The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.core.navigation.Pla
 Goals: ``goal_pose`` is subscribed reliable and volatile, which every reliable publisher
 matches, volatile (``ros2 topic pub``, RViz's "2D Goal Pose", Foxglove) or transient local (the
 launcher), with no QoS warning on either side; a launcher re-sends its goal until ``apf/goal``
-shows it taken. A new goal preempts the one under way. A goal with
-an empty ``frame_id``, or the ``cancel_goal`` service (std_srvs/Trigger), cancels it: the
-setpoint is zero and the robot stops. The goal pursued is published on ``apf/goal``
+shows it taken. A new goal preempts the one under way. A goal with an empty ``frame_id``, or
+the ``cancel_goal`` service (std_srvs/Trigger), cancels it: the setpoint is zero and the robot
+stops. The goal pursued is published on ``apf/goal``
 (PoseStamped, reliable, latched; an empty frame when there is none), the simulator's session
 referee follows it.
 

@@ -11,14 +11,14 @@ QoS: keep-last ``queue_depth`` everywhere; reliable and volatile, except best ef
 ``best_effort_topics`` (the sensor-data range topics) and transient local for
 ``transient_local_topics`` (``/apf/goal``, so the goal the planner pursues is recorded however
 late the recorder starts; ``/goal_pose`` is volatile, as the planner reads it, so the goals of
-``ros2 topic pub``, RViz and Foxglove meet no incompatible QoS). A
-steady-clock timer watches the publishers: a subscription whose reliability or durability no
-publisher can offer is re-created with the weaker policy, so a topic is never silently lost to a
-QoS mismatch. The
-publishers' offered QoS goes into ``metadata.yaml``. Every change in the publishers matched on a
-topic is logged as ``<topic>: <n> publisher(s) matched``: the recorder's side of discovery is
-then done, which a launcher or a test can wait for before sending best-effort samples (a
-best-effort sample sent before the reader knows the writer is simply lost).
+``ros2 topic pub``, RViz and Foxglove meet no incompatible QoS). A steady-clock timer watches
+the publishers: a subscription whose reliability or durability no publisher can offer is
+re-created with the weaker policy (``nodes.common.weakened_qos``), so a topic is never silently
+lost to a QoS mismatch. The publishers' offered QoS goes into ``metadata.yaml``. Every change
+in the publishers matched on a topic is logged as ``<topic>: <n> publisher(s) matched``: the
+recorder's side of discovery is then done, which a launcher or a test can wait for before
+sending best-effort samples (a best-effort sample sent before the reader knows the writer is
+simply lost).
 
 Topics: the exact names of ``topics`` (types from ``topic_types`` or the graph's defaults), or,
 when ``topics_regex`` is set, every topic of the graph whose name the regular expression matches
@@ -75,7 +75,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 
 from fuzzy_apf_nav.bag import (
     BagError, BagWriter, COMPRESSIONS, normalize_msgtype, qos_profile_dict)
-from fuzzy_apf_nav.nodes.common import ParameterSet, undeclared_overrides
+from fuzzy_apf_nav.nodes.common import (import_tf_message, ParameterSet, undeclared_overrides,
+                                        weakened_qos)
 from fuzzy_apf_nav.nodes.robot_description import declare_robot, declare_sensor
 from fuzzy_apf_nav.tf_frames import mount_transforms, pose_transform
 from sim_world.sensors import default_sensors
@@ -141,14 +142,6 @@ def import_message_class(msgtype: str):
 def default_output(now=None) -> str:
     """Return ``rosbag2_YYYY_MM_DD-HH_MM_SS`` of local time ``now`` (seconds; default now)."""
     return time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S', time.localtime(now))
-
-
-def tf2_msgs_importable() -> bool:
-    """Tell whether ``tf2_msgs.msg.TFMessage`` can be imported (a full ROS install)."""
-    try:
-        return hasattr(importlib.import_module('tf2_msgs.msg'), 'TFMessage')
-    except ImportError:
-        return False
 
 
 def resolve_tf_mode(choice: str, importable: bool) -> str:
@@ -337,7 +330,8 @@ class Recorder(Node):
             raise RecorderConfigError(f"unknown parameter(s) {', '.join(unknown)} "
                                       '(misspelt key in a params file or -p?)')
         output = self.get_parameter('output').value or default_output()
-        self.tf_mode = resolve_tf_mode(self.get_parameter('tf').value, tf2_msgs_importable())
+        self.tf_mode = resolve_tf_mode(self.get_parameter('tf').value,
+                                       import_tf_message() is not None)
         self.topics_regex = compile_topics_regex(self.get_parameter('topics_regex').value)
         if self.topics_regex is None:
             self.topic_types = resolve_topic_types(
@@ -511,22 +505,15 @@ class Recorder(Node):
         weakest = (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE)
         if (current.reliability, current.durability) == weakest:
             return  # already matches any publisher
-        publishers = self.get_publishers_info_by_topic(topic)
-        reliability, durability = current.reliability, current.durability
-        if any(info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
-               for info in publishers):
-            reliability = ReliabilityPolicy.BEST_EFFORT
-        if any(info.qos_profile.durability == DurabilityPolicy.VOLATILE for info in publishers):
-            durability = DurabilityPolicy.VOLATILE
-        if (reliability, durability) == (current.reliability, current.durability):
+        weaker = weakened_qos(current, [info.qos_profile for info in
+                                        self.get_publishers_info_by_topic(topic)])
+        if weaker is None:
             return
         self.get_logger().warning(
-            f'{topic}: a publisher offers {reliability.name} / {durability.name}; '
+            f'{topic}: a publisher offers {weaker.reliability.name} / {weaker.durability.name}; '
             f'subscribing with that instead of {current.reliability.name} / '
             f'{current.durability.name}')
-        self.subscription_qos[topic] = QoSProfile(
-            history=current.history, depth=current.depth,
-            reliability=reliability, durability=durability)
+        self.subscription_qos[topic] = weaker
         self._subscribe(topic)
 
     def _watch(self) -> None:
