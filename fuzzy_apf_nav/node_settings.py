@@ -35,6 +35,7 @@ from fuzzy_apf_nav.core.escape import EscapeParams
 from fuzzy_apf_nav.core.fuzzy import FuzzyParams
 from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, PlannerConfig, RobotGeometry
 from fuzzy_apf_nav.core.obstacle_map import MapParams
+from fuzzy_apf_nav.graph import DEFAULT_CONTROLLER, preset_parameters
 from fuzzy_apf_nav.nodes.robot_description import ROBOT_PARAMETERS, SENSOR_PARAMETERS
 from fuzzy_apf_nav.resources import config_file
 from sim_world.robot import RobotParams
@@ -54,8 +55,9 @@ def shared_with_nodes(name):
     return name.startswith(DESCRIPTION_PREFIXES) or name == TICK_PERIOD
 
 
-#: Parameters that ``--controller`` sets (not settable by name).
-CONTROLLER_OWNED = {'planner': ('variant', 'escape'), 'fuzzy_controller': ('mode',)}
+#: Parameters that ``--controller`` sets (not settable by name): the presets' (``graph``).
+CONTROLLER_OWNED = {node: tuple(values)
+                    for node, values in preset_parameters(DEFAULT_CONTROLLER).items()}
 #: Keywords of ``CollisionAvoidanceStep`` that are node parameters of the same name: defaults.
 AVOIDANCE_DEFAULTS = {
     name: p.default for name, p in inspect.signature(CollisionAvoidanceStep).parameters.items()
