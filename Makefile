@@ -41,13 +41,13 @@ demo: setup
 	$(VENV)/bin/fuzzy-apf-nav run paper_static
 
 bench: setup
-	$(PY) -m fuzzy_apf_nav.speed_bench
+	$(PY) -m fuzzy_apf_nav.evaluation.speed.all_figures
 
 # 50 consecutive lockstep runs through the graph: leaked processes, memory, bag validity.
 # Not part of `make test` (about a minute per run). SOAK_RUNS=10 make soak for a shorter one.
 SOAK_RUNS ?= 50
 soak: setup
-	$(PY) -m fuzzy_apf_nav.soak --runs $(SOAK_RUNS) --world paper_dynamic
+	$(PY) -m fuzzy_apf_nav.evaluation.soak --runs $(SOAK_RUNS) --world paper_dynamic
 
 lint: setup
 	$(PY) -m flake8 fuzzy_apf_nav sim_world test setup.py

@@ -25,7 +25,7 @@ fuzzy_controller:
     angle_step: 0.017453292519943295
     speed_step: 0.01
     output_step: 0.01
-    # The robot's description (fuzzy_apf_nav/nodes/robot_description.py): the simulator's
+    # The robot's description (fuzzy_apf_nav/ros/robot_parameters.py): the simulator's
     # names and defaults; one width for the three cones.
     robot.radius: 0.2
     robot.max_speed: 1.0

@@ -6,7 +6,7 @@ pid_controller:
     control_period: 0.05
     cmd_vel_stamped: false       # true: take cmd_vel as TwistStamped
     input_timeout: 0.5          # cmd_vel older than this (simulated s) brakes the wheels
-    # The robot's description (fuzzy_apf_nav/nodes/robot_description.py): the simulator's
+    # The robot's description (fuzzy_apf_nav/ros/robot_parameters.py): the simulator's
     # names and defaults.
     robot.wheel_radius: 0.05
     robot.wheel_separation: 0.3

@@ -35,7 +35,7 @@ planner:
     escape_lookahead: 1.0
     escape_unstick_time: 1.5    # s standing still in the escape before heading for the sub-goal
     escape_unknown_cost: 2.0    # escape path price factor through space no cone has seen empty
-    # The robot's description (fuzzy_apf_nav/nodes/robot_description.py): the simulator's
+    # The robot's description (fuzzy_apf_nav/ros/robot_parameters.py): the simulator's
     # names and defaults; one width and one range for the three cones.
     robot.radius: 0.2
     sensors.front.mount_angle: 0.0

@@ -10,7 +10,7 @@ recorder:
     queue_depth: 1000
     tf: auto                  # /tf and /tf_static: auto, synthesize (the recorder) or record
     # The mounts of the synthesized /tf_static, under the simulator's names
-    # (fuzzy_apf_nav/nodes/robot_description.py); a simulator --set of them reaches the recorder.
+    # (fuzzy_apf_nav/ros/robot_parameters.py); a simulator --set of them reaches the recorder.
     robot.radius: 0.2
     sensors.front.mount_angle: 0.0
     sensors.left.mount_angle: 1.0471975511965976    # +pi/3

@@ -11,13 +11,16 @@ import sys
 
 #: verb -> (``module`` with a ``main(argv)``, or ``module:function``; one-line help)
 VERBS = {
-    'run': ('fuzzy_apf_nav.launcher', 'run one world through the whole ROS graph'),
-    'session': ('fuzzy_apf_nav.launcher:session_main',
+    'run': ('fuzzy_apf_nav.harness.launcher', 'run one world through the whole ROS graph'),
+    'session': ('fuzzy_apf_nav.harness.launcher:session_main',
                 'an interactive session: goal after goal from RViz, Foxglove or ros2 topic pub'),
-    'world': ('sim_world.world_cli', 'check or show a world file'),
-    'tune-pid': ('fuzzy_apf_nav.tune_pid', 'tune the PID gains with PSO (paper section VI)'),
-    'report': ('fuzzy_apf_nav.report', "rebuild a run's summary and plots from its bag"),
-    'bench': ('fuzzy_apf_nav.bench', 'navigation benchmarks: worlds x controllers, tables'),
+    'world': ('fuzzy_apf_nav.harness.world_cli', 'check or show a world file'),
+    'tune-pid': ('fuzzy_apf_nav.tuning.tune_pid',
+                 'tune the PID gains with PSO (paper section VI)'),
+    'report': ('fuzzy_apf_nav.reporting.run_report',
+               "rebuild a run's summary and plots from its bag"),
+    'bench': ('fuzzy_apf_nav.evaluation.navigation_bench',
+              'navigation benchmarks: worlds x controllers, tables'),
 }
 
 

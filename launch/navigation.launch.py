@@ -1,6 +1,7 @@
 """Launch the fuzzy_apf_nav graph on a full ROS 2 install: ``ros2 launch fuzzy_apf_nav ...``.
 
-What runs is ``fuzzy_apf_nav.graph``, the table the Python launcher (``fuzzy-apf-nav run`` and
+What runs is ``fuzzy_apf_nav.harness.graph``, the table the Python launcher (``fuzzy-apf-nav run``
+and
 ``session``) reads too: the same nodes, params files (the tuned PID gains of
 ``config/pid_gains.yaml`` over ``config/pid_controller.yaml``), ``--controller`` presets and
 ``use_sim_time`` (every node but the simulator, which owns ``/clock``); no remappings.
@@ -23,7 +24,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from fuzzy_apf_nav import graph
+from fuzzy_apf_nav.harness import graph
 
 PACKAGE = 'fuzzy_apf_nav'
 #: argument -> (default, description)

@@ -1,7 +1,7 @@
 """The simulator's live TF: ``/tf_static`` once and ``/tf`` at every tick, where tf2_msgs exists.
 
 Part of the simulator node (``sim_world/simulator_node.py`` constructs a :class:`LiveTF` and
-hands it each tick's odometry); the transform math is ``fuzzy_apf_nav.tf_frames``.
+hands it each tick's odometry); the transform math is ``fuzzy_apf_nav.ros.tf_frames``.
 
 - Where ``tf2_msgs`` is importable (a full ROS install): ``/tf_static`` (reliable, transient
   local, depth 1, so a late subscriber still gets it) is published once at construction with
@@ -18,8 +18,8 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TransformStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from fuzzy_apf_nav.nodes.common import import_tf_message
-from fuzzy_apf_nav.tf_frames import BASE_FRAME, mount_transforms, pose_transform
+from fuzzy_apf_nav.ros.node_tools import import_tf_message
+from fuzzy_apf_nav.ros.tf_frames import BASE_FRAME, mount_transforms, pose_transform
 
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 TF_STATIC_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

@@ -44,9 +44,10 @@ import math
 import numpy as np
 
 from sim_world import geometry
-from sim_world.robot import DiffDriveRobot, RobotParams
-from sim_world.sensors import (default_sensors, noisy, ray_angles, RayScene, sensor_origin,
-                               to_rep117)
+from sim_world.dynamics import DiffDriveRobot
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import default_sensors
+from sim_world.range_sensing import noisy, ray_angles, RayScene, sensor_origin, to_rep117
 from sim_world.world import motion_offset, translated
 
 RUNNING = 'running'

@@ -40,15 +40,14 @@ from sensor_msgs.msg import JointState, Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fuzzy_apf_nav import markers
-from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
-from fuzzy_apf_nav.nodes.common import (EpisodeLog, INPUT_TIMEOUT, LATCHED_QOS, ParameterSet,
-                                        RELIABLE_QOS, run, SENSOR_QOS, stamp_ns)
-from fuzzy_apf_nav.nodes.robot_description import (declare_robot, declare_sensor,
-                                                   ROBOT_PARAMETERS)
+from fuzzy_apf_nav.ros import markers
+from fuzzy_apf_nav.basics.kinematics import quaternion_from_yaw
+from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, INPUT_TIMEOUT, LATCHED_QOS, ParameterSet,
+                                          RELIABLE_QOS, run, SENSOR_QOS, stamp_ns)
+from fuzzy_apf_nav.ros.robot_parameters import declare_robot, declare_sensor, ROBOT_PARAMETERS
 from sim_world.live_tf import LiveTF
-from sim_world.robot import RobotParams
-from sim_world.sensors import default_sensors
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import default_sensors
 from sim_world.goal_session import GoalSession, SessionGoal
 from sim_world.simulation import COLLIDED, Simulation, TIMEOUT
 from sim_world.world import load_world

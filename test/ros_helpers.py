@@ -26,7 +26,7 @@ from pathlib import Path
 
 import pytest
 
-from fuzzy_apf_nav.domain import release_domain_id, reserve_domain_id  # noqa: F401
+from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_id  # noqa: F401
 
 #: The repository root (the folder holding ``fuzzy_apf_nav``), put on child processes' path.
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -398,7 +398,7 @@ class SimStatus:
         """Subscribe ``/sim/status`` on the :class:`RosTestNode` ``ros``."""
         from diagnostic_msgs.msg import DiagnosticArray
 
-        from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
+        from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
 
         self.ros = ros
         self.simulator, self.goals = {}, {}
@@ -407,7 +407,7 @@ class SimStatus:
 
     def on_status(self, msg):
         """Keep the simulator's values and every goal's record (outcome = message)."""
-        from fuzzy_apf_nav.summary import parse_value
+        from fuzzy_apf_nav.reporting.run_summary import parse_value
 
         for status in msg.status:
             values = {kv.key: parse_value(kv.value) for kv in status.values}

@@ -1,4 +1,4 @@
-"""Tests of fuzzy_apf_nav.core.apf against closed forms and finite differences."""
+"""Tests of fuzzy_apf_nav.method.apf against closed forms and finite differences."""
 
 import math
 
@@ -6,8 +6,8 @@ from hypothesis import assume, given, settings, strategies as st
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core import apf
-from fuzzy_apf_nav.core.apf import APFParams, APFPlanner
+from fuzzy_apf_nav.method import apf
+from fuzzy_apf_nav.method.apf import APFParams, APFPlanner
 
 coordinate = st.floats(-3.0, 3.0, allow_nan=False)
 point = st.tuples(coordinate, coordinate)

@@ -15,9 +15,9 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Range
 
-from fuzzy_apf_nav.bag import (
-    BagError, BagWriter, message_counts, normalize_msgtype, parse_offered_qos, qos_profile_dict,
-    read_bag_mcap, read_bag_rosbags, read_metadata)
+from fuzzy_apf_nav.ros.bag import (BagError, BagWriter, message_counts, normalize_msgtype,
+                                   parse_offered_qos, qos_profile_dict, read_bag_mcap,
+                                   read_bag_rosbags, read_metadata)
 
 SENSOR_QOS = [qos_profile_dict('best_effort', 'volatile', depth=5)]
 RANGE_VALUES = [0.5, math.inf, -math.inf, math.nan, 2.75]

@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from fuzzy_apf_nav import bench, suites
-from fuzzy_apf_nav.bench_report import limits_text, paper_table, PAPER_TABLE_4
+from fuzzy_apf_nav.evaluation import navigation_bench as bench, suites
+from fuzzy_apf_nav.evaluation.bench_report import limits_text, paper_table, PAPER_TABLE_4
 from sim_world.generator import free_path
 from sim_world.world import world_from_dict
 

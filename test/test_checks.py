@@ -5,14 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core.apf import APFParams
-from fuzzy_apf_nav.core.checks import (check_fields, require_count, require_non_negative,
-                                       require_positive)
-from fuzzy_apf_nav.core.dwa import DWAParams
-from fuzzy_apf_nav.core.escape import EscapeParams
-from fuzzy_apf_nav.core.navigation import CollisionAvoidanceStep, PlannerConfig
-from fuzzy_apf_nav.core.obstacle_map import MapParams
-from fuzzy_apf_nav.core.pid import WheelVelocityController
+from fuzzy_apf_nav.method.apf import APFParams
+from fuzzy_apf_nav.basics.checks import (check_fields, require_count, require_non_negative,
+                                         require_positive)
+from fuzzy_apf_nav.pipeline.dwa import DWAParams
+from fuzzy_apf_nav.additions.escape import EscapeParams
+from fuzzy_apf_nav.pipeline.navigation import CollisionAvoidanceStep, PlannerConfig
+from fuzzy_apf_nav.additions.sensed_map import MapParams
+from fuzzy_apf_nav.method.pid import WheelVelocityController
 
 
 @pytest.mark.parametrize('value', [0.0, -1.0, math.nan, math.inf, '1', None])

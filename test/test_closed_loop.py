@@ -10,13 +10,13 @@ import math
 
 import pytest
 
-from fuzzy_apf_nav.bench import wheel_gains
-from fuzzy_apf_nav.core.apf import APFParams
-from fuzzy_apf_nav.core.closed_loop import run_world
-from fuzzy_apf_nav.core.escape import EscapeParams
-from fuzzy_apf_nav.core.navigation import PlannerConfig
-from fuzzy_apf_nav.core.obstacle_map import MapParams
-from fuzzy_apf_nav.suites import discs_world
+from fuzzy_apf_nav.evaluation.navigation_bench import wheel_gains
+from fuzzy_apf_nav.method.apf import APFParams
+from fuzzy_apf_nav.harness.closed_loop import run_world
+from fuzzy_apf_nav.additions.escape import EscapeParams
+from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+from fuzzy_apf_nav.additions.sensed_map import MapParams
+from fuzzy_apf_nav.evaluation.suites import discs_world
 from sim_world.world import load_world
 
 WORLDS = ('paper_static', 'paper_dynamic', 'trap_collinear', 'trap_gnron', 'trap_u')
@@ -114,7 +114,7 @@ def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch
     after 3.3 m of path to the end (where it was recorded; the last bits of the libraries'
     floating point differ between CPUs, and on others the run wanders to the time limit
     instead). With the tracker's turn it gets through."""
-    from fuzzy_apf_nav.core import navigation
+    from fuzzy_apf_nav.pipeline import navigation
     after = discs_metrics(16)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
     monkeypatch.setattr(navigation, 'STRAIGHT_ON_TURN', 0.0)     # every fuzzy turn keeps it
@@ -176,7 +176,7 @@ def test_a_wider_robot_s_path_keeps_out_of_a_gap_it_cannot_pass():
     distances move with the radius (EscapeParams.for_radius), so the path goes to the wide gap
     at once: reached in 12.8 s, never within 1.1 m of the narrow gap. With the distances of the
     0.4 m robot the path led into the narrow one first (0.69 m from its centre, 21.2 s)."""
-    from sim_world.robot import RobotParams
+    from fuzzy_apf_nav.robot.body import RobotParams
     assert EscapeParams().for_radius(0.2) == EscapeParams()
     assert EscapeParams().for_radius(0.3).squeeze == pytest.approx(0.32)
     world = fence_world(0.55, second=(3.0, 1.2))

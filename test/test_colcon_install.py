@@ -13,8 +13,7 @@ import sys
 
 import pytest
 
-from ros_helpers import (installed_env, PACKAGE, release_domain_id, reserve_domain_id,
-                         RosTestNode)
+from ros_helpers import installed_env, PACKAGE, release_domain_id, reserve_domain_id, RosTestNode
 
 NODE_EXECUTABLES = ['planner', 'fuzzy_controller', 'pid_controller', 'simulator', 'recorder',
                     'live_view']

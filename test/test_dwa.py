@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from fuzzy_apf_nav.core.dwa import DWA, DWAParams, rollouts, run_dwa_world
+from fuzzy_apf_nav.pipeline.dwa import DWA, DWAParams, rollouts
+from fuzzy_apf_nav.harness.closed_loop import run_dwa_world
 from sim_world.world import world_from_dict
 
 FREE = {'front': math.inf, 'left': math.inf, 'right': math.inf}

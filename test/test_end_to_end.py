@@ -11,8 +11,8 @@ import math
 
 import pytest
 
-from fuzzy_apf_nav.bag import read_bag_rosbags, read_metadata
-from fuzzy_apf_nav.tf_frames import mount_transforms
+from fuzzy_apf_nav.ros.bag import read_bag_rosbags, read_metadata
+from fuzzy_apf_nav.ros.tf_frames import mount_transforms
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]
 

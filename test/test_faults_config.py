@@ -10,8 +10,8 @@ import sys
 
 import pytest
 
-from fuzzy_apf_nav.launcher import main as run_main
-from sim_world.world_cli import main as world_main
+from fuzzy_apf_nav.harness.launcher import main as run_main
+from fuzzy_apf_nav.harness.world_cli import main as world_main
 
 PAPER_DYNAMIC = """name: bad
 start: {x: 0.0, y: 0.0, yaw: 0.0}

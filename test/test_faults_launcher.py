@@ -28,9 +28,9 @@ from nav_msgs.msg import Odometry
 import pytest
 from std_msgs.msg import Bool
 
-from fuzzy_apf_nav.bag import read_bag_mcap, read_bag_rosbags
-from fuzzy_apf_nav.nodes.common import LATCHED_QOS, RELIABLE_QOS
-from fuzzy_apf_nav.soak import alive
+from fuzzy_apf_nav.ros.bag import read_bag_mcap, read_bag_rosbags
+from fuzzy_apf_nav.ros.node_tools import LATCHED_QOS, RELIABLE_QOS
+from fuzzy_apf_nav.evaluation.soak import alive
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode
 from sim_world.world import load_world
 

@@ -18,7 +18,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 
-from fuzzy_apf_nav.nodes.common import ParameterSet, rep117_range
+from fuzzy_apf_nav.ros.node_tools import ParameterSet, rep117_range
 from fuzzy_apf_nav.nodes.fuzzy_controller import FuzzyController
 from fuzzy_apf_nav.nodes.pid_controller import PidController, WHEEL_JOINTS
 from fuzzy_apf_nav.nodes.planner import Planner

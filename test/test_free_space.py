@@ -1,4 +1,4 @@
-"""The window of space the cones have seen empty (core/free_space.py) and its users."""
+"""The window of space the cones have seen empty (additions/free_space.py) and its users."""
 
 import math
 import warnings
@@ -6,9 +6,9 @@ import warnings
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core.escape import Escape, EscapeParams
-from fuzzy_apf_nav.core.free_space import FreeSpace
-from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
+from fuzzy_apf_nav.additions.escape import Escape, EscapeParams
+from fuzzy_apf_nav.additions.free_space import FreeSpace
+from fuzzy_apf_nav.additions.sensed_map import MapParams, ObstacleMap
 
 HALF = math.pi / 6.0          # half of a 60 degree cone
 

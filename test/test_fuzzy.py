@@ -8,14 +8,14 @@ import pytest
 import skfuzzy as fuzz
 from skfuzzy import control as ctrl
 
-from fuzzy_apf_nav.core.fuzzy import (build_control_system, FuzzyCollisionController,
-                                      FuzzyParams, ReferenceController, rule_label)
-from fuzzy_apf_nav.core.fuzzy_fast import (CompiledFuzzySystem, max_difference,
-                                           random_inputs, reference_batch)
-from fuzzy_apf_nav.core.fuzzy_rules import (ANGLE_TERMS, DISTANCE_TERMS, mirror_rule,
-                                            PAPER_DEVIATIONS, PAPER_TABLE_3, paper_rows_cited,
-                                            RULES, rules_markdown, SPEED_TERMS,
-                                            TIE_BREAK_ROWS, WHEEL_TERMS)
+from fuzzy_apf_nav.method.fuzzy import (build_control_system, FuzzyCollisionController,
+                                        FuzzyParams, ReferenceController, rule_label)
+from fuzzy_apf_nav.method.fuzzy_compiled import (CompiledFuzzySystem, max_difference,
+                                                 random_inputs, reference_batch)
+from fuzzy_apf_nav.method.fuzzy_rules import (ANGLE_TERMS, DISTANCE_TERMS, mirror_rule,
+                                              PAPER_DEVIATIONS, PAPER_TABLE_3, paper_rows_cited,
+                                              RULES, rules_markdown, SPEED_TERMS, TIE_BREAK_ROWS,
+                                              WHEEL_TERMS)
 
 # scikit-fuzzy 0.5.0 calls np.maximum with a positional output array (deprecated in numpy 2).
 pytestmark = pytest.mark.filterwarnings('ignore:Passing more than 2 positional arguments')

@@ -1,4 +1,4 @@
-"""Tests of fuzzy_apf_nav.core.kinematics against closed forms."""
+"""Tests of fuzzy_apf_nav.basics.kinematics against closed forms."""
 
 import math
 
@@ -6,9 +6,9 @@ from hypothesis import given, strategies as st
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core.kinematics import (
-    body_to_wheels, quaternion_from_yaw, range_readings_to_points, range_to_point,
-    wheels_to_body, wrap_angle, yaw_from_quaternion)
+from fuzzy_apf_nav.basics.kinematics import (body_to_wheels, quaternion_from_yaw,
+                                             range_readings_to_points, range_to_point,
+                                             wheels_to_body, wrap_angle, yaw_from_quaternion)
 
 angle = st.floats(-1e3, 1e3, allow_nan=False)
 

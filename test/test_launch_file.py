@@ -16,8 +16,8 @@ import types
 
 import pytest
 
-from fuzzy_apf_nav import graph
-from fuzzy_apf_nav.launcher import node_command, parse_args, RunSession
+from fuzzy_apf_nav.harness import graph
+from fuzzy_apf_nav.harness.launcher import node_command, parse_args, RunSession
 from sim_world.world import load_world
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -18,14 +18,14 @@ import pytest
 
 from dataclasses import replace
 
-from fuzzy_apf_nav.bag import read_metadata
-from fuzzy_apf_nav.core.closed_loop import run_world
-from fuzzy_apf_nav.core.navigation import PlannerConfig
-from fuzzy_apf_nav.resources import config_file
-from fuzzy_apf_nav.tune_pid import load_gains
+from fuzzy_apf_nav.ros.bag import read_metadata
+from fuzzy_apf_nav.harness.closed_loop import run_world
+from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+from fuzzy_apf_nav.basics.resources import config_file
+from fuzzy_apf_nav.tuning.tune_pid import load_gains
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env
-from sim_world.robot import RobotParams
-from sim_world.sensors import default_sensors
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import default_sensors
 from sim_world.world import load_world
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]

@@ -8,10 +8,10 @@ import math
 
 from nav_msgs.msg import Odometry
 
-from fuzzy_apf_nav.tf_frames import mount_transforms
+from fuzzy_apf_nav.ros.tf_frames import mount_transforms
 from sim_world import live_tf
 from sim_world.live_tf import LiveTF
-from sim_world.sensors import default_sensors
+from fuzzy_apf_nav.robot.sensors import default_sensors
 
 
 class FakeTFMessage:

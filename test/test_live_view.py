@@ -19,7 +19,7 @@ import time
 import pytest
 
 from foxglove_ws_client import FoxgloveClient, pose_stamped_cdr
-from fuzzy_apf_nav.bag import BagWriter, ros2msg_definition
+from fuzzy_apf_nav.ros.bag import BagWriter, ros2msg_definition
 from ros_helpers import ManagedProcess, release_domain_id, reserve_domain_id, ros_env, RosTestNode
 
 LIVE_VIEW = 'fuzzy_apf_nav.nodes.live_view'

@@ -1,7 +1,7 @@
 """Lockstep parity: a world through the ROS graph gives the in-process loop's trajectory.
 
 ``paper_static`` runs once with the launcher, every node its own process. The in-process loop
-``fuzzy_apf_nav.core.closed_loop.run_world`` on the same world, with the PID gains the graph's
+``fuzzy_apf_nav.harness.closed_loop.run_world`` on the same world, with the PID gains the graph's
 pid_controller loads (config/pid_gains.yaml), must give the same trajectory: positions bit for
 bit, the yaw as the odometry quaternion carries it. The in-process loop is a pure function of
 the world, so equality also shows the graph deterministic. ``test_navigation_graph.py`` checks
@@ -14,11 +14,11 @@ import sys
 
 import pytest
 
-from fuzzy_apf_nav.bag import read_bag_rosbags
-from fuzzy_apf_nav.core.closed_loop import run_world
-from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw
-from fuzzy_apf_nav.resources import config_file
-from fuzzy_apf_nav.tune_pid import load_gains
+from fuzzy_apf_nav.ros.bag import read_bag_rosbags
+from fuzzy_apf_nav.harness.closed_loop import run_world
+from fuzzy_apf_nav.basics.kinematics import quaternion_from_yaw
+from fuzzy_apf_nav.basics.resources import config_file
+from fuzzy_apf_nav.tuning.tune_pid import load_gains
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env
 from sim_world.world import load_world
 

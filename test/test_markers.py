@@ -6,10 +6,10 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from visualization_msgs.msg import Marker, MarkerArray
 
-from fuzzy_apf_nav.markers import (
-    delete_all, force_marker, goal_markers, marker_array, obstacle_markers, PathTrail,
-    pose_stamped, robot_markers, sensor_markers, triangulate)
-from sim_world.sensors import default_sensors
+from fuzzy_apf_nav.ros.markers import (delete_all, force_marker, goal_markers, marker_array,
+                                       obstacle_markers, PathTrail, pose_stamped, robot_markers,
+                                       sensor_markers, triangulate)
+from fuzzy_apf_nav.robot.sensors import default_sensors
 from sim_world.world import load_world, obstacles_at
 
 STAMP = 12_345_000_000

@@ -13,12 +13,14 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core.apf import APFParams
-from fuzzy_apf_nav.core.fuzzy import build_control_system, FuzzyParams
-from fuzzy_apf_nav.core.fuzzy_fast import CompiledFuzzySystem, max_difference, reference_batch
-from fuzzy_apf_nav.core.navigation import (CollisionAvoidanceStep, contact_speed, MAX_OMEGA,
-                                           nearest_per_sector, PlannerStep, RobotGeometry,
-                                           slide_heading, STRAIGHT_ON_TURN)
+from fuzzy_apf_nav.method.apf import APFParams
+from fuzzy_apf_nav.method.fuzzy import build_control_system, FuzzyParams
+from fuzzy_apf_nav.method.fuzzy_compiled import (CompiledFuzzySystem, max_difference,
+                                                 reference_batch)
+from fuzzy_apf_nav.pipeline.navigation import (CollisionAvoidanceStep, contact_speed, MAX_OMEGA,
+                                               nearest_per_sector, PlannerStep, slide_heading,
+                                               STRAIGHT_ON_TURN)
+from fuzzy_apf_nav.robot.geometry import RobotGeometry
 
 # scikit-fuzzy 0.5.0 calls np.maximum with a positional output array (deprecated in numpy 2).
 pytestmark = pytest.mark.filterwarnings('ignore:Passing more than 2 positional arguments')
@@ -192,7 +194,7 @@ def test_approach_alarm_rises_for_a_reading_falling_faster_than_the_command_expl
     window (0.3 s) holds a fall of 0.15 m > 0.05 m, holds for 1 s after the last such fall,
     then ends. The same fall while commanded to drive at 0.5 m/s is explained: no alarm. A
     time that goes back starts afresh."""
-    from fuzzy_apf_nav.core.navigation import ApproachAlarm
+    from fuzzy_apf_nav.pipeline.navigation import ApproachAlarm
 
     def run(alarm, commanded, ticks, t0=0.0, fall=0.5):
         raised = []
@@ -275,7 +277,7 @@ def test_stopped_by_the_fuzzy_rules_the_robot_turns_toward_the_setpoint():
 
 def test_escape_detours_round_a_sensed_wall_and_returns_when_the_line_is_free():
     """A sensed wall across the straight line starts the detour at once; a free line ends it."""
-    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    from fuzzy_apf_nav.additions.escape import Escape, EscapeParams
     wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
     escape = Escape(EscapeParams())
     target = escape.target((0.0, 0.0), (5.0, 0.0), wall, 0.0)
@@ -291,7 +293,7 @@ def test_escape_detours_round_a_sensed_wall_and_returns_when_the_line_is_free():
 def test_escape_plans_toward_a_far_goal_on_a_bounded_grid():
     """A goal 10,000 km away: the detour plans toward a point 50 m along the line (no huge
     grid; the planner fuzz test once found a goal that far asking for tens of GB)."""
-    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    from fuzzy_apf_nav.additions.escape import Escape, EscapeParams
     wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
     escape = Escape(EscapeParams())
     target = escape.target((0.0, 0.0), (1e7, 0.0), wall, 0.0)
@@ -302,7 +304,7 @@ def test_escape_plans_toward_a_far_goal_on_a_bounded_grid():
 def test_escape_keeps_its_path_past_a_far_block_and_repairs_a_near_one():
     """The path is searched again only when its next ``commit_reach`` metres are blocked; a
     block beyond that (a far return, placed by a guess across its cone) leaves it as it is."""
-    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    from fuzzy_apf_nav.additions.escape import Escape, EscapeParams
     wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
     escape = Escape(EscapeParams())
     escape.target((0.0, 0.0), (6.0, 0.0), wall, 0.0)
@@ -323,7 +325,7 @@ def test_escape_keeps_its_path_past_a_far_block_and_repairs_a_near_one():
 def test_escape_reports_stuck_after_standing_still_and_not_while_moving():
     """In the escape, ``unstick_time`` seconds within ``unstick_radius`` of one point set
     ``stuck``; moving farther clears it, and ``unstick_time`` 0 never sets it."""
-    from fuzzy_apf_nav.core.escape import Escape, EscapeParams
+    from fuzzy_apf_nav.additions.escape import Escape, EscapeParams
     wall = np.array([[2.0, y] for y in np.arange(-1.0, 1.01, 0.1)])
     escape = Escape(EscapeParams(unstick_time=1.5, unstick_radius=0.05))
     for k in range(30):                                  # 1.45 s, creeping 1 mm a tick
@@ -359,7 +361,7 @@ def test_a_stuck_planner_heads_for_the_carrot_instead_of_the_force():
 def test_the_carrot_is_lookahead_along_the_path_between_vertices():
     """Pure pursuit: the carrot sits exactly ``lookahead`` along the polyline, not at the next
     vertex beyond it (which, past a corner, would pull the robot across the corner)."""
-    from fuzzy_apf_nav.core.escape import carrot_on
+    from fuzzy_apf_nav.additions.escape import carrot_on
     corner = [(0.0, 0.0), (0.6, 0.0), (0.6, 3.0)]        # a right-angle bend 0.6 m ahead
     assert carrot_on(corner, 1.0) == pytest.approx((0.6, 0.4))
     assert carrot_on(corner, 0.3) == pytest.approx((0.3, 0.0))
@@ -376,7 +378,7 @@ def test_the_carrot_is_lookahead_along_the_path_between_vertices():
                                          ({'unstick_time': -1.0}, 'unstick_time'),
                                          ({'unstick_radius': 0.0}, 'unstick_radius')])
 def test_escape_params_refuse_values_naming_the_key(values, key):
-    from fuzzy_apf_nav.core.escape import EscapeParams
+    from fuzzy_apf_nav.additions.escape import EscapeParams
     with pytest.raises(ValueError, match=key):
         EscapeParams(**values)
 
@@ -395,7 +397,7 @@ def test_true_surface_points_lie_on_every_surface_and_nowhere_else():
     """escape_source map: points within spacing/2 of each surface, and none missing a surface."""
     from sim_world import geometry
     from sim_world.world import Circle, Polygon, Segment
-    from fuzzy_apf_nav.core.navigation import true_surface_points
+    from sim_world.obstacle_truth import true_surface_points
 
     shapes = [Circle(center=(1.0, 2.0), radius=0.15),
               Polygon(points=((3.0, 0.0), (4.0, 0.0), (4.0, 0.5), (3.0, 0.5))),
@@ -415,7 +417,7 @@ def test_true_surface_points_lie_on_every_surface_and_nowhere_else():
 
 def test_escape_source_is_checked_and_map_needs_the_world():
     """A wrong escape_source is refused by name; 'map' without the world too."""
-    from fuzzy_apf_nav.core.navigation import PlannerConfig
+    from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
 
     with pytest.raises(ValueError, match='escape_source'):
         PlannerConfig(escape_source='oracle')
@@ -426,16 +428,17 @@ def test_escape_source_is_checked_and_map_needs_the_world():
 def test_escape_source_map_plans_through_the_true_obstacles_at_the_tick_time():
     """The escape's points are the sensed map by default, the true surfaces with 'map'."""
     from sim_world import geometry
+    from sim_world.obstacle_truth import TrueObstacles
     from sim_world.world import obstacles_at
-    from fuzzy_apf_nav import suites
-    from fuzzy_apf_nav.core.navigation import PlannerConfig
+    from fuzzy_apf_nav.evaluation import suites
+    from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
 
     world = suites.dynamic_world(1000)
     movers = [o for o in world.obstacles if o.motion is not None]
     assert movers
-    sensed = PlannerStep(config=PlannerConfig(), world=world)
+    sensed = PlannerStep(config=PlannerConfig(), truth=TrueObstacles(world))
     assert sensed.escape_points(0.0) is sensed.map.points()
-    oracle = PlannerStep(config=PlannerConfig(escape_source='map'), world=world)
+    oracle = PlannerStep(config=PlannerConfig(escape_source='map'), truth=TrueObstacles(world))
     for t in (0.0, 4.0):
         points = oracle.escape_points(t)
         now = obstacles_at(world.obstacles, t)      # the bounds walls among them
@@ -444,7 +447,7 @@ def test_escape_source_map_plans_through_the_true_obstacles_at_the_tick_time():
         for mover in obstacles_at(movers, t):      # each mover is where it is at time t
             assert np.any(np.abs(geometry.signed_distances(points, mover)) <= 0.025)
     assert len(PlannerStep(config=PlannerConfig(escape_source='map'),
-                           world=suites.static_part(world)).escape_points(0.0)) \
+                           truth=TrueObstacles(suites.static_part(world))).escape_points(0.0)) \
         < len(oracle.escape_points(0.0))
 
 
@@ -453,8 +456,8 @@ def test_true_obstacle_points_give_each_obstacle_and_wall_one_closest_point():
     bounds walls (among world.obstacles) once each, not twice."""
     from sim_world import geometry
     from sim_world.world import bounds_walls, obstacles_at
-    from fuzzy_apf_nav import suites
-    from fuzzy_apf_nav.core.navigation import true_obstacle_points
+    from fuzzy_apf_nav.evaluation import suites
+    from sim_world.obstacle_truth import true_obstacle_points
 
     world = suites.WORLD_BUILDERS['dynamic'](1000)
     walls = list(bounds_walls(world.bounds))

@@ -12,15 +12,17 @@ from dataclasses import replace
 import pytest
 import yaml
 
-from fuzzy_apf_nav.core.apf import APFParams
-from fuzzy_apf_nav.core.escape import EscapeParams
-from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import CONTROLLERS, PlannerConfig
-from fuzzy_apf_nav.launcher import node_parameter
-from fuzzy_apf_nav.node_settings import CONTROLLER_OWNED, declared_names, loop_settings
-from fuzzy_apf_nav.resources import config_file
-from sim_world.robot import RobotParams
-from sim_world.sensors import default_sensors
+from fuzzy_apf_nav.method.apf import APFParams
+from fuzzy_apf_nav.additions.escape import EscapeParams
+from fuzzy_apf_nav.method.fuzzy import FuzzyParams
+from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
+from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+from fuzzy_apf_nav.harness.launcher import node_parameter
+from fuzzy_apf_nav.harness.parameter_overrides import (CONTROLLER_OWNED, declared_names,
+                                                       loop_settings)
+from fuzzy_apf_nav.basics.resources import config_file
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import default_sensors
 
 #: Node parameters with no in-process counterpart (the loop has no topics, frames or clock),
 #: or whose counterpart is the simulator's (the robot's description: the loop has one robot).

@@ -12,7 +12,7 @@ import pytest
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, Range
 
-from fuzzy_apf_nav.nodes.common import LATCHED_QOS, RELIABLE_QOS, SENSOR_QOS
+from fuzzy_apf_nav.ros.node_tools import LATCHED_QOS, RELIABLE_QOS, SENSOR_QOS
 from ros_helpers import RosTestNode
 from tick_messages import desired, joints, odom, range_msg, TICK, tick_of, twist
 

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fuzzy_apf_nav.core.obstacle_map import MapParams, ObstacleMap
+from fuzzy_apf_nav.additions.sensed_map import MapParams, ObstacleMap
 
 FOV = math.pi / 3
 FRONT = 0.0
@@ -89,7 +89,7 @@ def test_parameters_are_checked():
 
 def offsets_deg(readings):
     """``return_offsets`` of (mount deg, range) readings with 60 degree cones, in degrees."""
-    from fuzzy_apf_nav.core.obstacle_map import return_offsets
+    from fuzzy_apf_nav.additions.sensed_map import return_offsets
     rad = [(math.radians(m), r) for m, r in readings]
     return [round(math.degrees(o)) for o in return_offsets(rad, FOV, 0.05)]
 

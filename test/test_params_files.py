@@ -17,7 +17,7 @@ import sys
 import pytest
 import yaml
 
-from fuzzy_apf_nav.launcher import NODES as LAUNCHER_NODES
+from fuzzy_apf_nav.harness.launcher import NODES as LAUNCHER_NODES
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config'
@@ -212,8 +212,8 @@ def write_docs() -> None:
     import tempfile
 
     sys.path.insert(0, str(Path(__file__).parent))
-    from ros_helpers import (
-        ManagedProcess, release_domain_id, reserve_domain_id, ros_env, RosTestNode)
+    from ros_helpers import (ManagedProcess, release_domain_id, reserve_domain_id, ros_env,
+                             RosTestNode)
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp_path = Path(tmp)

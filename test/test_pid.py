@@ -1,13 +1,12 @@
-"""Tests of fuzzy_apf_nav.core.pid: hand-computed sequences, anti-windup, closed loop."""
+"""Tests of fuzzy_apf_nav.method.pid: hand-computed sequences, anti-windup, closed loop."""
 
 import math
 
 import pytest
 
-from fuzzy_apf_nav.core.kinematics import wheels_to_body
-from fuzzy_apf_nav.core.pid import (
-    DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS, PAPER_TABLE2_GAINS, PID,
-    WheelVelocityController)
+from fuzzy_apf_nav.basics.kinematics import wheels_to_body
+from fuzzy_apf_nav.method.pid import (DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS,
+                                      PAPER_TABLE2_GAINS, PID, WheelVelocityController)
 
 R, L, DT = 0.05, 0.3, 0.05
 

@@ -10,8 +10,8 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import JointState
 
-from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
-from fuzzy_apf_nav.tune_pid import write_gains
+from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
+from fuzzy_apf_nav.tuning.tune_pid import write_gains
 from ros_helpers import RosTestNode
 from tick_messages import joints, TICK, tick_of, twist
 

@@ -1,6 +1,6 @@
-"""Tests of fuzzy_apf_nav.core.pid_tuning: the batch plant and controller are the real ones.
+"""Tests of fuzzy_apf_nav.tuning.pid_objective: the batch plant and controller are the real ones.
 
-The batch robot must be ``sim_world.robot.DiffDriveRobot`` and the batch controller
+The batch robot must be ``sim_world.dynamics.DiffDriveRobot`` and the batch controller
 ``core.pid.WheelVelocityController``, step for step; then the fitness and the tuning itself.
 """
 
@@ -9,14 +9,15 @@ import math
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core.navigation import WheelControlStep
-from fuzzy_apf_nav.core.pid import PID, WheelVelocityController
-from fuzzy_apf_nav.core.pid_tuning import (
-    BatchPID, BatchRobot, BatchWheelController, DEFAULT_GAINS, default_profiles, GAIN_BOUNDS,
-    TABLE2_GAINS, TuningProblem)
-from fuzzy_apf_nav.core.pso import PSOSettings
-from fuzzy_apf_nav.tune_pid import tune
-from sim_world.robot import DiffDriveRobot, RobotParams
+from fuzzy_apf_nav.pipeline.navigation import WheelControlStep
+from fuzzy_apf_nav.method.pid import PID, WheelVelocityController
+from fuzzy_apf_nav.tuning.pid_objective import (BatchPID, BatchRobot, BatchWheelController,
+                                                DEFAULT_GAINS, default_profiles, GAIN_BOUNDS,
+                                                TABLE2_GAINS, TuningProblem)
+from fuzzy_apf_nav.method.pso import PSOSettings
+from fuzzy_apf_nav.tuning.tune_pid import tune
+from sim_world.dynamics import DiffDriveRobot
+from fuzzy_apf_nav.robot.body import RobotParams
 
 STATE = ('x', 'y', 'yaw', 'w_left', 'w_right', 'angle_left', 'angle_right',
          'distance_travelled')

@@ -1,9 +1,9 @@
-"""Tests of fuzzy_apf_nav.core.pso: known minima, the inertia schedule, clamping and bounds."""
+"""Tests of fuzzy_apf_nav.method.pso: known minima, the inertia schedule, clamping and bounds."""
 
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core.pso import inertia, minimise, PSOSettings
+from fuzzy_apf_nav.method.pso import inertia, minimise, PSOSettings
 
 
 def sphere(x):

@@ -17,11 +17,10 @@ from hypothesis import given, settings, strategies as st
 import pytest
 import yaml
 
-from fuzzy_apf_nav.bag import message_counts, read_bag_mcap, read_bag_rosbags, read_metadata
-from fuzzy_apf_nav.nodes.common import import_tf_message
-from fuzzy_apf_nav.nodes.recorder import (
-    RecorderConfigError, resolve_tf_mode, resolve_topic_types)
-from fuzzy_apf_nav.tf_frames import mount_transforms
+from fuzzy_apf_nav.ros.bag import message_counts, read_bag_mcap, read_bag_rosbags, read_metadata
+from fuzzy_apf_nav.ros.node_tools import import_tf_message
+from fuzzy_apf_nav.nodes.recorder import RecorderConfigError, resolve_tf_mode, resolve_topic_types
+from fuzzy_apf_nav.ros.tf_frames import mount_transforms
 from ros_helpers import ManagedProcess, release_domain_id, reserve_domain_id, ros_env, RosTestNode
 
 RECORDER = 'fuzzy_apf_nav.nodes.recorder'

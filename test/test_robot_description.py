@@ -12,11 +12,11 @@ import math
 import pytest
 from sensor_msgs.msg import Range
 
-from fuzzy_apf_nav.core.navigation import RobotGeometry
-from fuzzy_apf_nav.launcher import with_shared_description
-from fuzzy_apf_nav.nodes.robot_description import description_mismatch
-from sim_world.robot import RobotParams
-from sim_world.sensors import default_sensors
+from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.harness.launcher import with_shared_description
+from fuzzy_apf_nav.ros.robot_parameters import description_mismatch
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import default_sensors
 
 
 def test_the_geometry_of_a_robot_takes_its_cones():

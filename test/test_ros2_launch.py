@@ -153,7 +153,7 @@ def cancel_goal(ros2, env, cwd, cancelled, attempts=3):
 
 def test_ros2_launch_goals_cancel_param_get_ctrl_c(ros2, colcon_install, tmp_path):
     """ros2 launch, goals by ros2 topic pub, two cancels, ros2 param get, Ctrl-C and the bag."""
-    from fuzzy_apf_nav.bag import read_bag_rosbags
+    from fuzzy_apf_nav.ros.bag import read_bag_rosbags
 
     work = tmp_path / 'work'
     work.mkdir()

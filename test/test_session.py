@@ -45,8 +45,8 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from foxglove_ws_client import FoxgloveClient, pose_stamped_cdr
-from fuzzy_apf_nav.bag import read_bag_rosbags
-from fuzzy_apf_nav.nodes.common import RELIABLE_QOS
+from fuzzy_apf_nav.ros.bag import read_bag_rosbags
+from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode, SimStatus
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e]

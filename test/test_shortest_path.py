@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.core.closed_loop import run_world
-from fuzzy_apf_nav.core.shortest_path import (astar, cheapest_path, Grid, main, path_length,
-                                              shortest_path_length, smooth)
+from fuzzy_apf_nav.harness.closed_loop import run_world
+from fuzzy_apf_nav.additions.shortest_path import (astar, cheapest_path, Grid, main, path_length,
+                                                   shortest_path_length, smooth)
 from sim_world.world import load_world, world_from_dict
 
 
@@ -86,7 +86,7 @@ def test_no_path_is_infinite():
 
 def test_paper_static_path_against_the_shortest(capsys):
     """fuzzy_apf with the graph's PID gains: at most 1.10 x the shortest path (issue 4)."""
-    from fuzzy_apf_nav.bench import wheel_gains
+    from fuzzy_apf_nav.evaluation.navigation_bench import wheel_gains
     world = load_world('paper_static')
     shortest = shortest_path_length(world)
     run = run_world(world, controller='fuzzy_apf', wheel_gains=wheel_gains()).metrics

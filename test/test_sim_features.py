@@ -8,12 +8,13 @@ import pytest
 
 from sim_world import geometry
 from sim_world.generator import free_path, generate_world, world_to_dict
-from sim_world.robot import DiffDriveRobot, RobotParams
-from sim_world.sensors import RangeSensorParams
+from sim_world.dynamics import DiffDriveRobot
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import RangeSensorParams
 from sim_world.simulation import Simulation
 from sim_world.world import (bounds_walls, Circle, Drift, load_world, motion_offset, obstacle_at,
                              Segment, world_from_dict)
-from sim_world.world_cli import main as world_main
+from fuzzy_apf_nav.harness.world_cli import main as world_main
 
 WALL = Segment(start=(0.0, 0.0), end=(4.0, 0.0), thickness=0.2)
 LINE = Segment(start=(0.0, 0.0), end=(0.0, 2.0))

@@ -31,7 +31,7 @@ class SimulatorProbe:
         from sensor_msgs.msg import JointState, Range
         from std_srvs.srv import Trigger
 
-        from fuzzy_apf_nav.nodes.common import RELIABLE_QOS, SENSOR_QOS
+        from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS, SENSOR_QOS
 
         self.ros = ros
         self.odom, self.truth, self.clock = [], [], []

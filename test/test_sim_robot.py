@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from sim_world.robot import DiffDriveRobot, RobotParams, wrap_angle
+from sim_world.dynamics import DiffDriveRobot, wrap_angle
+from fuzzy_apf_nav.robot.body import RobotParams
 
 P = RobotParams()
 K, TAU, R, L = P.motor_gain, P.motor_time_constant, P.wheel_radius, P.wheel_separation

@@ -7,12 +7,12 @@ import time
 import numpy as np
 import pytest
 
-from sim_world.robot import RobotParams
-from sim_world.sensors import default_sensors, RangeSensorParams, read_range
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import default_sensors, RangeSensorParams
+from sim_world.range_sensing import read_range
 from sim_world.simulation import Simulation
 from sim_world import geometry
-from sim_world.world import (Circle, load_world, obstacles_at, Polygon, Pose2D,
-                             world_from_dict)
+from sim_world.world import Circle, load_world, obstacles_at, Polygon, Pose2D, world_from_dict
 
 P = RobotParams()
 FRONT, LEFT, RIGHT = default_sensors()
@@ -372,7 +372,7 @@ def test_ray_scene_reads_as_the_per_obstacle_reference(name):
     Random poses, some inside obstacles (reading 0 there, -inf on the wire), and for the
     dynamic world at several times, so that moving obstacles' primitives are displaced.
     """
-    from fuzzy_apf_nav import suites
+    from fuzzy_apf_nav.evaluation import suites
     world = {'clutter': lambda: suites.clutter_world(5),
              'dynamic': lambda: suites.dynamic_world(1002)}.get(name, lambda: load_world(name))()
     sim = Simulation(world, stop_on_collision=False)
@@ -401,7 +401,7 @@ def test_clearance_and_contacts_equal_an_exact_check_at_every_physics_step():
     """The simulator skips its exact checks while the odometer says no obstacle can have come
     closer than the least clearance so far; its least clearance and contact episodes must
     still equal those of measuring every obstacle exactly after every physics step."""
-    from fuzzy_apf_nav.suites import clutter_world
+    from fuzzy_apf_nav.evaluation.suites import clutter_world
     world = clutter_world(4)
     robot = RobotParams()
     sim = Simulation(world, robot=robot, control_period=robot.physics_dt,

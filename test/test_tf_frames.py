@@ -1,13 +1,14 @@
-"""The TF math (fuzzy_apf_nav/tf_frames.py) against the simulator's own sensor geometry."""
+"""The TF math (fuzzy_apf_nav/ros/tf_frames.py) against the simulator's own sensor geometry."""
 
 import math
 
 import pytest
 
-from fuzzy_apf_nav.core.kinematics import quaternion_from_yaw, wrap_angle
-from fuzzy_apf_nav.tf_frames import (
-    mount_transforms, planar_transform, pose_transform, sensor_frame, Transform)
-from sim_world.sensors import default_sensors, RangeSensorParams, sensor_origin
+from fuzzy_apf_nav.basics.kinematics import quaternion_from_yaw, wrap_angle
+from fuzzy_apf_nav.ros.tf_frames import (mount_transforms, planar_transform, pose_transform,
+                                         sensor_frame, Transform)
+from fuzzy_apf_nav.robot.sensors import default_sensors, RangeSensorParams
+from sim_world.range_sensing import sensor_origin
 
 POSES = [(0.0, 0.0, 0.0), (1.5, -2.0, 0.7), (-3.0, 4.0, -2.9), (10.0, 0.5, math.pi)]
 

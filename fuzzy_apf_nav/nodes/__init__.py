@@ -1,1 +1,4 @@
-"""Thin rclpy nodes: each wraps one algorithm of ``fuzzy_apf_nav.core``."""
+"""The rclpy nodes of the navigation graph; they hold no algorithm.
+
+Planner, fuzzy controller, PID controller, recorder and live view.
+"""

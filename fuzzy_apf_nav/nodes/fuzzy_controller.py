@@ -9,7 +9,7 @@ than ``input_timeout`` simulated seconds, a setpoint or odometry is not finite, 
 
 The robot's description it uses (``robot.radius``, ``robot.max_speed``,
 ``robot.wheel_separation``, ``sensors.<name>.mount_angle``, ``.fov``) are parameters of the
-simulator's names (``nodes/robot_description.py``).
+simulator's names (``ros/robot_parameters.py``).
 """
 
 from geometry_msgs.msg import Twist, TwistStamped, Vector3Stamped
@@ -19,16 +19,18 @@ from sensor_msgs.msg import Range
 
 from rclpy.exceptions import ParameterException
 
-from fuzzy_apf_nav.core.fuzzy import FuzzyParams
-from fuzzy_apf_nav.core.navigation import (APPROACH_HOLD, APPROACH_MARGIN, APPROACH_SPEED,
-                                           CollisionAvoidanceStep, CONTACT_MARGIN, FLOOR_GAP,
-                                           HEADING_GAIN, MAX_OMEGA, MODES, RobotGeometry,
-                                           SENSOR_NAMES, TIME_GAP, TURN_SPEED)
-from fuzzy_apf_nav.nodes.common import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
-from fuzzy_apf_nav.nodes.common import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
-                                        RepeatablePublisher, StampedInputs)
-from fuzzy_apf_nav.nodes.planner import pose_from_odometry
-from fuzzy_apf_nav.nodes.robot_description import ConeCheck, declare_cones, declare_robot
+from fuzzy_apf_nav.method.fuzzy import FuzzyParams
+from fuzzy_apf_nav.pipeline.navigation import (APPROACH_HOLD, APPROACH_MARGIN, APPROACH_SPEED,
+                                               CollisionAvoidanceStep, CONTACT_MARGIN, FLOOR_GAP,
+                                               HEADING_GAIN, MAX_OMEGA, MODES, TIME_GAP,
+                                               TURN_SPEED)
+from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
+from fuzzy_apf_nav.ros.node_tools import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
+from fuzzy_apf_nav.ros.node_tools import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
+                                          RepeatablePublisher, StampedInputs)
+from fuzzy_apf_nav.ros.node_tools import pose_from_odometry
+from fuzzy_apf_nav.ros.robot_parameters import ConeCheck, declare_cones, declare_robot
 
 
 #: The CollisionAvoidanceStep keywords declared as node parameters of the same name:

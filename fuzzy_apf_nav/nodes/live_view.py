@@ -8,7 +8,7 @@ WebSocket"). A server that cannot listen ends the node at start with exit code 2
 Served topics: each name of ``topics`` (by default the recorder's graph topics and ``/tf``,
 ``/tf_static``) that a publisher offers, with the type the graph gives it, is one Foxglove
 channel of message encoding ``cdr`` and a schema of encoding ``ros2msg`` holding the full
-concatenated definition (:func:`fuzzy_apf_nav.bag.ros2msg_definition`, the text the bags'
+concatenated definition (:func:`fuzzy_apf_nav.ros.bag.ros2msg_definition`, the text the bags'
 schemas hold). A steady-clock timer finds new topics every ``WATCH_PERIOD_S``. Each topic is
 subscribed with ``raw=True``: the serialized CDR is passed to the channel unchanged, with the
 node's clock as log time (simulated time under ``use_sim_time``). A topic whose message class
@@ -60,8 +60,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
-from fuzzy_apf_nav.bag import BagError, normalize_msgtype, ros2msg_definition
-from fuzzy_apf_nav.nodes.common import ParameterSet, run, weakened_qos
+from fuzzy_apf_nav.ros.bag import BagError, normalize_msgtype, ros2msg_definition
+from fuzzy_apf_nav.ros.node_tools import ParameterSet, run, weakened_qos
 from fuzzy_apf_nav.nodes.recorder import (DEFAULT_TOPIC_TYPES, import_message_class,
                                           RecorderConfigError)
 

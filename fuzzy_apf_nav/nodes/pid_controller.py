@@ -24,7 +24,7 @@ simulator never waits on this node for a reason other than a missing ``cmd_vel``
 
 The wheels, the motor model of the feed-forward and the voltage limit (``robot.wheel_radius``,
 ``robot.wheel_separation``, ``motor.gain``, ``motor.max_voltage``) are parameters of the
-simulator's names (``nodes/robot_description.py``).
+simulator's names (``ros/robot_parameters.py``).
 """
 
 import math
@@ -33,12 +33,12 @@ from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from fuzzy_apf_nav.core.navigation import RobotGeometry, WheelControlStep
-from fuzzy_apf_nav.core.pid import DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS
-from fuzzy_apf_nav.nodes.common import (EmergencyStop, EpisodeLog, finite, INPUT_TIMEOUT,
-                                        InputWatchdog, ParameterSet, RELIABLE_QOS, run,
-                                        stamp_ns)
-from fuzzy_apf_nav.nodes.robot_description import declare_robot
+from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.pipeline.navigation import WheelControlStep
+from fuzzy_apf_nav.method.pid import DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS
+from fuzzy_apf_nav.ros.node_tools import (EmergencyStop, EpisodeLog, finite, INPUT_TIMEOUT,
+                                          InputWatchdog, ParameterSet, RELIABLE_QOS, run, stamp_ns)
+from fuzzy_apf_nav.ros.robot_parameters import declare_robot
 
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
 LOOPS = ('velocity', 'angle')

@@ -3,7 +3,7 @@
 Subscribes ``odom``, ``range/{front,left,right}`` and ``goal_pose``; publishes
 ``apf/desired_velocity`` (geometry_msgs/Vector3Stamped in ``odom``: its direction is the desired
 heading, its norm the desired speed) once per tick, stamped with the tick it was computed from.
-The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.core.navigation.PlannerStep``.
+The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.pipeline.navigation.PlannerStep``.
 
 Goals: ``goal_pose`` is subscribed reliable and volatile, which every reliable publisher
 matches, volatile (``ros2 topic pub``, RViz's "2D Goal Pose", Foxglove) or transient local (the
@@ -20,7 +20,7 @@ tick with non-finite odometry or a non-finite result gives a zero setpoint; rang
 REP 117.
 
 The robot's radius and its cones (``robot.radius``, ``sensors.<name>.mount_angle``, ``.fov``,
-``.max_range``) are parameters of the simulator's names (``nodes/robot_description.py``); a
+``.max_range``) are parameters of the simulator's names (``ros/robot_parameters.py``); a
 range message that describes another cone is warned of once per sensor.
 """
 
@@ -33,24 +33,18 @@ from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fuzzy_apf_nav import markers
-from fuzzy_apf_nav.core.apf import APFParams
-from fuzzy_apf_nav.core.escape import EscapeParams
-from fuzzy_apf_nav.core.kinematics import yaw_from_quaternion
-from fuzzy_apf_nav.core.navigation import (OBSTACLE_SOURCES, PlannerConfig, PlannerStep,
-                                           RobotGeometry, SENSOR_NAMES)
-from fuzzy_apf_nav.core.obstacle_map import MapParams, PLACEMENTS
-from fuzzy_apf_nav.nodes.common import (EpisodeLog, finite, goal_refusal, LATCHED_QOS,
-                                        odometry_fault, ParameterSet, RELIABLE_QOS,
-                                        rep117_range, RepeatablePublisher, run, SENSOR_QOS,
-                                        stamp_ns, StampedInputs)
-from fuzzy_apf_nav.nodes.robot_description import ConeCheck, declare_cones, declare_robot
-
-
-def pose_from_odometry(msg):
-    """(x, y, yaw) of a nav_msgs/Odometry."""
-    p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    return p.x, p.y, yaw_from_quaternion(o.x, o.y, o.z, o.w)
+from fuzzy_apf_nav.ros import markers
+from fuzzy_apf_nav.method.apf import APFParams
+from fuzzy_apf_nav.additions.escape import EscapeParams
+from fuzzy_apf_nav.pipeline.navigation import OBSTACLE_SOURCES, PlannerConfig, PlannerStep
+from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
+from fuzzy_apf_nav.additions.sensed_map import MapParams, PLACEMENTS
+from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, pose_from_odometry, finite, goal_refusal,
+                                          LATCHED_QOS, odometry_fault, ParameterSet, RELIABLE_QOS,
+                                          rep117_range, RepeatablePublisher, run, SENSOR_QOS,
+                                          stamp_ns, StampedInputs)
+from fuzzy_apf_nav.ros.robot_parameters import ConeCheck, declare_cones, declare_robot
 
 
 class Planner(Node):
@@ -166,17 +160,18 @@ class Planner(Node):
                                           'points beyond robot radius + this from the straight '
                                           'run push sideways only (m, negative: off)',
                                           low=-1.0, high=3.0))
-        world = None
+        truth = None
         if 'map' in (source, escape_source):
+            from sim_world.obstacle_truth import TrueObstacles
             from sim_world.world import load_world, WorldError
             try:
-                world = load_world(world_file)
+                truth = TrueObstacles(load_world(world_file))
             except WorldError as error:
                 raise ValueError(f'parameter world (needed by obstacle_source or escape_source '
                                  f'map): {error}') from error
         geometry = RobotGeometry(**declare_robot(params, ('robot.radius',)),
                                  **declare_cones(params, ('mount_angle', 'fov', 'max_range')))
-        self.step = PlannerStep(apf, geometry, config, world=world)
+        self.step = PlannerStep(apf, geometry, config, truth=truth)
         self.check_cone = ConeCheck(self.get_logger(), geometry, ('fov', 'max_range'))
         self.goal = None
         self.odometry = None

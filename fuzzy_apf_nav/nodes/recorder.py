@@ -1,7 +1,7 @@
 """The ``recorder`` node: record the run's topics, unchanged, into a rosbag2/MCAP folder.
 
 Each topic is subscribed with ``raw=True``, so the serialized CDR of every message goes into the
-bag as it arrived (writing is :class:`fuzzy_apf_nav.bag.BagWriter`; this node only wires it to
+bag as it arrived (writing is :class:`fuzzy_apf_nav.ros.bag.BagWriter`; this node only wires it to
 the graph). A message is stamped with the node's clock when it is received; under
 ``use_sim_time`` (the launcher sets it) that is the simulated time of the latest ``/clock``.
 Messages that arrive before any ``/clock`` (ROS time still 0) are held back and written at the
@@ -37,7 +37,7 @@ TF (``tf``: ``auto``, ``synthesize`` or ``record``): every bag holds ``/tf_stati
 setting changed. ``synthesize`` (``auto`` where ``tf2_msgs`` is not importable): the recorder
 writes them itself, never subscribing to them: ``/tf_static`` once at start (``base_link`` ->
 ``range_<name>`` at each cone's mount, from the parameters ``robot.radius`` and
-``sensors.<name>.mount_angle``, the simulator's names; ``fuzzy_apf_nav.tf_frames``), logged at
+``sensors.<name>.mount_angle``, the simulator's names; ``fuzzy_apf_nav.ros.tf_frames``), logged at
 the first clock with the held-back messages and kept with a transient-local offered QoS, as
 rosbag2 keeps a latched topic; ``/tf`` one message per recorded ``/odom`` message (its header
 frame -> its ``child_frame_id`` at its pose, same stamp, same log time; an odometry no
@@ -73,13 +73,13 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-from fuzzy_apf_nav.bag import (
-    BagError, BagWriter, COMPRESSIONS, normalize_msgtype, qos_profile_dict)
-from fuzzy_apf_nav.nodes.common import (import_tf_message, ParameterSet, undeclared_overrides,
-                                        weakened_qos)
-from fuzzy_apf_nav.nodes.robot_description import declare_robot, declare_sensor
-from fuzzy_apf_nav.tf_frames import mount_transforms, pose_transform
-from sim_world.sensors import default_sensors
+from fuzzy_apf_nav.ros.bag import (BagError, BagWriter, COMPRESSIONS, normalize_msgtype,
+                                   qos_profile_dict)
+from fuzzy_apf_nav.ros.node_tools import (import_tf_message, ParameterSet, undeclared_overrides,
+                                          weakened_qos)
+from fuzzy_apf_nav.ros.robot_parameters import declare_robot, declare_sensor
+from fuzzy_apf_nav.ros.tf_frames import mount_transforms, pose_transform
+from fuzzy_apf_nav.robot.sensors import default_sensors
 
 #: The graph's topics and their types (design card and architecture page).
 DEFAULT_TOPIC_TYPES = {

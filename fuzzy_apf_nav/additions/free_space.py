@@ -1,0 +1,119 @@
+"""Space the range cones have seen empty: the last time each cell of a window was seen free.
+
+A cone whose nearest return lies at range ``r`` says that nothing is closer than ``r`` anywhere
+across the cone. :class:`FreeSpace` keeps, for each cell of a square window of ``size`` metres
+around the robot (cells of ``cell`` metres), the last time a cone held it closer than its reach
+(the reading, less a margin chosen by the caller). A cell no cone has held reads ``-inf``: it
+is unknown (never looked at, or only ever behind a surface).
+
+The window follows the robot: when a cone's sensor comes within a quarter of the window of its
+edge, the window is re-centred on the sensor and the cells that fall outside are forgotten, so
+memory stays bounded on a run of any length. A pose farther than ``MAP_REACH`` from the origin
+(or not finite) marks nothing. Used by the obstacle map (``additions/sensed_map.py``)
+for its free-space memory and for the escape's price of unknown cells (``additions/escape.py``).
+"""
+
+import math
+
+import numpy as np
+
+#: Positions farther than this from the origin (m) mark nothing: their cell index overflows.
+MAP_REACH = 1e9
+
+
+def within_reach(x, y):
+    """Return True if ``(x, y)`` is finite and within ``MAP_REACH`` of the origin."""
+    return abs(x) < MAP_REACH and abs(y) < MAP_REACH
+
+
+class FreeSpace:
+    """A window of cells, each holding the last time a cone saw it empty (``-inf``: never)."""
+
+    def __init__(self, size, cell):
+        """Cover ``size`` x ``size`` metres with cells of ``cell`` metres (placed on first use)."""
+        self.cell = float(cell)
+        self.count = max(4, int(math.ceil(size / cell)))
+        self.times = np.full((self.count, self.count), -math.inf)
+        self.origin = None      # (x, y) of the window's lower-left corner
+        self._disc = None       # (radius, sample offsets) of the last mark_disc
+
+    def _place_around(self, x, y):
+        """Centre the window on ``(x, y)``; keep the cells that stay inside it."""
+        n, cell = self.count, self.cell
+        corner = np.array([x, y]) - 0.5 * n * cell
+        if self.origin is None:
+            self.origin = corner
+            return
+        shift = np.round((corner - self.origin) / cell).astype(int)    # whole cells
+        moved = np.full_like(self.times, -math.inf)
+        di, dj = int(shift[0]), int(shift[1])
+        if abs(di) < n and abs(dj) < n:
+            moved[max(0, -dj):n - max(0, dj), max(0, -di):n - max(0, di)] = \
+                self.times[max(0, dj):n - max(0, -dj), max(0, di):n - max(0, -di)]
+        self.times = moved
+        self.origin = self.origin + shift * cell
+
+    def _follow(self, x, y):
+        """Re-centre when ``(x, y)`` is within a quarter of the window of its edge."""
+        if self.origin is None:
+            self._place_around(x, y)
+            return
+        span = self.count * self.cell
+        u, v = (x - self.origin[0]) / span, (y - self.origin[1]) / span
+        if not (0.25 <= u <= 0.75 and 0.25 <= v <= 0.75):
+            self._place_around(x, y)
+
+    def indices(self, xy):
+        """Return the flat indices into ``times`` of the points ``xy`` (N, 2); -1 outside."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        if self.origin is None:
+            return np.full(len(xy), -1)
+        n = self.count
+        with np.errstate(over='ignore', invalid='ignore'):     # far off (or NaN): outside
+            cells = np.floor((xy - self.origin) / self.cell)
+        inside = np.all((cells >= 0) & (cells < n), axis=1)
+        ij = np.where(inside[:, None], cells, 0).astype(np.int64)
+        return np.where(inside, ij[:, 1] * n + ij[:, 0], -1)
+
+    def last_seen(self, xy):
+        """Return, per point of ``xy`` (N, 2), the last time its cell was seen empty (-inf)."""
+        index = self.indices(xy)
+        return np.where(index >= 0, self.times.ravel()[np.maximum(index, 0)], -math.inf)
+
+    def mark(self, cones, half, t):
+        """Note the time ``t`` in every cell of the cones closer than their reach.
+
+        ``cones`` lists ``(origin, bearing, reach)`` (sensor position, axis direction in rad,
+        metres); ``half`` is half the cone width (rad). The cones are sampled at half a cell
+        along each ray and at rays no more than a cell apart at the reach, in one array
+        operation.
+        """
+        cell = self.cell
+        xs, ys = [], []
+        for origin, bearing, reach in cones:
+            if reach <= cell or not within_reach(origin[0], origin[1]):
+                continue
+            self._follow(origin[0], origin[1])
+            count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
+            angles = bearing + np.linspace(-half, half, count)
+            radii = np.arange(0.5 * cell, reach, 0.5 * cell)
+            xs.append((origin[0] + np.outer(radii, np.cos(angles))).ravel())
+            ys.append((origin[1] + np.outer(radii, np.sin(angles))).ravel())
+        if not xs:
+            return
+        index = self.indices(np.column_stack([np.concatenate(xs), np.concatenate(ys)]))
+        self.times.ravel()[index[index >= 0]] = t
+
+    def mark_disc(self, centre, radius, t):
+        """Note the time ``t`` in the cells of the disc ``radius`` round ``centre`` (the robot)."""
+        if not within_reach(centre[0], centre[1]):
+            return
+        self._follow(centre[0], centre[1])
+        if self._disc is None or self._disc[0] != radius:
+            step = 0.5 * self.cell
+            offsets = np.arange(-radius, radius + 0.5 * step, step)
+            dx, dy = np.meshgrid(offsets, offsets)
+            inside = np.hypot(dx, dy) <= radius
+            self._disc = (radius, np.column_stack([dx[inside], dy[inside]]))
+        index = self.indices(self._disc[1] + np.array([centre[0], centre[1]]))
+        self.times.ravel()[index[index >= 0]] = t

@@ -1,0 +1,300 @@
+"""The planner's local obstacle map: what the three range sensors have seen, in ``odom``.
+
+The planner knows only the goal and its own range returns (paper, section VII: "the APF is
+re-invoked every time the environment map is updated"). Each tick, for each of the three cones:
+
+1. **Clear** (free space carving): every stored point that lies inside the cone (seen from the
+   sensor's position on the rim, within half the cone width of its axis) and closer than the
+   reading minus ``clear_margin`` is removed: the cone's nearest return says nothing is there.
+   A reading of ``+inf`` (nothing within ``max_range``) clears the cone up to ``max_range``;
+   ``-inf`` and NaN clear nothing.
+2. **Insert**: a finite reading (``-inf`` as 0, on the rim) adds one point at the reading's
+   distance from the sensor, merged with a stored point of the same ``cell`` if any (the
+   merged point takes the new position and time and counts one more hit). A cone's reading
+   says how far the nearest surface is, not where across the cone; the ray the point is put
+   on is chosen by :func:`return_offsets` (``placement``):
+
+   - ``edges`` (default): when a neighbouring cone (one whose axis is a cone width away)
+     reads no more than ``edge_tolerance`` farther, the surface most likely runs on across
+     the shared edge, so the point goes on that edge (toward the nearer of two such
+     neighbours). Otherwise, a cone with an unobserved side (the side cones' rear edges) puts
+     it on that outer edge: the nearest part of a surface beside the robot, a wall it drives
+     along. Otherwise (the front cone with both neighbours reading farther) on the axis.
+   - ``axis``: always on the cone's axis (``kinematics.range_to_point``).
+
+   Why: on the axis, the side cones' returns from a wall alongside land ahead of the robot
+   (up to 30 degrees forward), and the front cone's return from the two walls of a corridor
+   lands in its middle; their repulsion then pushes the robot back from a free way.
+
+Points not seen again for ``ttl`` seconds expire, and at most ``max_points`` are kept (the
+oldest go first), so memory is bounded. A moving obstacle leaves no lasting trail: the ray
+clears its old points as soon as a cone looks through them, and unseen ones expire. A static
+obstacle is confirmed by every new return from it (its points' time is renewed), so it stays
+while it is in view and for ``ttl`` seconds after (long enough to remember a trap's walls
+while leaving it).
+
+**Unconfirmed points.** A point whose cell fewer than ``confirm_hits`` returns fell in expires
+after ``brief_ttl`` (if shorter than ``ttl``). A moving obstacle drags its returns along its
+track, a hit or two per cell, and leaves that trail where no cone looks through it again;
+and a return misplaced across its cone is seldom repeated by the next look. A surface in
+view is hit again and again. So the trails and most wrong guesses go within seconds, while
+what the cones keep seeing stays (docs/navigation.md, "Unconfirmed points").
+
+**Seen space.** :attr:`ObstacleMap.seen` (a :class:`~fuzzy_apf_nav.additions.free_space.FreeSpace`)
+keeps the last time each cell lay inside a cone closer than its reading less ``clear_margin``
+(to ``max_range`` for ``+inf``), or under the robot: the free space the cones have seen. The
+escape prices a path through the cells outside it higher (``additions/escape.py``).
+
+``version`` increases each time the set of points changes (the planner re-plans on it).
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+import math
+
+import numpy as np
+
+from fuzzy_apf_nav.basics.checks import check_fields, require_count
+from fuzzy_apf_nav.additions.free_space import FreeSpace, within_reach
+from fuzzy_apf_nav.basics.kinematics import range_to_point
+
+#: Where across its cone a reading's point is put (see the module text).
+PLACEMENTS = ('edges', 'axis')
+
+
+def _reading_distance(reading):
+    """Return a REP 117 reading as a comparable distance (+inf for nothing, 0 for -inf)."""
+    reading = float(reading)
+    if math.isnan(reading):
+        return math.inf
+    return 0.0 if reading == -math.inf else reading
+
+
+def return_offsets(readings, fov, tolerance):
+    """Return, per reading, the angle from its cone's axis of the ray its point is put on.
+
+    ``readings`` is a sequence of ``(mount_angle, range)``; a cone's neighbours are the cones
+    whose mount differs by one cone width ``fov`` (to 1e-6 rad). Rules (module text,
+    placement ``edges``): a neighbour reading at most ``tolerance`` farther puts the point on
+    the edge shared with it (the nearer neighbour if two); else a side without a neighbour
+    puts it on that outer edge; else the axis (offset 0).
+    """
+    half = 0.5 * fov
+    mounts = [float(m) for m, _ in readings]
+    distances = [_reading_distance(r) for _, r in readings]
+    offsets = []
+    for k, (mount, own) in enumerate(zip(mounts, distances)):
+        neighbour = {}
+        for side in (1.0, -1.0):
+            for j, other in enumerate(mounts):
+                gap = math.remainder(other - mount, 2.0 * math.pi)
+                if j != k and abs(gap - side * fov) < 1e-6:
+                    neighbour[side] = distances[j]
+        near = [(d, side) for side, d in neighbour.items() if d <= own + tolerance]
+        if near:
+            offsets.append(min(near)[1] * half)
+        elif len(neighbour) == 1:
+            offsets.append(-next(iter(neighbour)) * half)
+        else:
+            offsets.append(0.0)
+    return offsets
+
+
+@dataclass(frozen=True)
+class MapParams:
+    """Parameters of :class:`ObstacleMap` (metres and seconds).
+
+    ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place` (off by
+    default: it cost clutter worlds, docs/navigation.md), over ``free_reach`` of each cone.
+    ``free_window`` is the side of the windows of free space kept round the robot: that
+    memory's, and :attr:`ObstacleMap.seen`, everything the cones have seen empty (0: none;
+    the escape then prices every cell as seen). A point of fewer than
+    ``confirm_hits`` returns expires after ``brief_ttl`` unseen (or ``ttl`` if shorter), the
+    others after ``ttl`` (``confirm_hits`` 0 or 1: every point after ``ttl``).
+    """
+
+    cell: float = 0.1
+    ttl: float = 60.0
+    max_points: int = 4000
+    clear_margin: float = 0.1
+    placement: str = 'edges'
+    edge_tolerance: float = 0.05
+    free_memory: float = 0.0
+    free_window: float = 40.0
+    free_reach: float = 1.5
+    associate: float = 0.3
+    confirm_hits: int = 3
+    brief_ttl: float = 5.0
+
+    def __post_init__(self):
+        """Refuse values outside their ranges, with a reason."""
+        check_fields(self, positive=('cell', 'ttl', 'brief_ttl'),
+                     non_negative=('clear_margin', 'edge_tolerance', 'free_memory',
+                                   'free_window', 'free_reach', 'associate'))
+        if self.placement not in PLACEMENTS:
+            raise ValueError(f'MapParams.placement must be one of {PLACEMENTS}, '
+                             f'got {self.placement!r}')
+        require_count('MapParams.max_points', self.max_points, 1)
+        require_count('MapParams.confirm_hits', self.confirm_hits, 0)
+
+
+def cone_points(pose, mount, offsets, robot_radius, distance):
+    """Return the (K, 2) points ``distance`` from the sensor at ``mount``, ``offsets`` off axis.
+
+    The sensor sits on the rim as in ``kinematics.range_to_point``.
+    """
+    x, y, yaw = pose[0], pose[1], pose[2]
+    bearing = yaw + mount
+    rays = bearing + np.asarray(offsets, dtype=float)
+    return np.column_stack([x + robot_radius * math.cos(bearing) + distance * np.cos(rays),
+                            y + robot_radius * math.sin(bearing) + distance * np.sin(rays)])
+
+
+@lru_cache(maxsize=8)
+def _candidate_offsets(half):
+    """Return the candidate rays' angles off a cone's axis: every 7.5 degrees, edges included."""
+    return np.linspace(-half, half, max(2, int(round(2 * half / math.radians(7.5))) + 1))
+
+
+class ObstacleMap:
+    """A bounded set of obstacle points from range returns, cleared along the rays."""
+
+    def __init__(self, params=None):
+        """Start empty with ``params`` (a :class:`MapParams`, defaults if None)."""
+        self.params = params or MapParams()
+        self._cells = {}     # cell index -> [x, y, last_seen, hits]
+        self._array = np.zeros((0, 2))
+        self.version = 0
+        # The free-space memory (within free_reach, only when on) and the whole seen space.
+        self._free = (FreeSpace(self.params.free_window, self.params.cell)
+                      if self.params.free_memory > 0.0 and self.params.free_window > 0.0
+                      else None)
+        self.seen = (FreeSpace(self.params.free_window, self.params.cell)
+                     if self.params.free_window > 0.0 else None)
+
+    def __len__(self):
+        """Return the number of stored points."""
+        return len(self._cells)
+
+    def points(self):
+        """Return the stored points as an (N, 2) array (do not modify it)."""
+        return self._array
+
+    def clear(self):
+        """Forget every point."""
+        if self._cells:
+            self._cells.clear()
+            self._changed()
+
+    def _changed(self):
+        self.version += 1
+        values = list(self._cells.values())
+        self._array = np.array([v[:2] for v in values], dtype=float).reshape(-1, 2)
+
+    def _key(self, point):
+        cell = self.params.cell
+        return (int(math.floor(point[0] / cell)), int(math.floor(point[1] / cell)))
+
+    def _place(self, pose, mount, preferred, half, robot_radius, distance, t):
+        """Return the point of a return, on one of the candidate rays across the cone.
+
+        The candidates are ``preferred`` and rays every 7.5 degrees over the cone (edges
+        included), in order of angle from ``preferred``; those whose cell the free-space memory
+        holds as empty are dropped. Of the rest, the one within ``associate`` of a stored
+        point (the nearest such) is taken: the same obstacle seen again, confirmed where it
+        was mapped instead of smeared along the arc as the robot turns. Else the first; and
+        ``preferred`` itself when every candidate was seen empty (a moving obstacle).
+        """
+        offsets = _candidate_offsets(half)
+        rays = np.concatenate([[preferred], offsets[np.argsort(np.abs(offsets - preferred),
+                                                               kind='stable')]])
+        xy = cone_points(pose, mount, rays, robot_radius, distance)
+        if self._free is not None:
+            xy = xy[~(t - self._free.last_seen(xy) <= self.params.free_memory)]
+        if not len(xy):         # every ray seen empty (a moving obstacle): the preferred one
+            if preferred == 0.0:
+                return range_to_point(pose, mount, robot_radius, distance)
+            return tuple(cone_points(pose, mount, [preferred], robot_radius, distance)[0].tolist())
+        if len(self._array) and self.params.associate > 0.0:
+            gaps = np.min(np.hypot(xy[:, None, 0] - self._array[None, :, 0],
+                                   xy[:, None, 1] - self._array[None, :, 1]), axis=1)
+            best = int(np.argmin(gaps))
+            if gaps[best] <= self.params.associate:
+                return (float(xy[best, 0]), float(xy[best, 1]))
+        return (float(xy[0, 0]), float(xy[0, 1]))
+
+    def update(self, pose, readings, t, robot_radius, fov, max_range):
+        """Fold one tick of readings into the map; return True when the points changed.
+
+        ``pose`` is (x, y, yaw) in odom, ``readings`` an iterable of ``(mount_angle, range)``
+        (REP 117 values from the rim), ``t`` the tick's time (s), ``fov`` the cone width (rad).
+        """
+        p = self.params
+        changed = False
+        x, y, yaw = pose
+        half = 0.5 * fov
+        free_cones = []
+        for mount, reading in readings:
+            reading = float(reading)
+            if math.isnan(reading) or reading == -math.inf:
+                continue
+            reach = max_range if reading == math.inf else min(reading, max_range)
+            if reach - p.clear_margin <= 0.0:
+                continue
+            bearing = yaw + mount
+            origin = (x + robot_radius * math.cos(bearing), y + robot_radius * math.sin(bearing))
+            free_cones.append((origin, bearing, reach - p.clear_margin))
+            if not self._cells:
+                continue
+            offsets = self._array - origin
+            distances = np.hypot(offsets[:, 0], offsets[:, 1])
+            angles = np.arctan2(offsets[:, 1], offsets[:, 0]) - bearing
+            angles = (angles + math.pi) % (2.0 * math.pi) - math.pi
+            free = (distances < reach - p.clear_margin) & (np.abs(angles) <= half)
+            if np.any(free):
+                for point in self._array[free]:
+                    self._cells.pop(self._key(point), None)
+                self._changed()
+                changed = True
+        if self._free is not None:
+            self._free.mark([(o, b, min(r, p.free_reach)) for o, b, r in free_cones], half, t)
+        if self.seen is not None:
+            self.seen.mark(free_cones, half, t)
+            self.seen.mark_disc((x, y), robot_radius, t)       # the robot's own footprint
+        offsets = (return_offsets(readings, fov, p.edge_tolerance) if p.placement == 'edges'
+                   else [0.0] * len(readings))
+        for (mount, reading), offset in zip(readings, offsets):
+            reading = float(reading)
+            if math.isnan(reading) or reading == math.inf:
+                continue
+            distance = 0.0 if reading == -math.inf else min(reading, max_range)
+            point = self._place(pose, mount, offset, half, robot_radius, distance, t)
+            if not within_reach(point[0], point[1]):
+                continue        # a pose so far out (or non-finite) that no cell can hold it
+            key = self._key(point)
+            entry = self._cells.get(key)
+            hits = 1 if entry is None else entry[3] + 1
+            self._cells[key] = [point[0], point[1], t, hits]
+            changed = True
+        changed |= self._forget(t)
+        if changed:
+            self._changed()
+        return changed
+
+    def _forget(self, t):
+        """Drop expired points (unconfirmed ones after ``brief_ttl``) and surplus ones.
+
+        Return True if any went.
+        """
+        p = self.params
+        brief = min(p.brief_ttl, p.ttl)
+        stale = [key for key, (_, _, seen, hits) in self._cells.items()
+                 if t - seen > (p.ttl if hits >= p.confirm_hits else brief)]
+        for key in stale:
+            del self._cells[key]
+        surplus = len(self._cells) - p.max_points
+        if surplus > 0:
+            oldest = sorted(self._cells, key=lambda k: self._cells[k][2])[:surplus]
+            for key in oldest:
+                del self._cells[key]
+        return bool(stale) or surplus > 0

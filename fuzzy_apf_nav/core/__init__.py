@@ -1,1 +1,0 @@
-"""ROS-free algorithms of fuzzy_apf_nav (no rclpy import anywhere below this package)."""

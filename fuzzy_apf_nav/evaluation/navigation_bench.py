@@ -1,0 +1,507 @@
+"""``fuzzy-apf-nav bench``: run suites of worlds against controllers, tabulate, publish.
+
+    fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB [--family NAME]] [--seeds S]
+                        [--controllers a,b]
+                        [--jobs N] [--backend inprocess|ros] [--set NODE.NAME=VALUE]...
+                        [--time-limit SECONDS] [--json FILE] [--docs FILE]
+
+Worlds come from suites (``fuzzy_apf_nav.evaluation.suites``: paper, traps, clutter, dynamic,
+discs,
+all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files (each its
+own family, or all one with ``--family NAME``), or a generated family with ``--seeds``
+(``--suite clutter --seeds 0-9``).
+Controllers: ``apf``, ``modified_apf``, ``fuzzy_apf`` (``core.closed_loop.run_world``) and the
+reference baseline ``dwa`` (``core.dwa.run_dwa_world``). Backend ``inprocess`` (default) runs the
+closed loop in worker processes, one task per (world, controller) over ``--jobs`` processes (all
+cores by default); ``ros`` runs each world through the launcher (``fuzzy-apf-nav run``, a full
+ROS graph per run, each reserving its own domain), ``dwa`` excepted (it has no node).
+``--set NODE.NAME=VALUE`` sets a node parameter over its params file for every run but
+``dwa``'s: passed to each launcher run with ``ros``, mapped onto the loop's dataclasses in-process
+(``fuzzy_apf_nav.harness.parameter_overrides``; e.g. ``--set planner.escape_source=map``, the
+comparison with
+a perfect map of docs/navigation.md). ``--time-limit SECONDS`` gives every world that time
+limit and no stall rule, in place of its own (the suites' generated worlds get four times the
+straight line at full speed and a stall rule, ``fuzzy_apf_nav.evaluation.suites``).
+
+Each world also gets one reference task: the length of its shortest collision-free path for the
+robot's disc (``core.shortest_path``, static obstacles at t = 0). A run's ``path_ratio`` is its
+path length over that length minus the goal tolerance (the run stops at the tolerance circle),
+for reached runs only.
+
+Output: a progress bar on stderr, the aggregate table on stdout, ``--json`` with one record per
+run and the aggregates, ``--docs`` the benchmark page with its figures (``bench_report``).
+"""
+
+import argparse
+from dataclasses import replace
+from functools import lru_cache, partial
+import json
+import math
+import multiprocessing
+import os
+from pathlib import Path
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+from fuzzy_apf_nav.evaluation import suites
+from fuzzy_apf_nav.basics.checks import require_positive
+from fuzzy_apf_nav.harness.launcher import node_parameter
+from fuzzy_apf_nav.harness.parameter_overrides import loop_settings
+from fuzzy_apf_nav.reporting.run_summary import SUMMARY_KEYS
+from fuzzy_apf_nav.robot.body import RobotParams
+
+CONTROLLERS = ('apf', 'modified_apf', 'fuzzy_apf', 'dwa')
+BACKENDS = ('inprocess', 'ros')
+#: Families whose runs keep their trajectories (for the paper-like figures).
+TRACED_FAMILIES = ('paper', 'traps')
+#: Keep every n-th pose of a traced run.
+TRACE_STRIDE = 2
+RECORD_KEYS = SUMMARY_KEYS + ('family', 'seed', 'backend', 'shortest_path_m', 'path_ratio')
+
+
+class Progress:
+    """A one-line progress bar on a stream: count, bar, elapsed and remaining time."""
+
+    def __init__(self, total, label='bench', stream=None, width=30):
+        """Start at 0 of ``total``."""
+        self.total, self.label, self.width = max(int(total), 1), label, width
+        self.stream = stream or sys.stderr
+        self.done = 0
+        self.started = time.monotonic()
+
+    def render(self):
+        """Return the bar's text for the current count."""
+        fraction = min(self.done / self.total, 1.0)
+        filled = int(round(fraction * self.width))
+        elapsed = time.monotonic() - self.started
+        remaining = elapsed / self.done * (self.total - self.done) if self.done else math.nan
+        eta = f'{remaining:5.0f} s left' if math.isfinite(remaining) else '    ? s left'
+        return (f'{self.label} [{"#" * filled}{"." * (self.width - filled)}] '
+                f'{self.done}/{self.total} {elapsed:5.0f} s, {eta}')
+
+    def update(self, count=1):
+        """Advance by ``count`` and redraw."""
+        self.done += count
+        self.stream.write('\r' + self.render())
+        if self.done >= self.total:
+            self.stream.write('\n')
+        self.stream.flush()
+
+
+def parse_seeds(text):
+    """Return the seeds of ``text``: comma-separated seeds (>= 0) and ``a-b`` ranges."""
+    seeds = []
+    for part in filter(None, (p.strip() for p in text.split(','))):
+        low, _, high = part.partition('-')
+        seeds += list(range(int(low), int(high or low) + 1))
+    return seeds
+
+
+def suite_names(text):
+    """Return the suite names of ``--suite``: comma-separated, each one of ``suites.SUITES``."""
+    names = [name.strip() for name in str(text).split(',') if name.strip()]
+    unknown = [name for name in names if name not in suites.SUITES]
+    if not names or unknown:
+        raise argparse.ArgumentTypeError(
+            f'unknown suite {", ".join(unknown) or repr(text)}; expected one or more of '
+            f'{", ".join(suites.SUITES)}, comma-separated')
+    return names
+
+
+def select_specs(suite=None, worlds=None, seeds=None, family=None, time_limit=None):
+    """Return the world specs of the command line's choice.
+
+    ``suite`` is a suite name or a list of them (their worlds in order, each world once);
+    ``family`` groups the files of ``worlds`` (default: each file its own family);
+    ``time_limit`` (s) replaces every world's time limit and stall rule (None: their own).
+    """
+    if worlds:
+        specs = suites.glob_specs(worlds, family)
+    else:
+        names = [suite] if isinstance(suite, str) else list(suite or ['paper'])
+        if seeds:
+            if len(names) != 1:
+                raise ValueError(f'seeds apply to one suite, got {", ".join(names)}')
+            specs = suites.seeded_specs(names[0], parse_seeds(seeds))
+        else:
+            specs = list(dict.fromkeys(spec for name in names for spec in suites.suite(name)))
+    if time_limit is None:
+        return specs
+    return [replace(spec, time_limit=time_limit) for spec in specs]
+
+
+def time_limit_seconds(text):
+    """Return ``--time-limit`` as a positive finite number of seconds, or refuse it."""
+    try:
+        value = float(text)
+        require_positive('--time-limit', value)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(
+            f'--time-limit: expected a positive number of simulated seconds, got {text!r}'
+        ) from error
+    return value
+
+
+def make_tasks(specs, controllers):
+    """Return the task list: one reference per world, then one run per (world, controller)."""
+    tasks = [('reference', spec, None) for spec in specs]
+    tasks += [('run', spec, controller) for spec in specs for controller in controllers]
+    return tasks
+
+
+@lru_cache(maxsize=8)
+def _world(spec):
+    """Return the built world of ``spec`` (cached per worker process)."""
+    return spec.build()
+
+
+def finite_or_none(value):
+    """Return ``value`` as a float, or None when it is None, infinite or NaN (JSON-safe)."""
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def reference_task(spec, overrides=()):
+    """Return the shortest collision-free path of ``spec``'s world (length and polyline).
+
+    For the robot's disc: the default one, or the ``simulator.robot.radius`` of ``overrides``
+    (the other overrides, which ``--backend ros`` may hold for any node, are not read here;
+    a radius the simulator will refuse leaves the default one).
+    """
+    from fuzzy_apf_nav.additions.shortest_path import path_length, shortest_path
+    world = _world(spec)
+    if not world.bounds:          # the grid needs bounds: no reference, no ratio
+        return {'length': math.inf, 'path': None}
+    radius = [o for o in overrides if tuple(o[:2]) == ('simulator', 'robot.radius')]
+    try:
+        robot = loop_settings(radius).get('robot', RobotParams())
+    except ValueError:
+        robot = RobotParams()
+    path = shortest_path(suites.static_part(world), robot_radius=robot.radius)
+    return {'length': math.inf if path is None else path_length(path), 'path': path}
+
+
+@lru_cache(maxsize=1)
+def wheel_gains():
+    """Return the PID gains the graph's pid_controller runs with (config/pid_gains.yaml)."""
+    from fuzzy_apf_nav.basics.resources import config_file
+    from fuzzy_apf_nav.tuning.tune_pid import load_gains
+    return load_gains(config_file('pid_gains'))
+
+
+def inprocess_run(world, controller, overrides=()):
+    """Run ``world`` with ``controller`` in-process; return (metrics, poses [(t, x, y), ...]).
+
+    Every controller drives through the PID gains the graph loads (``wheel_gains``), so the
+    in-process and ``ros`` backends measure the same robot. ``overrides`` are the ``--set``
+    triples (node, name, value); ``dwa`` ignores them.
+    """
+    if controller == 'dwa':
+        from fuzzy_apf_nav.harness.closed_loop import run_dwa_world
+        record = run_dwa_world(world, wheel_gains=wheel_gains())
+    else:
+        from fuzzy_apf_nav.harness.closed_loop import run_world
+        record = run_world(world, controller=controller, wheel_gains=wheel_gains(),
+                           **loop_settings(overrides))
+    return record.metrics, [(p[0], p[1], p[2]) for p in record.poses]
+
+
+def ros_run(spec, world, controller, overrides=()):
+    """Run ``world`` through the launcher (a full ROS graph); return (summary, poses)."""
+    import yaml
+    from fuzzy_apf_nav.reporting.run_summary import odometry_path
+    with tempfile.TemporaryDirectory(prefix='bench-') as scratch:
+        # a file as it is, unless --time-limit changed the world: then the world as built
+        source = spec.source if spec.kind == 'file' and spec.time_limit is None else None
+        if source is None:
+            source = str(Path(scratch) / f'{world.name}.yaml')
+            Path(source).write_text(yaml.safe_dump(suites.world_document(world)))
+        runs_dir = Path(scratch) / 'runs'
+        command = [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', source,
+                   '--controller', controller, '--runs-dir', str(runs_dir)]
+        for node, name, value in overrides:
+            command += ['--set', f'{node}.{name}={value}']
+        subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       check=False)
+        found = sorted(runs_dir.glob('*/summary.json'))
+        if not found:
+            return {'outcome': 'failed', 'failure': 'the launcher wrote no summary.json'}, []
+        summary = json.loads(found[0].read_text())
+        try:
+            xs, ys = odometry_path(found[0].parent / 'bag')
+        except Exception:   # noqa: B902 - a missing or broken bag only costs the figure
+            xs, ys = [], []
+        return summary, [(None, x, y) for x, y in zip(xs, ys)]
+
+
+def run_task(task, backend='inprocess', overrides=()):
+    """Run one task; return ``(task kind, spec, controller, result dict)``.
+
+    ``overrides``: the ``--set`` triples (node, name, value) of every run.
+    """
+    kind, spec, controller = task
+    if kind == 'reference':
+        return kind, spec, controller, reference_task(spec, overrides)
+    world = _world(spec)
+    started = time.perf_counter()
+    if backend == 'ros':
+        metrics, poses = ros_run(spec, world, controller, overrides)
+    else:
+        metrics, poses = inprocess_run(world, controller, overrides)
+    record = {key: metrics.get(key) for key in SUMMARY_KEYS}
+    record.update(world=spec.name, controller=controller, family=spec.family, seed=spec.seed,
+                  backend=backend)
+    if record.get('wall_time_s') is None:
+        record['wall_time_s'] = round(time.perf_counter() - started, 3)
+    record['min_clearance_m'] = finite_or_none(record['min_clearance_m'])
+    trace = poses[::TRACE_STRIDE] + poses[-1:] if spec.family in TRACED_FAMILIES else None
+    return kind, spec, controller, {'record': record, 'trace': trace}
+
+
+def run_tasks(tasks, jobs, backend='inprocess', progress=None, overrides=()):
+    """Run ``tasks`` over ``jobs`` processes (in this process when 1); yield their results."""
+    entry = partial(run_task, backend=backend, overrides=tuple(overrides))
+    if jobs <= 1:
+        results = map(entry, tasks)
+        pool = None
+    else:
+        pool = multiprocessing.get_context('spawn').Pool(jobs)
+        results = pool.imap_unordered(entry, tasks)
+    try:
+        for result in results:
+            if progress:
+                progress.update()
+            yield result
+    finally:
+        if pool is not None:
+            pool.terminate()
+            pool.join()
+
+
+def path_ratio(record, shortest, tolerance):
+    """Return the run's path length over ``shortest - tolerance`` (reached runs), else None."""
+    reference = shortest - tolerance
+    if record['outcome'] != 'reached' or not math.isfinite(reference) or reference <= 0.0:
+        return None
+    return record['path_length_m'] / reference
+
+
+def collect(results):
+    """Return ``(records, traces, references)`` from the task results, records completed.
+
+    ``traces[(world, controller)]`` are the kept trajectories, ``references[world]`` the
+    shortest-path results; each record gets ``shortest_path_m`` and ``path_ratio``.
+    """
+    runs, references, traces = [], {}, {}
+    for kind, spec, controller, result in results:
+        if kind == 'reference':
+            references[spec.name] = dict(result, tolerance=_world(spec).goal.tolerance)
+        else:
+            runs.append(result['record'])
+            if result['trace'] is not None:
+                traces[(spec.name, controller)] = result['trace']
+    for record in runs:
+        reference = references.get(record['world'], {'length': math.inf, 'tolerance': 0.0})
+        record['shortest_path_m'] = finite_or_none(reference['length'])
+        record['path_ratio'] = path_ratio(record, reference['length'], reference['tolerance'])
+    order = {c: k for k, c in enumerate(CONTROLLERS)}
+    runs.sort(key=lambda r: (r['family'], r['world'], order.get(r['controller'], 99)))
+    return runs, traces, references
+
+
+def _mean(values):
+    """Return the mean of the non-None ``values``, or None if there are none."""
+    values = [v for v in values if v is not None]
+    return sum(values) / len(values) if values else None
+
+
+def aggregate(records):
+    """Return one aggregate per (controller, family), in the records' order of appearance.
+
+    Rates are fractions of the group's runs; ``mean_time_s``, ``mean_path_m`` and
+    ``mean_path_ratio`` are over its reached runs; ``min_clearance_m`` is the smallest of its
+    runs' minimum clearances (``mean_min_clearance_m`` their mean).
+    """
+    groups = {}
+    for record in records:
+        groups.setdefault((record['controller'], record['family']), []).append(record)
+    out = []
+    for (controller, family), group in groups.items():
+        count = len(group)
+        reached = [r for r in group if r['outcome'] == 'reached']
+        clearances = [r['min_clearance_m'] for r in group if r['min_clearance_m'] is not None]
+        out.append({
+            'controller': controller, 'family': family, 'runs': count,
+            'success_rate': len(reached) / count,
+            'collision_rate': sum(1 for r in group if r['outcome'] == 'collided'
+                                  or (r.get('collisions') or 0) > 0) / count,
+            'timeout_rate': sum(1 for r in group if r['outcome'] == 'timeout') / count,
+            'stalled_rate': sum(1 for r in group if r['outcome'] == 'timeout'
+                                and r.get('stalled')) / count,
+            'mean_time_s': _mean([r['time_to_goal_s'] for r in reached]),
+            'mean_path_m': _mean([r['path_length_m'] for r in reached]),
+            'mean_path_ratio': _mean([r['path_ratio'] for r in reached]),
+            'min_clearance_m': min(clearances) if clearances else None,
+            'mean_min_clearance_m': _mean(clearances),
+        })
+    return out
+
+
+def _cell(value, digits=2, percent=False):
+    """Return ``value`` formatted for the table ('-' for None)."""
+    if value is None:
+        return '-'
+    return f'{100.0 * value:.0f}%' if percent else f'{value:.{digits}f}'
+
+
+TABLE_COLUMNS = (('controller', 'controller'), ('family', 'family'), ('runs', 'runs'),
+                 ('success', 'success_rate'), ('collision', 'collision_rate'),
+                 ('timeout', 'timeout_rate'), ('of it stalled', 'stalled_rate'),
+                 ('time s', 'mean_time_s'),
+                 ('path m', 'mean_path_m'), ('ratio', 'mean_path_ratio'),
+                 ('min clr m', 'min_clearance_m'))
+
+
+def table_rows(aggregates):
+    """Return the aggregate table as rows of text cells (header first)."""
+    rows = [[title for title, _ in TABLE_COLUMNS]]
+    for item in aggregates:
+        row = []
+        for _, key in TABLE_COLUMNS:
+            value = item[key]
+            if key.endswith('_rate'):
+                row.append(_cell(value, percent=True))
+            elif isinstance(value, str) or key == 'runs':
+                row.append(str(value))
+            else:
+                row.append(_cell(value, 3 if key == 'mean_path_ratio' else 2))
+        rows.append(row)
+    return rows
+
+
+def format_table(aggregates):
+    """Return the aggregate table as aligned text for the terminal."""
+    rows = table_rows(aggregates)
+    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
+    return '\n'.join('  '.join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows)
+
+
+def machine():
+    """Return a one-line description of this computer: platform, CPU count, Python."""
+    return (f'{platform.platform()}, {os.cpu_count()} CPUs, '
+            f'{platform.processor() or platform.machine()}, Python {sys.version.split()[0]}')
+
+
+def benchmark_result(records, aggregates, argv, wall_time, jobs, backend, traces=None,
+                     references=None, time_limit=None):
+    """Return the JSON document of a bench run.
+
+    ``time_limit``: the ``--time-limit`` of the run (None: the worlds' own limits).
+    ``traces`` (``"world/controller"`` -> ``[[t, x, y], ...]``) and ``shortest_paths``
+    (world -> polyline) are kept for the traced families only: the figures of the docs page
+    are drawn from the document alone.
+    """
+    traced = {world for world, _ in (traces or {})}
+    return {'command': 'fuzzy-apf-nav bench ' + ' '.join(argv), 'machine': machine(),
+            'date': time.strftime('%Y-%m-%d %H:%M %Z'), 'backend': backend, 'jobs': jobs,
+            'time_limit': time_limit,
+            'wall_time_s': round(wall_time, 1), 'records': records, 'aggregates': aggregates,
+            'traces': {f'{w}/{c}': [list(p) for p in trace]
+                       for (w, c), trace in (traces or {}).items()},
+            'shortest_paths': {w: [list(p) for p in (r['path'] or [])]
+                               for w, r in (references or {}).items() if w in traced}}
+
+
+def parse_args(argv):
+    """Return the parsed command line."""
+    parser = argparse.ArgumentParser(prog='fuzzy-apf-nav bench',
+                                     description=__doc__.split('\n\n')[0])
+    choice = parser.add_mutually_exclusive_group()
+    choice.add_argument('--suite', type=suite_names, metavar='NAME[,NAME]',
+                        help=f'suites, of {",".join(suites.SUITES)} (default paper)')
+    choice.add_argument('--worlds', metavar='GLOB', help='world YAML files matching GLOB')
+    parser.add_argument('--family', metavar='NAME',
+                        help='with --worlds: aggregate all its files as one family NAME '
+                             '(default: each file its own)')
+    parser.add_argument('--seeds', help=f'with --suite {"|".join(suites.GENERATED)}: seeds, '
+                        'e.g. 0-9,20')
+    parser.add_argument('--controllers', default=','.join(CONTROLLERS),
+                        help=f'comma-separated, of {",".join(CONTROLLERS)} (default all)')
+    parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
+                        help='worker processes (default: all cores)')
+    parser.add_argument('--backend', choices=BACKENDS, default='inprocess')
+    parser.add_argument('--set', dest='overrides', action='append', default=[],
+                        type=node_parameter, metavar='NODE.NAME=VALUE',
+                        help='a node parameter for every run (repeatable), e.g. '
+                             'planner.escape_source=map')
+    parser.add_argument('--time-limit', type=time_limit_seconds, metavar='SECONDS',
+                        help='every world ends in a timeout after SECONDS (simulated), with no '
+                             'stall rule, instead of its own limit')
+    parser.add_argument('--json', metavar='FILE', help='write records and aggregates here')
+    parser.add_argument('--docs', metavar='FILE',
+                        help='write the benchmark page here (figures beside it, figures/)')
+    args = parser.parse_args(argv)
+    args.controllers = [c.strip() for c in args.controllers.split(',') if c.strip()]
+    unknown = sorted(set(args.controllers) - set(CONTROLLERS))
+    if unknown:
+        parser.error(f'unknown controllers {unknown}; expected some of {CONTROLLERS}')
+    if args.backend == 'ros' and 'dwa' in args.controllers:
+        print('bench: dwa has no ROS node; left out of the ros backend', file=sys.stderr)
+        args.controllers.remove('dwa')
+    if args.overrides and args.backend == 'inprocess':
+        try:
+            loop_settings(args.overrides)
+        except ValueError as error:
+            parser.error(str(error))
+    if args.overrides and 'dwa' in args.controllers:
+        print('bench: --set does not apply to dwa (it has no node parameters)', file=sys.stderr)
+    if args.seeds and (args.suite is None or len(args.suite) != 1
+                       or args.suite[0] not in suites.GENERATED):
+        parser.error(f'--seeds needs --suite {" or ".join(suites.GENERATED)}')
+    if args.family is not None and (args.worlds is None or not args.family.strip()):
+        parser.error('--family needs --worlds and a non-empty name')
+    for option in ('json', 'docs'):     # before the runs: a bad path must not lose them
+        path = getattr(args, option)
+        if path:
+            try:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+            except OSError as error:
+                parser.error(f'--{option} {path}: cannot make its folder ({error.strerror})')
+            if Path(path).is_dir():
+                parser.error(f'--{option} {path}: is a folder, expected a file name')
+    return args
+
+
+def main(argv=None):
+    """Run the benchmark of the command line; print the table; write JSON and docs."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parse_args(argv)
+    specs = select_specs(args.suite, args.worlds, args.seeds, args.family, args.time_limit)
+    tasks = make_tasks(specs, args.controllers)
+    started = time.monotonic()
+    progress = Progress(len(tasks), label=f'bench {len(specs)} worlds')
+    records, traces, references = collect(run_tasks(tasks, max(1, args.jobs), args.backend,
+                                                    progress, args.overrides))
+    aggregates = aggregate(records)
+    wall = time.monotonic() - started
+    print(format_table(aggregates))
+    print(f'{len(records)} runs of {len(specs)} worlds in {wall:.0f} s wall '
+          f'({args.jobs} jobs, {args.backend})')
+    result = benchmark_result(records, aggregates, argv, wall, args.jobs, args.backend,
+                              traces, references, args.time_limit)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result) + '\n')
+    if args.docs:
+        from fuzzy_apf_nav.evaluation.bench_report import write_docs
+        write_docs(result, args.docs)
+        print(f'wrote {args.docs}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,180 @@
+"""Soak test: many consecutive lockstep runs of one world through the ROS graph (``make soak``).
+
+Each run is the launcher itself (``fuzzy_apf_nav.harness.launcher.main``) called in this process,
+so a
+leak in the launcher (an rclpy context, a file, a thread) shows as growth of this process's
+resident memory. After every run it checks
+
+- **leaked processes**: every process id of the run's ``pids.json`` is gone, and this process
+  has no child left;
+- **memory**: this process's RSS after the run, and the peak RSS of the run's nodes together
+  (sampled every 0.5 s while it runs), so that a later run needing more than the first shows;
+- **bag validity**: the bag reads back with both readers (rosbags and mcap), holds one
+  ``/odom`` per tick the simulator published, and the summary's outcome is ``reached``.
+
+It prints the three figures and exits 1 when a process leaked, a bag was invalid or a run did
+not reach the goal (memory growth is reported, judged by the reader).
+
+    python -m fuzzy_apf_nav.evaluation.soak [--runs 50] [--world paper_dynamic] [--keep DIR]
+"""
+
+import argparse
+import json
+import os
+from pathlib import Path
+import shutil
+import tempfile
+import threading
+import time
+
+
+def rss_mb(pid):
+    """Return the resident memory of process ``pid`` in MB (None when it is gone)."""
+    try:
+        for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError):
+        return None
+    return None
+
+
+def alive(pid):
+    """Tell whether process ``pid`` exists and is not a zombie."""
+    try:
+        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != 'Z'
+
+
+def children(pid):
+    """Return the ids of the living child processes of ``pid``."""
+    found = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / 'stat').read_text().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != 'Z':
+            found.append(int(entry.name))
+    return found
+
+
+class PeakMemory(threading.Thread):
+    """Sample the summed RSS of the processes in ``pids.json`` of a run folder; keep the peak."""
+
+    def __init__(self, run_dir):
+        """Watch ``run_dir``."""
+        super().__init__(daemon=True)
+        self.run_dir = Path(run_dir)
+        self.peak = 0.0
+        self.done = threading.Event()
+
+    def run(self):
+        """Sample every 0.5 s until :meth:`stop`."""
+        while not self.done.wait(0.5):
+            try:
+                pids = json.loads((self.run_dir / 'pids.json').read_text())
+            except (OSError, ValueError):
+                continue
+            total = sum(rss_mb(pid) or 0.0 for name, pid in pids.items() if name != 'launcher')
+            self.peak = max(self.peak, total)
+
+    def stop(self):
+        """End the sampling."""
+        self.done.set()
+        self.join()
+
+
+def bag_problem(run_dir):
+    """Return why a run's bag or summary is not valid ('' when it is)."""
+    from fuzzy_apf_nav.ros.bag import read_bag_mcap, read_bag_rosbags
+    try:
+        summary = json.loads((run_dir / 'summary.json').read_text())
+        by_rosbags = read_bag_rosbags(run_dir / 'bag')
+        by_mcap = read_bag_mcap(run_dir / 'bag')
+    except Exception as error:  # any reader failure makes the bag invalid
+        return f'unreadable: {error}'
+    if summary['outcome'] != 'reached':
+        return f"outcome {summary['outcome']}: {summary.get('failure')}"
+    odom = len(by_rosbags.get('/odom', []))
+    # ``ticks`` counts publications; a tick published again may be in the bag once or twice
+    distinct = summary['ticks'] - (summary.get('ticks_republished') or 0)
+    if odom != len(by_mcap.get('/odom', [])) or not distinct <= odom <= summary['ticks']:
+        return f"/odom {odom} (rosbags), {len(by_mcap.get('/odom', []))} (mcap), " \
+               f"ticks {summary['ticks']}"
+    return ''
+
+
+def soak(runs, world, folder):
+    """Run ``world`` ``runs`` times in ``folder``; return the figures as a dict."""
+    from fuzzy_apf_nav.harness.launcher import main as launch
+    leaked, invalid, rss, node_peaks = [], [], [], []
+    for index in range(runs):
+        run_dir = Path(folder) / f'run-{index:03d}'
+        sampler = PeakMemory(run_dir)
+        sampler.start()
+        code = launch([world, '--run-dir', str(run_dir), '--wall-timeout', '600'])
+        sampler.stop()
+        pids = json.loads((run_dir / 'pids.json').read_text()) if (
+            run_dir / 'pids.json').is_file() else {}
+        left = sorted({pid for name, pid in pids.items() if name != 'launcher' and alive(pid)}
+                      | set(children(os.getpid())))
+        leaked += left
+        problem = bag_problem(run_dir) or ('' if code == 0 else f'exit code {code}')
+        if problem:
+            invalid.append(f'{run_dir.name}: {problem}')
+        rss.append(rss_mb(os.getpid()))
+        node_peaks.append(sampler.peak)
+        print(f'run {index + 1}/{runs}: exit {code}, {problem or "bag valid"}, '
+              f'leaked {len(left)}, launcher RSS {rss[-1]:.1f} MB, '
+              f'nodes peak RSS {sampler.peak:.1f} MB', flush=True)
+    return {
+        'runs': runs,
+        'leaked_processes': len(leaked),
+        'launcher_rss_first_mb': round(rss[0], 1),
+        'launcher_rss_last_mb': round(rss[-1], 1),
+        'nodes_peak_rss_first_mb': round(node_peaks[0], 1),
+        'nodes_peak_rss_last_mb': round(node_peaks[-1], 1),
+        'valid_bags': runs - len(invalid),
+        'invalid': invalid,
+    }
+
+
+def parse_args(argv=None):
+    """Command line of the soak test."""
+    parser = argparse.ArgumentParser(prog='python -m fuzzy_apf_nav.evaluation.soak',
+                                     description=__doc__.split('\n')[0])
+    parser.add_argument('--runs', type=int, default=50, help='consecutive runs (default 50)')
+    parser.add_argument('--world', default='paper_dynamic', help='world (default paper_dynamic)')
+    parser.add_argument('--keep', metavar='DIR', help='keep the run folders in DIR')
+    return parser.parse_args(argv)
+
+
+def main(argv=None):
+    """Run the soak; print the figures; exit 1 on a leak, an invalid bag or a failed run."""
+    args = parse_args(argv)
+    folder = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix='soak-'))
+    folder.mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+    try:
+        figures = soak(args.runs, args.world, folder)
+    finally:
+        if not args.keep:
+            shutil.rmtree(folder, ignore_errors=True)
+    print(f"soak: {figures['runs']} runs of {args.world} in {time.monotonic() - started:.0f} s")
+    print(f"leaked processes: {figures['leaked_processes']}")
+    print(f"memory: launcher RSS {figures['launcher_rss_first_mb']} -> "
+          f"{figures['launcher_rss_last_mb']} MB after the first and the last run; nodes' peak "
+          f"RSS {figures['nodes_peak_rss_first_mb']} -> {figures['nodes_peak_rss_last_mb']} MB")
+    print(f"valid bags: {figures['valid_bags']}/{figures['runs']}")
+    for line in figures['invalid']:
+        print(f'  invalid: {line}')
+    return 0 if not figures['leaked_processes'] and not figures['invalid'] else 1
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

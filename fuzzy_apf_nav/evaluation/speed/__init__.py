@@ -1,0 +1,4 @@
+"""The speed figures of ``make bench``.
+
+Fuzzy evaluator, simulator, closed loop, node callbacks and PSO.
+"""

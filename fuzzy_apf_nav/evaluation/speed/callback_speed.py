@@ -1,0 +1,76 @@
+"""Control-step cost of each node's per-tick callback, for ``make bench``.
+
+Each node's callback is a thin wrapper around one step of ``core.navigation`` (planner:
+``PlannerStep``, fuzzy_controller: ``CollisionAvoidanceStep``, pid_controller:
+``WheelControlStep``), so the steps are timed in-process on the inputs of a real closed-loop run
+of ``paper_static`` with ``fuzzy_apf`` (the simulator makes the inputs; only the steps are
+timed). The dynamic-window baseline's step (``core.dwa.DWA``) is timed on the same inputs for
+comparison. Message (de)serialisation and executor overhead are not included.
+"""
+
+import time
+
+import numpy as np
+
+
+def _stats(samples_ns):
+    """Return median and p99 of nanosecond samples, in microseconds."""
+    values = np.asarray(samples_ns, dtype=float) / 1e3
+    return {'median_us': float(np.median(values)), 'p99_us': float(np.percentile(values, 99)),
+            'samples': int(len(values))}
+
+
+def benchmark(world='paper_static', max_ticks=600):
+    """Time each step over a run of ``world``; print and return median and p99 (us)."""
+    from fuzzy_apf_nav.method.apf import APFParams
+    from fuzzy_apf_nav.harness.closed_loop import tick_time, wire_yaw
+    from fuzzy_apf_nav.pipeline.dwa import DWA
+    from fuzzy_apf_nav.pipeline.navigation import (CollisionAvoidanceStep, PlannerConfig,
+                                                   PlannerStep, WheelControlStep)
+    from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
+    from fuzzy_apf_nav.robot.geometry import RobotGeometry
+    from sim_world.simulation import Simulation
+    from sim_world.obstacle_truth import TrueObstacles
+    from sim_world.world import load_world
+    loaded = load_world(world)
+    variant, mode, _ = CONTROLLERS['fuzzy_apf']
+    geometry = RobotGeometry()
+    sim = Simulation(loaded)
+    planner = PlannerStep(APFParams(variant=variant), geometry, PlannerConfig(),
+                          truth=TrueObstacles(loaded))
+    avoidance = CollisionAvoidanceStep(None, geometry, mode=mode)
+    wheels = WheelControlStep(sim.control_period, geometry=geometry)
+    dwa = DWA(geometry=geometry, control_period=sim.control_period)
+    goal = (loaded.goal.x, loaded.goal.y, loaded.goal.tolerance)
+    timings = {'planner': [], 'fuzzy_controller': [], 'pid_controller': [], 'dwa (reference)': []}
+    clock = time.perf_counter_ns
+    ticks = 0
+    while sim.outcome == 'running' and ticks < max_ticks:
+        x, y, yaw, _, _ = sim.odometry()
+        pose = (x, y, wire_yaw(yaw))
+        ranges = sim.ranges()
+        t = tick_time(sim)
+        start = clock()
+        desired = planner(pose, ranges, goal, t)
+        timings['planner'].append(clock() - start)
+        start = clock()
+        cmd = avoidance(desired, pose[2], ranges)
+        timings['fuzzy_controller'].append(clock() - start)
+        start = clock()
+        voltages = wheels(cmd, sim.wheel_speeds())
+        timings['pid_controller'].append(clock() - start)
+        start = clock()
+        dwa(pose, ranges, goal, t)
+        timings['dwa (reference)'].append(clock() - start)
+        sim.step(*voltages)
+        ticks += 1
+    figures = {'world': world, 'ticks': ticks}
+    for name, samples in timings.items():
+        figures[name] = _stats(samples[1:])      # the first call builds caches
+        print(f"  {name:<18} median {figures[name]['median_us']:8.1f} us, "
+              f"p99 {figures[name]['p99_us']:8.1f} us ({figures[name]['samples']} ticks)")
+    return figures
+
+
+if __name__ == '__main__':
+    benchmark()

@@ -1,0 +1,571 @@
+"""The launcher: a world through the whole ROS graph, recorded and summarised.
+
+Each node runs as its own process on a domain of its own with localhost-only discovery; what
+runs, with which params files and parameters, is ``fuzzy_apf_nav.harness.graph`` (the launch file
+reads
+the same table). Two modes:
+
+- ``run`` (``fuzzy-apf-nav run WORLD``): one goal. The launcher sends the world's goal, resumes
+  the simulator, waits for the outcome (reached, collided, timeout) or a node's death, stops
+  every process. Exit status 0 only when the goal was reached.
+- ``session`` (``fuzzy-apf-nav session WORLD``): interactive. The simulator runs in real time
+  and waits for goal after goal on ``/goal_pose`` (RViz, Foxglove, ``ros2 topic pub``, the
+  live view); each goal's end is printed as it comes. Ctrl-C (or ``--duration``) ends it: exit
+  status 0, unless a node died (1).
+
+Either leaves ``runs/<world>-<stamp>/`` with the bag, ``summary.json`` (``goals``: every goal's
+outcome, time and path) and ``trajectory.png``. With ``--live`` (the default of a session) the
+``live_view`` node serves the graph to Foxglove over its WebSocket protocol.
+
+Failures (README, "Safety and failure behaviour"): a node that exits is noticed within 0.05 s,
+the others are stopped (SIGINT, then SIGTERM, then SIGKILL) and reaped, the recorder last so the
+bag is finalized, and the summary says ``failed`` with ``failed_node`` and ``exit_code``; exit 1.
+SIGINT or SIGTERM to the launcher ends the run the same way with outcome ``interrupted`` (exit
+128 + signal). Each child gets SIGTERM if the launcher itself dies (``PR_SET_PDEATHSIG``). The
+run folder holds ``pids.json`` (every process id) and a lock: a second launcher on the same
+folder is refused, and a folder that holds a run is never written again.
+
+``--set simulator.KEY=VALUE`` of the robot's description (``KEY`` starting ``robot.``,
+``motor.`` or ``sensors.``) or of ``control_period`` is given to every node that declares
+``KEY`` too (:func:`with_shared_description`), so the navigation nodes drive the robot that is
+simulated, at its tick.
+"""
+
+import argparse
+import ctypes
+import fcntl
+import json
+import math
+import os
+from pathlib import Path
+import re
+import signal
+import subprocess
+import sys
+import time
+
+from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
+from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_id
+from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
+                                         parameter_text, params_files)
+from fuzzy_apf_nav.harness.parameter_overrides import (CONTROLLER_OWNED, declared_names,
+                                                       shared_with_nodes)
+from sim_world.world import load_world, WorldError
+
+#: Parameters the launcher sets from the world, the mode and the run folder (``drive``).
+WORLD_AND_RUN_OWNED = {
+    'simulator': ('world', 'start_paused', 'session'),
+    'planner': ('goal_tolerance', 'world'),
+    'recorder': ('output', 'custom_data'),
+    LIVE_NODE: ('address', 'port'),
+}
+#: Parameters the launcher sets itself, from the world, the run folder and ``--controller``
+#: (``node_settings.CONTROLLER_OWNED``, shared with the in-process loop): not for ``--set``.
+LAUNCHER_OWNED = {node: WORLD_AND_RUN_OWNED.get(node, ()) + CONTROLLER_OWNED.get(node, ())
+                  for node in NODES}
+#: Wall seconds for every node to start and discover the others (slow on a loaded machine).
+GRAPH_UP_TIMEOUT = 120.0
+#: Wall seconds between two sends of a run's goal until the planner shows it on /apf/goal.
+GOAL_RESEND = 1.0
+#: Wall seconds between the graph looking ready and the first tick (``RunSession.drive``).
+STARTUP_SETTLE = 3.0
+#: Subscriptions that must be matched before the first tick: topic -> number of subscribers.
+READY_SUBSCRIBERS = {
+    '/odom': 3, '/range/front': 3, '/range/left': 3, '/range/right': 3,
+    '/apf/desired_velocity': 2, '/cmd_vel': 2, '/joint_states': 2, '/wheel_command': 2,
+    '/goal_pose': 2, '/clock': 4,
+}
+#: Default address of the live view (Foxglove WebSocket server).
+LIVE_ADDRESS = '127.0.0.1:8765'
+
+
+def run_environment(domain_id, log_dir):
+    """Environment of every child: isolated domain, localhost discovery, logs in the run."""
+    env = dict(os.environ)
+    env.update({
+        'ROS_DOMAIN_ID': str(domain_id),
+        'ROS_AUTOMATIC_DISCOVERY_RANGE': env.get('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST'),
+        'ROS_LOG_DIR': str(Path(log_dir) / 'ros'),
+        'PYTHONUNBUFFERED': '1',
+    })
+    return env
+
+
+#: The lock file a launcher holds in its run folder for as long as it runs.
+RUN_LOCK = '.launcher.lock'
+
+
+class RunDirError(RuntimeError):
+    """A run folder that cannot be used: held by another launcher, or holding a run."""
+
+
+def lock_run_dir(path):
+    """Create (if needed) and lock run folder ``path``; return the open lock file.
+
+    Refused (:class:`RunDirError`) when another launcher holds the folder or it already holds
+    anything but the lock: a run folder is never overwritten.
+    """
+    path = Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    lock = open(path / RUN_LOCK, 'a')
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        lock.close()
+        raise RunDirError(f'{path}: another launcher is running in this folder') from None
+    others = sorted(p.name for p in path.iterdir() if p.name != RUN_LOCK)
+    if others:
+        lock.close()
+        raise RunDirError(f'{path}: holds a run already ({", ".join(others[:3])}); '
+                          'a run folder is never overwritten')
+    return lock
+
+
+def die_with_parent():
+    """Ask the kernel to SIGTERM this (child) process when its parent dies (Linux)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def with_shared_description(overrides):
+    """Return ``overrides`` (``{node: {name: value}}``) with the simulator's description shared.
+
+    Each simulator override of the robot's description or the tick period
+    (``node_settings.shared_with_nodes``) is added to every other node whose params file holds
+    that name (``node_settings.declared_names``), unless the node has its own override of it.
+    """
+    shared = {name: value for name, value in overrides.get('simulator', {}).items()
+              if shared_with_nodes(name)}
+    result = {node: dict(values) for node, values in overrides.items()}
+    for node in NODES:
+        for name, value in shared.items():
+            if node != 'simulator' and name in declared_names(node):
+                result.setdefault(node, {}).setdefault(name, value)
+    return result
+
+
+def node_command(name, params):
+    """Return the command line of node ``name``: its params files, then ``-p`` for ``params``.
+
+    The params files are ``graph.params_files`` (the tuned PID gains over the PID's own file);
+    ``params`` (``{name: value}``) is given as ``-p NAME:=VALUE``, in order, winning over them.
+    """
+    cmd = [sys.executable, '-m', NODES[name][0], '--ros-args']
+    for path in params_files(name):
+        cmd += ['--params-file', str(path)]
+    for key, value in params.items():
+        cmd += ['-p', f'{key}:={parameter_text(value)}']
+    return cmd
+
+
+def make_run_dir(runs_dir, world_name):
+    """Create a new ``<runs_dir>/<world>-<stamp>`` folder; never reuse an existing one."""
+    stamp = time.strftime('%Y%m%d-%H%M%S')
+    for suffix in [''] + [f'-{i}' for i in range(1, 100)]:
+        path = Path(runs_dir) / f'{world_name}-{stamp}{suffix}'
+        try:
+            path.mkdir(parents=True)
+            return path
+        except FileExistsError:
+            continue
+    raise RuntimeError(f'no free run folder for {world_name} in {runs_dir}')
+
+
+class Graph:
+    """The node processes of one run: start them, watch them, stop them all."""
+
+    def __init__(self, env, log_dir):
+        """Keep the environment and the folder for each process's output."""
+        self.env = env
+        self.log_dir = Path(log_dir)
+        self.procs = {}
+
+    def start(self, name, params):
+        """Start node ``name`` (:func:`node_command`) with ``params`` beside its params files."""
+        cmd = node_command(name, params)
+        out = open(self.log_dir / f'{name}.log', 'wb')
+        self.procs[name] = (subprocess.Popen(cmd, env=self.env, stdout=out,
+                                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                             preexec_fn=die_with_parent), out)
+
+    def pids(self):
+        """Process id of every node."""
+        return {name: proc.pid for name, (proc, _) in self.procs.items()}
+
+    def dead(self):
+        """(name, exit code) of the first process that ended, else None."""
+        for name, (proc, _) in self.procs.items():
+            code = proc.poll()
+            if code is not None:
+                return name, code
+        return None
+
+    def stop(self, names=None, timeout=5.0):
+        """SIGINT the processes, then SIGTERM and SIGKILL the ones that do not end; reap all."""
+        names = list(self.procs) if names is None else names
+        procs = [self.procs[n][0] for n in names if n in self.procs]
+        for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 2.0),
+                          (signal.SIGKILL, 2.0)):
+            alive = [p for p in procs if p.poll() is None]
+            if not alive:
+                break
+            for proc in alive:
+                proc.send_signal(sig)
+            deadline = time.monotonic() + wait
+            for proc in alive:
+                try:
+                    proc.wait(max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
+        for name in names:
+            if name in self.procs:
+                self.procs[name][1].close()
+
+    def exit_codes(self):
+        """Exit code of every process (None while running)."""
+        return {name: proc.poll() for name, (proc, _) in self.procs.items()}
+
+
+class RunSession:
+    """One run or session: the graph's processes, an observer node, the goals and the folder."""
+
+    def __init__(self, world, args):
+        """Prepare a run of ``world`` with the command-line options ``args`` (``args.mode``)."""
+        self.world = world
+        self.args = args
+        self.session = args.mode == 'session'
+        self.status = {}
+        self.goals = {}
+        self.interrupted = None
+        self.dead_node = None
+
+    def on_signal(self, signum, frame):
+        """Ctrl-C or SIGTERM: end the run cleanly, keep the bag."""
+        self.interrupted = signal.Signals(signum).name
+
+    def on_status(self, msg):
+        """Keep the simulator's latest status and every goal's record; print goals that end."""
+        from fuzzy_apf_nav.reporting.run_summary import parse_value
+        for status in msg.status:
+            if status.name == 'simulator':
+                self.status = {kv.key: kv.value for kv in status.values}
+                self.status['outcome'] = status.message
+            elif status.name.startswith('goal '):
+                number = int(status.name.split()[1])
+                record = {'goal': number, 'outcome': status.message}
+                record.update({kv.key: parse_value(kv.value) for kv in status.values})
+                previous = self.goals.get(number, {}).get('outcome', 'running')
+                self.goals[number] = record
+                if self.session and previous == 'running' and record['outcome'] != 'running':
+                    print(f"goal {number} ({record['x']:.2f}, {record['y']:.2f}): "
+                          f"{record['outcome']} after {record['time_s']:.2f} s, "
+                          f"path {record['path_m']:.2f} m", flush=True)
+
+    def execute(self):
+        """Run the world; return the process exit code."""
+        started = time.monotonic()
+        try:
+            if self.args.run_dir:
+                run_dir = Path(self.args.run_dir)
+                lock = lock_run_dir(run_dir)
+            else:
+                run_dir = make_run_dir(self.args.runs_dir, self.world.name)
+                lock = lock_run_dir(run_dir)
+        except RunDirError as error:
+            print(f'error: {error}', file=sys.stderr)
+            return 2
+        try:
+            return self.execute_in(run_dir, started)
+        finally:
+            lock.close()
+
+    def execute_in(self, run_dir, started):
+        """Run the world in the locked, empty ``run_dir``; return the process exit code."""
+        log_dir = run_dir / 'logs'
+        log_dir.mkdir()
+        domain = self.args.domain_id or reserve_domain_id()
+        env = run_environment(domain, log_dir)
+        graph = Graph(env, log_dir)
+        previous = {s: signal.signal(s, self.on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        failure = None
+        try:
+            failure = self.drive(graph, env, domain, run_dir)
+        finally:
+            graph.stop([name for name in graph.procs if name != 'recorder'])
+            graph.stop(['recorder'], timeout=15.0)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            release_domain_id(domain)
+        summary = self.summarise(run_dir, failure, time.monotonic() - started, domain)
+        if self.session:
+            print(f"{summary['world']}: session {summary['outcome']} after "
+                  f"{summary['sim_time_s']} s simulated ({summary['wall_time_s']:.1f} s wall), "
+                  f"{len(summary['goals'])} goals: "
+                  + (', '.join(f"{g['goal']} {g['outcome']}" for g in summary['goals'])
+                     or 'none') + f' -> {run_dir}')
+        else:
+            print(f"{summary['world']}: {summary['outcome']} in {summary['sim_time_s']} s "
+                  f"simulated ({summary['wall_time_s']:.1f} s wall), path "
+                  f"{summary['path_length_m']} m, min clearance {summary['min_clearance_m']} m, "
+                  f"{summary['collisions']} collisions -> {run_dir}")
+        if failure and not (self.session and failure.startswith('interrupted')):
+            print(f'failure: {failure}', file=sys.stderr)
+        if self.session:
+            return 1 if summary['outcome'] == 'failed' else 0
+        if summary['outcome'] == 'interrupted':
+            return 128 + signal.Signals[self.interrupted].value
+        return 0 if summary['outcome'] == 'reached' else 1
+
+    def node_parameters(self, world_file, run_dir):
+        """Return ``{node: {name: value}}`` of every node to start: the graph's, then --set."""
+        nodes = GRAPH_NODES + ((LIVE_NODE,) if self.args.live else ())
+        params = graph_parameters(
+            self.args.controller, world_file, self.world.goal.tolerance, self.args.mode,
+            self.args.realtime, nodes=nodes)
+        notes = [f'world={world_file}', f'controller={self.args.controller}',
+                 f'mode={self.args.mode}'] + [f'{n}.{k}={v}' for n, k, v in self.args.overrides]
+        params['recorder'].update(output=str(run_dir / 'bag'), custom_data=json.dumps(notes))
+        if not self.session:
+            params['simulator']['start_paused'] = True
+        if self.args.live:
+            host, _, port = self.args.live.rpartition(':')
+            params[LIVE_NODE].update(address=host, port=int(port))
+        overrides = {}
+        for node_name, name, value in self.args.overrides:
+            overrides.setdefault(node_name, {})[name] = value
+        for name, values in with_shared_description(overrides).items():
+            if name in params:
+                params[name].update(values)
+        return params
+
+    def drive(self, graph, env, domain, run_dir):
+        """Start the nodes, send the goal (a run), wait for the end; return a failure or None."""
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import PoseStamped
+        from std_srvs.srv import Trigger
+        from fuzzy_apf_nav.ros.node_tools import LATCHED_QOS, RELIABLE_QOS
+
+        world_file = self.args.world
+        if Path(world_file).is_file():
+            world_file = str(Path(world_file).resolve())
+        for name, params in self.node_parameters(world_file, run_dir).items():
+            graph.start(name, params)
+        (run_dir / 'pids.json').write_text(
+            json.dumps({'launcher': os.getpid(), **graph.pids()}, indent=2) + '\n')
+
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
+        context = rclpy.Context()
+        rclpy.init(args=[], context=context, domain_id=domain,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        node = rclpy.create_node('navigate', context=context)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        try:
+            node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
+                                     RELIABLE_QOS)
+            resume = node.create_client(Trigger, '/sim/resume')
+
+            def wait(predicate, seconds):
+                deadline = time.monotonic() + seconds
+                while time.monotonic() < deadline:
+                    if self.interrupted or graph.dead() or predicate():
+                        return True
+                    executor.spin_once(timeout_sec=0.05)
+                return False
+
+            def missing():
+                lacking = [f'{t} ({node.count_subscribers(t)}/{n} subscribers)'
+                           for t, n in READY_SUBSCRIBERS.items()
+                           if node.count_subscribers(t) < n]
+                if not resume.service_is_ready():
+                    lacking.append('/sim/resume service')
+                if self.args.live and not self.live_url(run_dir):
+                    lacking.append(f'the live view listening ({LIVE_NODE}.log)')
+                return lacking
+
+            ready = wait(lambda: not missing(), GRAPH_UP_TIMEOUT)
+            failure = self.check(graph)
+            if failure or not ready:
+                return failure or (f'the graph did not come up within {GRAPH_UP_TIMEOUT} s: '
+                                   'missing ' + ', '.join(missing()))
+            if self.session:
+                return self.attend(graph, wait, run_dir)
+            if self.args.live:
+                print(f'live view on {self.live_url(run_dir)}', flush=True)
+            goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
+            goal = PoseStamped()
+            goal.header.frame_id = 'odom'
+            goal.pose.position.x = float(self.world.goal.x)
+            goal.pose.position.y = float(self.world.goal.y)
+            goal.pose.orientation.w = 1.0
+            taken = []
+            node.create_subscription(
+                PoseStamped, '/apf/goal', lambda msg: taken.append(
+                    msg.header.frame_id == 'odom'
+                    and (msg.pose.position.x, msg.pose.position.y)
+                    == (goal.pose.position.x, goal.pose.position.y)), LATCHED_QOS)
+            for _ in range(int(GRAPH_UP_TIMEOUT / GOAL_RESEND)):   # until the planner took it
+                goal_pub.publish(goal)
+                if wait(lambda: any(taken), GOAL_RESEND):
+                    break
+            failure = self.check(graph)
+            if failure or not any(taken):
+                return failure or f'the planner did not take the goal within {GRAPH_UP_TIMEOUT} s'
+            # The counts above are this node's view of the graph; give every other node time
+            # to match the same endpoints, or tick 0 can be lost to a subscription not yet
+            # matched and be published again (which has made a run differ from in-process).
+            wait(lambda: False, STARTUP_SETTLE)
+            resume.call_async(Trigger.Request())
+            finished = wait(lambda: self.status.get('outcome', 'running') != 'running',
+                            self.args.wall_timeout)
+            failure = self.check(graph)
+            if not failure and not finished:
+                failure = f'no outcome within {self.args.wall_timeout} s wall time'
+            wait(lambda: False, 1.0)
+            return failure
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)
+
+    @staticmethod
+    def live_url(run_dir):
+        """Return the URL the live view logged it listens on (``live view: ws://...``), or ''."""
+        log = Path(run_dir) / 'logs' / f'{LIVE_NODE}.log'
+        text = log.read_text(errors='replace') if log.is_file() else ''
+        found = re.search(r'live view: (ws://\S+)', text)
+        return found.group(1) if found else ''
+
+    def attend(self, graph, wait, run_dir):
+        """Session: say how to drive it, then wait for Ctrl-C, ``--duration`` or a node's end."""
+        print(f"session of '{self.world.name}' ready: send goals on /goal_pose (frame odom)"
+              + (f'; live view on {self.live_url(run_dir)}' if self.args.live else '')
+              + '; Ctrl-C ends it', flush=True)
+        wait(lambda: False, self.args.duration or math.inf)   # --duration out: a normal end
+        return self.check(graph)
+
+    def check(self, graph):
+        """Return a failure text for an interruption or a dead node, else None."""
+        if self.interrupted:
+            return f'interrupted by {self.interrupted}'
+        dead = graph.dead()
+        if dead:
+            if self.dead_node is None:
+                print(f'node {dead[0]} exited with code {dead[1]}: stopping the run',
+                      file=sys.stderr, flush=True)
+            self.dead_node = dead
+            return f'node {dead[0]} exited with code {dead[1]}'
+        return None
+
+    def summarise(self, run_dir, failure, wall_time, domain):
+        """Write ``summary.json`` and ``trajectory.png``; return the summary."""
+        from fuzzy_apf_nav.reporting.run_summary import run_summary
+        extra = {'failed_node': None, 'exit_code': None}
+        if self.dead_node and not self.interrupted:
+            extra = {'failed_node': self.dead_node[0], 'exit_code': self.dead_node[1]}
+        extra['parameters'] = {f'{node}.{name}': value
+                               for node, name, value in self.args.overrides}
+        extra['mode'] = self.args.mode
+        extra['goals'] = [self.goals[n] for n in sorted(self.goals)]
+        if self.session:
+            ended = failure is None or failure.startswith('interrupted')
+            extra['outcome'] = 'ended' if ended else 'failed'
+        return run_summary(self.world, run_dir, self.status, failure, wall_time,
+                           controller=self.args.controller, domain_id=domain, extra=extra)
+
+
+def node_parameter(text):
+    """Parse a ``--set`` value ``NODE.NAME=VALUE``; return ``(node, name, value)``.
+
+    Refused (argparse reports the message): no ``=`` or no ``.`` before it, a node the graph
+    does not run, an empty name or value, ``use_sim_time`` or a parameter the launcher sets
+    from the world and ``--controller`` (``LAUNCHER_OWNED``). The node itself checks the value
+    and refuses it at start with a message naming the parameter (the run then ends
+    ``failed``, with that node as ``failed_node``).
+    """
+    target, sep, value = text.partition('=')
+    node, dot, name = target.partition('.')
+    if not sep or not dot:
+        raise argparse.ArgumentTypeError(f'expected NODE.NAME=VALUE, got {text!r}')
+    if node not in NODES:
+        raise argparse.ArgumentTypeError(f'node {node!r} is not one of {", ".join(NODES)}')
+    if not name or not value.strip():
+        raise argparse.ArgumentTypeError(f'expected a parameter name and a value, got {text!r}')
+    if name == 'use_sim_time' or name in LAUNCHER_OWNED.get(node, ()):
+        raise argparse.ArgumentTypeError(
+            f'{node}.{name} is set by the launcher (from the world and --controller)')
+    return node, name, value
+
+
+def live_address(text):
+    """Parse ``--live HOST:PORT``; return it as given. Refused: no port or a port out of range."""
+    host, sep, port = text.rpartition(':')
+    if not sep or not host or not port.isdigit() or not 0 <= int(port) <= 65535:
+        raise argparse.ArgumentTypeError(f'expected HOST:PORT (port 0-65535), got {text!r}')
+    return text
+
+
+def parse_args(argv=None, mode='run'):
+    """Command line of ``fuzzy-apf-nav run`` (``mode`` run) or ``fuzzy-apf-nav session``."""
+    session = mode == 'session'
+    description = ('an interactive session: the graph waits in real time for goal after goal'
+                   if session else __doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(prog=f'fuzzy-apf-nav {mode}', description=description)
+    parser.add_argument('world', help='an installed world name or a world YAML file')
+    parser.add_argument('--controller', default='fuzzy_apf', choices=sorted(CONTROLLERS),
+                        help='navigation method (default fuzzy_apf, the paper\'s)')
+    parser.add_argument('--runs-dir', default='runs', help='where run folders go (default runs)')
+    parser.add_argument('--run-dir', metavar='DIR',
+                        help='the run folder itself (created; refused when it holds anything)')
+    if session:
+        parser.add_argument('--realtime', type=float, default=1.0, metavar='FACTOR',
+                            help='simulated seconds per wall second (default 1.0)')
+        parser.add_argument('--duration', type=float, metavar='SECONDS',
+                            help='end the session after this many wall seconds (default: '
+                                 'at Ctrl-C)')
+        parser.add_argument('--live', default=LIVE_ADDRESS, type=live_address,
+                            metavar='HOST:PORT', help='address of the live view (Foxglove '
+                            f'WebSocket; default {LIVE_ADDRESS})')
+        parser.add_argument('--no-live', dest='live', action='store_const', const=None,
+                            help='no live view')
+    else:
+        parser.add_argument('--realtime', nargs='?', const=1.0, type=float, metavar='FACTOR',
+                            help='real-time mode at FACTOR (default 1.0) instead of lockstep')
+        parser.add_argument('--wall-timeout', type=float, default=600.0,
+                            help='give up after this many wall seconds (default 600)')
+        parser.add_argument('--live', nargs='?', const=LIVE_ADDRESS, type=live_address,
+                            metavar='HOST:PORT', help='serve the graph to Foxglove over its '
+                            f'WebSocket protocol (default address {LIVE_ADDRESS})')
+    parser.add_argument('--domain-id', type=int, choices=range(1, 102), metavar='1..101',
+                        help='ROS domain of the run (default: one no other run here holds)')
+    parser.add_argument('--set', dest='overrides', action='append', default=[],
+                        type=node_parameter, metavar='NODE.NAME=VALUE',
+                        help='set one node parameter over its params file, e.g. '
+                             'planner.escape_source=map (repeatable)')
+    args = parser.parse_args(argv)
+    args.mode = mode
+    return args
+
+
+def main(argv=None, mode='run'):
+    """Run one world through the graph (exit 0 only when the goal was reached), or a session."""
+    args = parse_args(argv, mode)
+    try:
+        world = load_world(args.world)
+    except WorldError as error:
+        print(f'error: {error}', file=sys.stderr)
+        return 2
+    return RunSession(world, args).execute()
+
+
+def session_main(argv=None):
+    """``fuzzy-apf-nav session WORLD``: the interactive graph; exit 0 unless a node died."""
+    return main(argv, mode='session')
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

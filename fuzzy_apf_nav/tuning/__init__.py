@@ -1,0 +1,1 @@
+"""PSO tuning of the PID gains against the motor model (section VI, Tables 1-2)."""
