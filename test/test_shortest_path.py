@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from fuzzy_apf_nav.harness.closed_loop import run_world
-from fuzzy_apf_nav.additions.shortest_path import (astar, cheapest_path, Grid, main, path_length,
-                                                   shortest_path_length, smooth)
+from fuzzy_apf_nav.additions.shortest_path import astar, cheapest_path, Grid, path_length, smooth
+from fuzzy_apf_nav.evaluation.world_paths import main, shortest_path_length
 from sim_world.world import load_world, world_from_dict
 
 

@@ -2,9 +2,8 @@
 
 Two users:
 
-- the benchmark reference: :func:`shortest_path_length` on a world's true (static, time 0)
-  obstacles, against which a run's path length is compared (issue: ``paper_static`` within
-  1.10 x). ``python -m fuzzy_apf_nav.additions.shortest_path WORLD`` prints it.
+- the benchmark reference (``evaluation/world_paths.py``): the shortest path on a world's true
+  (static, time 0) obstacles, against which a run's path length is compared.
 - the escape behaviour (``additions/escape.py``), on the planner's sensed obstacle map: there the
   path is the *cheapest* one (:func:`cheapest_path`, cells priced by their clearance) and the
   string pulling keeps the clearance of the stretch it replaces (``smooth(..., clearance)``).
@@ -18,10 +17,8 @@ true shortest path (the visibility graph of the inflated obstacles); it errs lon
 short, so a ratio against it is conservative up to the grid's resolution.
 """
 
-import argparse
 import heapq
 import math
-import sys
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -193,51 +190,3 @@ def smooth(grid, path, clearance=None):
 def path_length(path):
     """Return the length of a polyline (m)."""
     return float(sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(path, path[1:])))
-
-
-def world_grid(world, robot_radius=0.2, margin=0.0, cell=0.05, t=0.0):
-    """Return the :class:`Grid` of ``world`` at time ``t`` for a disc of ``robot_radius``."""
-    from sim_world.generator import occupancy
-    free, xs, ys = occupancy(world, robot_radius=robot_radius, margin=margin, cell=cell, t=t)
-    return Grid(free, xs[0], ys[0], xs[1] - xs[0])
-
-
-def shortest_path(world, robot_radius=0.2, margin=0.0, cell=0.05):
-    """Return the smoothed shortest start -> goal path of ``world`` (list of (x, y)) or None.
-
-    The path ends at the goal's centre (the run may stop at the tolerance circle, which the
-    caller can account for by subtracting the tolerance).
-    """
-    grid = world_grid(world, robot_radius, margin, cell)
-    start, goal = (world.start.x, world.start.y), (world.goal.x, world.goal.y)
-    path = smooth(grid, astar(grid, start, goal))
-    if path is None:
-        return None
-    return [start] + path[1:-1] + [goal]
-
-
-def shortest_path_length(world, robot_radius=0.2, margin=0.0, cell=0.05):
-    """Return the length (m) of :func:`shortest_path`, or ``inf`` when none exists."""
-    path = shortest_path(world, robot_radius, margin, cell)
-    return math.inf if path is None else path_length(path)
-
-
-def main(argv=None):
-    """Print the shortest collision-free path length of each world named on the command line."""
-    from sim_world.world import load_world
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('worlds', nargs='+', help='world names or YAML files')
-    parser.add_argument('--radius', type=float, default=0.2, help='robot radius (m)')
-    parser.add_argument('--cell', type=float, default=0.05, help='grid cell (m)')
-    args = parser.parse_args(argv)
-    for name in args.worlds:
-        world = load_world(name)
-        length = shortest_path_length(world, args.radius, cell=args.cell)
-        straight = math.hypot(world.goal.x - world.start.x, world.goal.y - world.start.y)
-        print(f'{world.name}: shortest collision-free path {length:.3f} m '
-              f'(straight line {straight:.3f} m, robot radius {args.radius} m)')
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -24,7 +24,7 @@ limit and no stall rule, in place of its own (the suites' generated worlds get f
 straight line at full speed and a stall rule, ``fuzzy_apf_nav.evaluation.suites``).
 
 Each world also gets one reference task: the length of its shortest collision-free path for the
-robot's disc (``core.shortest_path``, static obstacles at t = 0). A run's ``path_ratio`` is its
+robot's disc (``evaluation.world_paths``, static obstacles at t = 0). A run's ``path_ratio`` is its
 path length over that length minus the goal tolerance (the run stops at the tolerance circle),
 for reached runs only.
 
@@ -47,13 +47,14 @@ import tempfile
 import time
 
 from fuzzy_apf_nav.evaluation import suites
+from fuzzy_apf_nav.evaluation.bench_table import aggregate, format_table
 from fuzzy_apf_nav.basics.checks import require_positive
 from fuzzy_apf_nav.harness.launcher import node_parameter
 from fuzzy_apf_nav.harness.parameter_overrides import loop_settings
+from fuzzy_apf_nav.pipeline.presets import COMPARED
 from fuzzy_apf_nav.reporting.run_summary import SUMMARY_KEYS
 from fuzzy_apf_nav.robot.body import RobotParams
 
-CONTROLLERS = ('apf', 'modified_apf', 'fuzzy_apf', 'dwa')
 BACKENDS = ('inprocess', 'ros')
 #: Families whose runs keep their trajectories (for the paper-like figures).
 TRACED_FAMILIES = ('paper', 'traps')
@@ -173,7 +174,7 @@ def reference_task(spec, overrides=()):
     (the other overrides, which ``--backend ros`` may hold for any node, are not read here;
     a radius the simulator will refuse leaves the default one).
     """
-    from fuzzy_apf_nav.additions.shortest_path import path_length, shortest_path
+    from fuzzy_apf_nav.evaluation.world_paths import path_length, shortest_path
     world = _world(spec)
     if not world.bounds:          # the grid needs bounds: no reference, no ratio
         return {'length': math.inf, 'path': None}
@@ -309,86 +310,9 @@ def collect(results):
         reference = references.get(record['world'], {'length': math.inf, 'tolerance': 0.0})
         record['shortest_path_m'] = finite_or_none(reference['length'])
         record['path_ratio'] = path_ratio(record, reference['length'], reference['tolerance'])
-    order = {c: k for k, c in enumerate(CONTROLLERS)}
+    order = {c: k for k, c in enumerate(COMPARED)}
     runs.sort(key=lambda r: (r['family'], r['world'], order.get(r['controller'], 99)))
     return runs, traces, references
-
-
-def _mean(values):
-    """Return the mean of the non-None ``values``, or None if there are none."""
-    values = [v for v in values if v is not None]
-    return sum(values) / len(values) if values else None
-
-
-def aggregate(records):
-    """Return one aggregate per (controller, family), in the records' order of appearance.
-
-    Rates are fractions of the group's runs; ``mean_time_s``, ``mean_path_m`` and
-    ``mean_path_ratio`` are over its reached runs; ``min_clearance_m`` is the smallest of its
-    runs' minimum clearances (``mean_min_clearance_m`` their mean).
-    """
-    groups = {}
-    for record in records:
-        groups.setdefault((record['controller'], record['family']), []).append(record)
-    out = []
-    for (controller, family), group in groups.items():
-        count = len(group)
-        reached = [r for r in group if r['outcome'] == 'reached']
-        clearances = [r['min_clearance_m'] for r in group if r['min_clearance_m'] is not None]
-        out.append({
-            'controller': controller, 'family': family, 'runs': count,
-            'success_rate': len(reached) / count,
-            'collision_rate': sum(1 for r in group if r['outcome'] == 'collided'
-                                  or (r.get('collisions') or 0) > 0) / count,
-            'timeout_rate': sum(1 for r in group if r['outcome'] == 'timeout') / count,
-            'stalled_rate': sum(1 for r in group if r['outcome'] == 'timeout'
-                                and r.get('stalled')) / count,
-            'mean_time_s': _mean([r['time_to_goal_s'] for r in reached]),
-            'mean_path_m': _mean([r['path_length_m'] for r in reached]),
-            'mean_path_ratio': _mean([r['path_ratio'] for r in reached]),
-            'min_clearance_m': min(clearances) if clearances else None,
-            'mean_min_clearance_m': _mean(clearances),
-        })
-    return out
-
-
-def _cell(value, digits=2, percent=False):
-    """Return ``value`` formatted for the table ('-' for None)."""
-    if value is None:
-        return '-'
-    return f'{100.0 * value:.0f}%' if percent else f'{value:.{digits}f}'
-
-
-TABLE_COLUMNS = (('controller', 'controller'), ('family', 'family'), ('runs', 'runs'),
-                 ('success', 'success_rate'), ('collision', 'collision_rate'),
-                 ('timeout', 'timeout_rate'), ('of it stalled', 'stalled_rate'),
-                 ('time s', 'mean_time_s'),
-                 ('path m', 'mean_path_m'), ('ratio', 'mean_path_ratio'),
-                 ('min clr m', 'min_clearance_m'))
-
-
-def table_rows(aggregates):
-    """Return the aggregate table as rows of text cells (header first)."""
-    rows = [[title for title, _ in TABLE_COLUMNS]]
-    for item in aggregates:
-        row = []
-        for _, key in TABLE_COLUMNS:
-            value = item[key]
-            if key.endswith('_rate'):
-                row.append(_cell(value, percent=True))
-            elif isinstance(value, str) or key == 'runs':
-                row.append(str(value))
-            else:
-                row.append(_cell(value, 3 if key == 'mean_path_ratio' else 2))
-        rows.append(row)
-    return rows
-
-
-def format_table(aggregates):
-    """Return the aggregate table as aligned text for the terminal."""
-    rows = table_rows(aggregates)
-    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
-    return '\n'.join('  '.join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows)
 
 
 def machine():
@@ -430,8 +354,8 @@ def parse_args(argv):
                              '(default: each file its own)')
     parser.add_argument('--seeds', help=f'with --suite {"|".join(suites.GENERATED)}: seeds, '
                         'e.g. 0-9,20')
-    parser.add_argument('--controllers', default=','.join(CONTROLLERS),
-                        help=f'comma-separated, of {",".join(CONTROLLERS)} (default all)')
+    parser.add_argument('--controllers', default=','.join(COMPARED),
+                        help=f'comma-separated, of {",".join(COMPARED)} (default all)')
     parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
                         help='worker processes (default: all cores)')
     parser.add_argument('--backend', choices=BACKENDS, default='inprocess')
@@ -447,9 +371,9 @@ def parse_args(argv):
                         help='write the benchmark page here (figures beside it, figures/)')
     args = parser.parse_args(argv)
     args.controllers = [c.strip() for c in args.controllers.split(',') if c.strip()]
-    unknown = sorted(set(args.controllers) - set(CONTROLLERS))
+    unknown = sorted(set(args.controllers) - set(COMPARED))
     if unknown:
-        parser.error(f'unknown controllers {unknown}; expected some of {CONTROLLERS}')
+        parser.error(f'unknown controllers {unknown}; expected some of {COMPARED}')
     if args.backend == 'ros' and 'dwa' in args.controllers:
         print('bench: dwa has no ROS node; left out of the ros backend', file=sys.stderr)
         args.controllers.remove('dwa')

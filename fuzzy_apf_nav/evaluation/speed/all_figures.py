@@ -20,7 +20,7 @@ BENCHMARKS = [
      'benchmark'),
     ('in-process closed loop', SPEED + 'all_figures', 'closed_loop_benchmark'),
     ('node callbacks: control-step cost', SPEED + 'callback_speed', 'benchmark'),
-    ('PSO tuning (Table 1)', 'fuzzy_apf_nav.tuning.tune_pid', 'benchmark'),
+    ('PSO tuning (Table 1)', SPEED + 'pso_speed', 'benchmark'),
 ]
 
 
