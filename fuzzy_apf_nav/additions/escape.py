@@ -38,8 +38,7 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
   as much, so a block is driven round and the route kept. The carrot is the point
   ``lookahead`` metres along the path from the robot (the path's end if it is shorter),
   between vertices where it falls (pure pursuit): the line to it cuts a bend of the path by
-  little, where the first vertex beyond ``lookahead`` (as before) could lie past a corner and
-  pull the robot across the obstacle the corner goes round. No path (the map encloses the
+  little. No path (the map encloses the
   goal): the previous path stays, or without one the carrot is the goal itself.
 - A goal farther than ``plan_reach`` (50 m) is planned toward through the point that far
   along the straight line, so the grid stays bounded.
@@ -54,7 +53,7 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
   ``unstick_radius`` (0.05 m) of one point for ``unstick_time`` (1.5 s; 0: never). The APF
   forces can balance to a heading the fuzzy controller will not drive (an obstacle close in
   front, the setpoint straight at it); the planner then heads for the carrot itself
-  (``pipeline/navigation.py``) until the robot has moved ``unstick_radius``: turned toward the
+  (``pipeline/planner_step.py``) until the robot has moved ``unstick_radius``: turned toward the
   path, the cones look along it and the map is corrected where it was wrong.
 """
 
@@ -65,6 +64,7 @@ import numpy as np
 from scipy import ndimage
 
 from fuzzy_apf_nav.basics.checks import check_fields
+from fuzzy_apf_nav.basics.schema import check_settings, setting
 from fuzzy_apf_nav.additions.shortest_path import cheapest_path, Grid, smooth
 
 
@@ -72,52 +72,70 @@ from fuzzy_apf_nav.additions.shortest_path import cheapest_path, Grid, smooth
 REFERENCE_RADIUS = 0.2
 
 
+#: Fields of :class:`EscapeParams` that must be > 0 (a schema's ``low`` is inclusive).
+_POSITIVE = ('near_goal', 'replan_period', 'inflation', 'cell', 'window', 'max_escape_time',
+             'plan_reach', 'squeeze', 'comfort', 'route_width', 'commit_reach', 'unstick_radius')
+
+
 @dataclass(frozen=True)
 class EscapeParams:
     """Parameters of :class:`Escape` (metres and seconds); ``enabled`` False: never escape.
 
     ``squeeze``, ``comfort`` and ``inflation`` are distances from the robot's centre for a
-    robot of ``REFERENCE_RADIUS``; :meth:`for_radius` gives them for another one.
+    robot of ``REFERENCE_RADIUS``; :meth:`for_radius` gives them for another one. The node
+    declares ``enabled`` as ``escape`` and ``detour``, ``stall_time``, ``progress``,
+    ``exit_gain``, ``lookahead``, ``unstick_time``, ``unknown_cost`` as ``escape_<field>``;
+    the other fields are not node parameters.
     """
 
-    enabled: bool = True
-    detour: bool = True
-    stall_time: float = 3.0
-    progress: float = 0.25
-    near_goal: float = 0.6
-    exit_gain: float = 0.3
-    lookahead: float = 1.0
-    replan_period: float = 0.5
-    inflation: float = 0.3
-    cell: float = 0.1
-    window: float = 4.0
-    max_escape_time: float = 60.0
-    plan_reach: float = 50.0
-    squeeze: float = 0.22
-    comfort: float = 0.6
-    proximity_weight: float = 4.0
-    route_bias: float = 0.3
-    route_width: float = 0.3
-    commit_reach: float = 1.5
-    exit_margin: float = 0.1
-    unstick_time: float = 1.5
-    unstick_radius: float = 0.05
-    unknown_cost: float = 2.0
+    enabled: bool = setting(True, 'local-minimum escape (docs/navigation.md)', name='escape')
+    detour: bool = setting(True, 'also follow the map path when the straight line to the goal '
+                           'is blocked in the sensed map')
+    stall_time: float = setting(3.0, 'time without progress before escaping', 's',
+                                low=0.1, high=600.0)
+    progress: float = setting(0.25, 'goal-distance decrease that counts as progress', 'm',
+                              low=0.01, high=10.0)
+    near_goal: float = setting(0.6, 'goal distance within which no escape starts', 'm')
+    exit_gain: float = setting(0.3, 'how much closer than at entry before leaving', 'm',
+                               low=0.01, high=10.0)
+    lookahead: float = setting(1.0, 'distance of the sub-goal along the escape path', 'm',
+                               low=0.1, high=10.0)
+    replan_period: float = setting(0.5, 'time between checks of the path', 's')
+    inflation: float = setting(0.3, 'clearance of the straight line to the goal that needs no '
+                               'escape', 'm')
+    cell: float = setting(0.1, 'cell size of the path search', 'm')
+    window: float = setting(4.0, 'margin of the search grid round robot and goal', 'm')
+    max_escape_time: float = setting(60.0, 'longest single escape', 's')
+    plan_reach: float = setting(50.0, 'farthest point the path is searched to', 'm')
+    squeeze: float = setting(0.22, 'clearance at or below which a cell is closed', 'm')
+    comfort: float = setting(0.6, 'clearance from which a cell costs no more than free', 'm')
+    proximity_weight: float = setting(4.0, 'extra price per metre of a cell at squeeze', low=0.0)
+    route_bias: float = setting(0.3, 'price reduction near the previous path, below 1',
+                                low=0.0)
+    route_width: float = setting(0.3, 'width round the previous path that route_bias favours',
+                                 'm')
+    commit_reach: float = setting(1.5, 'length of the path ahead checked before a new search',
+                                  'm')
+    exit_margin: float = setting(0.1, 'clearance beyond inflation the line needs to leave', 'm')
+    unstick_time: float = setting(1.5, 'time standing still in the escape before heading for '
+                                  'the sub-goal itself (0: never)', 's', low=0.0, high=600.0)
+    unstick_radius: float = setting(0.05, 'distance within which the robot counts as standing '
+                                    'still', 'm')
+    unknown_cost: float = setting(2.0, 'price factor of the escape path through cells no cone '
+                                  'has seen empty (1: priced as seen)', low=1.0, high=100.0)
 
     def __post_init__(self):
-        """Refuse values outside their ranges, with a reason."""
-        check_fields(self, positive=('stall_time', 'progress', 'near_goal', 'exit_gain',
-                                     'lookahead', 'replan_period', 'inflation', 'cell', 'window',
-                                     'max_escape_time', 'plan_reach', 'squeeze', 'comfort',
-                                     'route_width', 'commit_reach', 'unstick_radius'),
-                     non_negative=('proximity_weight', 'unstick_time'))
+        """Refuse values outside their schema; also zero distances and times, and relations.
+
+        The fields of ``_POSITIVE`` must be > 0, ``squeeze`` below ``comfort`` and
+        ``route_bias`` below 1.
+        """
+        check_settings(self)
+        check_fields(self, positive=_POSITIVE)
         if not self.squeeze < self.comfort:
             raise ValueError('EscapeParams: squeeze must be below comfort, got '
                              f'{self.squeeze!r} and {self.comfort!r}')
-        if not (math.isfinite(self.unknown_cost) and self.unknown_cost >= 1.0):
-            raise ValueError('EscapeParams.unknown_cost must be a number >= 1, got '
-                             f'{self.unknown_cost!r}')
-        if not (math.isfinite(self.route_bias) and 0.0 <= self.route_bias < 1.0):
+        if not self.route_bias < 1.0:
             raise ValueError('EscapeParams.route_bias must be in [0, 1), got '
                              f'{self.route_bias!r}')
 

@@ -54,8 +54,8 @@ import math
 
 import numpy as np
 
-from fuzzy_apf_nav.basics.checks import check_fields, require_count
 from fuzzy_apf_nav.additions.free_space import FreeSpace, within_reach
+from fuzzy_apf_nav.basics.schema import check_settings, setting
 from fuzzy_apf_nav.basics.kinematics import range_to_point
 
 #: Where across its cone a reading's point is put (see the module text).
@@ -104,38 +104,41 @@ def return_offsets(readings, fov, tolerance):
 class MapParams:
     """Parameters of :class:`ObstacleMap` (metres and seconds).
 
-    ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place` (off by
-    default: it cost clutter worlds, docs/navigation.md), over ``free_reach`` of each cone.
-    ``free_window`` is the side of the windows of free space kept round the robot: that
-    memory's, and :attr:`ObstacleMap.seen`, everything the cones have seen empty (0: none;
-    the escape then prices every cell as seen). A point of fewer than
+    ``free_memory`` > 0 turns on the free-space memory of :meth:`ObstacleMap._place`, over
+    ``free_reach`` of each cone. ``free_window`` is the side of the windows of free space kept
+    round the robot: that memory's, and :attr:`ObstacleMap.seen`, everything the cones have
+    seen empty (0: none; the escape then prices every cell as seen). A point of fewer than
     ``confirm_hits`` returns expires after ``brief_ttl`` unseen (or ``ttl`` if shorter), the
     others after ``ttl`` (``confirm_hits`` 0 or 1: every point after ``ttl``).
+    ``free_window``, ``free_reach`` and ``associate`` are not node parameters.
     """
 
-    cell: float = 0.1
-    ttl: float = 60.0
-    max_points: int = 4000
-    clear_margin: float = 0.1
-    placement: str = 'edges'
-    edge_tolerance: float = 0.05
-    free_memory: float = 0.0
-    free_window: float = 40.0
-    free_reach: float = 1.5
-    associate: float = 0.3
-    confirm_hits: int = 3
-    brief_ttl: float = 5.0
+    cell: float = setting(0.1, 'obstacle map cell size', 'm', low=0.01, high=1.0)
+    ttl: float = setting(60.0, 'time an unseen map point is kept', 's', low=0.1, high=3600.0)
+    max_points: int = setting(4000, 'most points kept in the obstacle map', low=1, high=100000)
+    clear_margin: float = setting(0.1, 'points this much short of a reading are kept', 'm',
+                                  low=0.0, high=1.0)
+    placement: str = setting('edges', 'ray of a cone a return is put on: edges (rules of '
+                             'docs/navigation.md) or axis', choices=PLACEMENTS)
+    edge_tolerance: float = setting(
+        0.05, 'a neighbour cone reading at most this much farther puts a return on the shared '
+        'edge', 'm', low=0.0, high=3.0)
+    free_memory: float = setting(0.0, 'time a cell seen empty refuses a return placed in it '
+                                 '(0: off)', 's', low=0.0, high=3600.0)
+    free_window: float = setting(40.0, 'side of the windows of free space kept round the robot '
+                                 '(0: none)', 'm', low=0.0)
+    free_reach: float = setting(1.5, 'reach of each cone kept by the free-space memory', 'm',
+                                low=0.0)
+    associate: float = setting(0.3, 'a return within this of a stored point is placed on it',
+                               'm', low=0.0)
+    confirm_hits: int = setting(3, 'returns in its cell that confirm a map point (0, 1: every '
+                                'point is confirmed)', low=0, high=1000)
+    brief_ttl: float = setting(5.0, 'time an unseen unconfirmed map point is kept', 's',
+                               low=0.1, high=3600.0)
 
     def __post_init__(self):
-        """Refuse values outside their ranges, with a reason."""
-        check_fields(self, positive=('cell', 'ttl', 'brief_ttl'),
-                     non_negative=('clear_margin', 'edge_tolerance', 'free_memory',
-                                   'free_window', 'free_reach', 'associate'))
-        if self.placement not in PLACEMENTS:
-            raise ValueError(f'MapParams.placement must be one of {PLACEMENTS}, '
-                             f'got {self.placement!r}')
-        require_count('MapParams.max_points', self.max_points, 1)
-        require_count('MapParams.confirm_hits', self.confirm_hits, 0)
+        """Refuse a value its schema refuses, naming the field."""
+        check_settings(self)
 
 
 def cone_points(pose, mount, offsets, robot_radius, distance):

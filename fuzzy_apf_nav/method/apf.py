@@ -1,5 +1,13 @@
 """Artificial potential field (APF): potentials and forces of the paper's eq. 1-12, and a planner.
 
+What is the paper's and what is ours: the potentials and forces of eq. 1-12, their numerical
+safety and the planner's heading (the direction of eq. 8) are the paper's. Two parts of this
+module are our additions, each off unless asked for: the **passage rule** (``passage``,
+:func:`passage_units`) and the **far-goal capping** (``d_att``, ``goal_distance_cap``); see
+"Our additions" below. They stay in this module: they are woven into the force functions'
+sums (moving them out would change the order of floating-point operations), and the paper's
+layer may not import ``additions``.
+
 Notation (paper, section III): ``q = [x, y]^T`` the robot position, ``q_goal`` the goal,
 ``q_obs`` one obstacle point, ``d = |q - q_obs|`` the distance to that point,
 ``rho = |q - q_goal|`` the distance to the goal, ``zeta`` and ``eta`` the attractive and
@@ -56,8 +64,11 @@ Numerical safety (all force functions return finite values):
   is used.
 * ``F_rep2`` at ``rho = 0`` exactly has no direction and is taken as zero.
 
-Passage rule (our addition, off unless ``passage`` is given; the ``fuzzy_apf`` planner uses it):
-an obstacle point outside the strip the robot would sweep going straight on (its lateral offset
+Our additions (not in the paper)
+--------------------------------
+
+Passage rule (off unless ``passage`` is given; the ``fuzzy_apf`` planner uses it): an
+obstacle point outside the strip the robot would sweep going straight on (its lateral offset
 from the line through ``q`` along the direction of travel ``u`` exceeds ``half_width``) keeps
 only the sideways part of its ``F_rep1``: the component along ``-u`` of its unit vector is
 removed. Two walls of a corridor or the two sides of a gap then centre the robot without
@@ -65,7 +76,7 @@ holding it back, while a point inside the strip, which a straight run would hit,
 back in full. The field is then no longer the gradient of a potential (the potentials above
 are unchanged); with ``passage`` None every force is the exact gradient.
 
-Far-goal capping (our addition, off by default in the functions, used by the planner): beyond
+Far-goal capping (off by default in the functions, used by the planner): beyond
 ``d_att`` the attraction is conic, ``U_att = zeta d_att rho - 1/2 zeta d_att^2`` with force
 ``-zeta d_att (q - q_goal)/rho``; value and gradient are continuous with eq. 1-2 at
 ``rho = d_att`` and eq. 1-2 stay exact inside. For the modified repulsion the goal factor uses
@@ -80,6 +91,7 @@ import math
 import numpy as np
 
 from fuzzy_apf_nav.basics.checks import check_fields
+from fuzzy_apf_nav.basics.schema import check_settings, setting
 from fuzzy_apf_nav.basics.kinematics import wrap_angle
 
 #: Distances to an obstacle point below this (m) are evaluated at this value (force cap).
@@ -242,39 +254,39 @@ def modified_repulsive_force(q, goal, obstacle_points, eta, d0, n,
 class APFParams:
     """Parameters of the APF planner (defaults of docs/architecture.md).
 
-    ``zeta``, ``eta``: attractive and repulsive gains (eq. 1, 4, 9); ``d0``: influence
-    distance of an obstacle point (m); ``n``: goal-distance exponent of eq. 9;
-    ``max_speed``: speed far from goal and obstacles (m/s); ``min_speed``: floor of the
-    speed while outside the goal tolerance (m/s); ``slow_radius``: width of the linear speed
-    ramp outside the goal tolerance (m); ``obstacle_slow_radius``: distance of the nearest
-    obstacle point below which the speed falls linearly (m); ``d_att``: distance beyond
-    which the attraction is conic and the modified repulsion's goal factor is capped (m);
-    ``variant``: one of :data:`VARIANTS`. Invalid values raise ``ValueError`` naming the
-    field.
+    The gains and ``d0``, ``n`` are the paper's (eq. 1, 4, 9); the speed law is the one of
+    :class:`APFPlanner`; ``d_att`` is the distance of the far-goal capping (ours, module
+    docstring). Invalid values raise ``ValueError`` naming the field.
     """
 
-    zeta: float = 1.0
-    eta: float = 1.0
-    d0: float = 1.0
-    n: float = 2.0
-    max_speed: float = 1.0
-    min_speed: float = 0.1
-    slow_radius: float = 1.0
-    obstacle_slow_radius: float = 0.6
-    d_att: float = 2.0
-    variant: str = 'modified_apf'
+    zeta: float = setting(1.0, 'attractive gain zeta (eq. 1)', low=1e-6, high=1e3)
+    eta: float = setting(1.0, 'repulsive gain eta (eq. 4, 9)', low=0.0, high=1e3)
+    d0: float = setting(1.0, 'obstacle influence distance d0', 'm', low=1e-3, high=20.0)
+    n: float = setting(2.0, 'goal-distance exponent n of eq. 9', low=1e-3, high=10.0)
+    max_speed: float = setting(1.0, 'highest desired speed', 'm/s', low=0.0, high=10.0)
+    min_speed: float = setting(0.1, 'lowest desired speed away from the goal', 'm/s',
+                               low=0.0, high=10.0)
+    slow_radius: float = setting(1.0, 'distance to the goal where slowing starts', 'm',
+                                 low=0.0, high=50.0)
+    obstacle_slow_radius: float = setting(
+        0.6, 'distance of the nearest obstacle point where slowing starts', 'm',
+        low=0.01, high=20.0)
+    d_att: float = setting(2.0, 'distance beyond which the attraction is conic and the '
+                           "modified repulsion's goal factor is capped", 'm')
+    variant: str = setting('modified_apf',
+                           'repulsive potential: apf (eq. 4) or modified_apf (eq. 9)',
+                           choices=('apf', 'modified_apf'))
 
     def __post_init__(self):
-        """Refuse values outside their ranges, with a reason."""
-        check_fields(self, positive=('zeta', 'd0', 'n', 'max_speed', 'slow_radius',
-                                     'obstacle_slow_radius', 'd_att'),
-                     non_negative=('eta',))
-        if not (0.0 <= self.min_speed <= self.max_speed):
+        """Refuse values outside their schema; also ``min_speed > max_speed`` and zero radii.
+
+        ``max_speed``, ``slow_radius`` and ``d_att`` must be > 0 (a schema's low is inclusive).
+        """
+        check_settings(self)
+        check_fields(self, positive=('max_speed', 'slow_radius', 'd_att'))
+        if not self.min_speed <= self.max_speed:
             raise ValueError(f'APFParams.min_speed must be in [0, max_speed={self.max_speed}],'
                              f' got {self.min_speed!r}')
-        if self.variant not in VARIANTS:
-            raise ValueError(f'APFParams.variant must be one of {VARIANTS}, '
-                             f'got {self.variant!r}')
 
 
 @dataclass(frozen=True)
@@ -329,9 +341,8 @@ class APFPlanner:
 
     ``obstacle_slow_radius`` (0.6 m) is shorter than the repulsion's ``d0`` (1 m): the robot
     slows for what is within 0.4 m of its rim, and closer in the fuzzy controller and the
-    range bound of ``pipeline/navigation.py`` slow it further. With ``d0`` as the radius, as
-    before, it drove through the moving obstacles' crossing at half speed and was hit more
-    often (docs/navigation.md, "Speed along the path").
+    range bound of ``additions/speed_bounds.py`` slow it further (docs/navigation.md, "Speed
+    along the path").
 
     The ramp ``v_goal`` alone would reach 0 at the tolerance circle and approach it only
     asymptotically; the floor ``min_speed`` makes the robot enter it, and because

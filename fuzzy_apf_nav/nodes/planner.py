@@ -3,7 +3,8 @@
 Subscribes ``odom``, ``range/{front,left,right}`` and ``goal_pose``; publishes
 ``apf/desired_velocity`` (geometry_msgs/Vector3Stamped in ``odom``: its direction is the desired
 heading, its norm the desired speed) once per tick, stamped with the tick it was computed from.
-The algorithm (obstacle map, escape, APF) is ``fuzzy_apf_nav.pipeline.navigation.PlannerStep``.
+The algorithm (obstacle map, escape, APF) is
+``fuzzy_apf_nav.pipeline.planner_step.PlannerStep``; its parameters are ``PARAMETERS``.
 
 Goals: ``goal_pose`` is subscribed reliable and volatile, which every reliable publisher
 matches, volatile (``ros2 topic pub``, RViz's "2D Goal Pose", Foxglove) or transient local (the
@@ -24,6 +25,7 @@ The robot's radius and its cones (``robot.radius``, ``sensors.<name>.mount_angle
 range message that describes another cone is warned of once per sensor.
 """
 
+from dataclasses import dataclass, replace
 import math
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
@@ -33,13 +35,14 @@ from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fuzzy_apf_nav.ros import markers
-from fuzzy_apf_nav.method.apf import APFParams
 from fuzzy_apf_nav.additions.escape import EscapeParams
-from fuzzy_apf_nav.pipeline.navigation import OBSTACLE_SOURCES, PlannerConfig, PlannerStep
+from fuzzy_apf_nav.additions.sensed_map import MapParams
+from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
+from fuzzy_apf_nav.method.apf import APFParams
+from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig, PlannerStep
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
-from fuzzy_apf_nav.additions.sensed_map import MapParams, PLACEMENTS
+from fuzzy_apf_nav.ros import markers
 from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, pose_from_odometry, finite, goal_refusal,
                                           LATCHED_QOS, odometry_fault, ParameterSet, RELIABLE_QOS,
                                           rep117_range, RepeatablePublisher, run, SENSOR_QOS,
@@ -47,135 +50,82 @@ from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, pose_from_odometry, finite
 from fuzzy_apf_nav.ros.robot_parameters import ConeCheck, declare_cones, declare_robot
 
 
+@dataclass(frozen=True)
+class PlannerNodeSettings:
+    """The planner node's own parameters: goal tolerance, frame, markers, world."""
+
+    goal_tolerance: float = setting(0.3, 'distance to the goal counted as reached', 'm',
+                                    low=0.01, high=10.0)
+    odom_frame: str = setting('odom', 'frame of goals and setpoints', read_only=True)
+    marker_every: int = setting(2, 'publish the APF force on /markers every k-th tick '
+                                '(0: never)', low=0, high=1000)
+    world: str = setting('', 'world name or YAML file; used and required only with '
+                         'obstacle_source or escape_source map')
+
+    def __post_init__(self):
+        """Refuse a value its schema refuses, naming the field."""
+        check_settings(self)
+
+
+#: The planner's parameters but the robot's description (``declare_robot``/``declare_cones``).
+#: ``d_att`` (APFParams), ``tangential`` and ``path_slide`` (PlannerConfig) and the map's and
+#: escape's inner constants are not node parameters.
+PARAMETERS = (
+    Group(APFParams, only=('variant', 'zeta', 'eta', 'd0', 'n', 'max_speed', 'min_speed',
+                           'slow_radius', 'obstacle_slow_radius')),
+    Group(PlannerNodeSettings),
+    Group(PlannerConfig, only=('obstacle_source', 'escape_source', 'sectors', 'passage_margin')),
+    Group(MapParams, 'map_', only=('map_cell', 'map_ttl', 'map_confirm_hits', 'map_brief_ttl',
+                                   'map_max_points', 'map_clear_margin', 'map_placement',
+                                   'map_edge_tolerance', 'map_free_memory')),
+    Group(EscapeParams, 'escape_', only=('escape', 'escape_detour', 'escape_stall_time',
+                                         'escape_progress', 'escape_exit_gain',
+                                         'escape_lookahead', 'escape_unstick_time',
+                                         'escape_unknown_cost')),
+)
+#: The robot's parameters the planner declares (``ros/robot_parameters.py``).
+ROBOT_NAMES, CONE_KEYS = ('robot.radius',), ('mount_angle', 'fov', 'max_range')
+
+
 class Planner(Node):
     """Artificial potential field planner (classic eq. 1-8 or modified eq. 9-12)."""
 
     def __init__(self):
-        """Declare the APF parameters and wire the topics."""
+        """Declare the parameters (``PARAMETERS``, the robot's) and wire the topics."""
         super().__init__('planner')
         params = ParameterSet(self)
-        apf = APFParams(
-            variant=params.declare('variant', 'modified_apf',
-                                   'repulsive potential: apf (eq. 4) or modified_apf (eq. 9)',
-                                   choices=('apf', 'modified_apf')),
-            zeta=params.declare('zeta', APFParams.zeta, 'attractive gain zeta (eq. 1)',
-                                low=1e-6, high=1e3),
-            eta=params.declare('eta', APFParams.eta, 'repulsive gain eta (eq. 4, 9)',
-                               low=0.0, high=1e3),
-            d0=params.declare('d0', APFParams.d0, 'obstacle influence distance d0 (m)',
-                              low=1e-3, high=20.0),
-            n=params.declare('n', APFParams.n, 'goal-distance exponent n of eq. 9',
-                             low=1e-3, high=10.0),
-            max_speed=params.declare('max_speed', APFParams.max_speed,
-                                     'highest desired speed (m/s)', low=0.0, high=10.0),
-            min_speed=params.declare('min_speed', APFParams.min_speed,
-                                     'lowest desired speed away from the goal (m/s)',
-                                     low=0.0, high=10.0),
-            slow_radius=params.declare('slow_radius', APFParams.slow_radius,
-                                       'distance to the goal where slowing starts (m)',
-                                       low=0.0, high=50.0),
-            obstacle_slow_radius=params.declare(
-                'obstacle_slow_radius', APFParams.obstacle_slow_radius,
-                'distance of the nearest obstacle point where slowing starts (m)',
-                low=0.01, high=20.0),
-        )
-        self.tolerance = params.declare('goal_tolerance', 0.3,
-                                        'distance to the goal counted as reached (m)',
-                                        low=0.01, high=10.0)
-        self.frame = params.declare('odom_frame', 'odom', 'frame of goals and setpoints',
-                                    read_only=True)
-        self.marker_every = params.declare(
-            'marker_every', 2, 'publish the APF force on /markers every k-th tick (0: never)',
-            low=0, high=1000)
-        self.pub_markers = self.create_publisher(MarkerArray, 'markers', RELIABLE_QOS)
+        apf, settings, config, map_params, escape = (params.declare_group(group)
+                                                     for group in PARAMETERS)
+        config = replace(config, map=map_params, escape=escape)
+        self.tolerance = settings.goal_tolerance
+        self.frame = settings.odom_frame
+        self.marker_every = settings.marker_every
         self.ticks = 0
-        source = params.declare('obstacle_source', 'sensed',
-                                'obstacles the APF sees: sensed (the map of range returns) or '
-                                'map (the world file\'s true obstacles, comparison only)',
-                                choices=OBSTACLE_SOURCES)
-        escape_source = params.declare('escape_source', PlannerConfig.escape_source,
-                                       'points the escape plans through: sensed (the map of '
-                                       'range returns) or map (the world file\'s true '
-                                       'obstacles, comparison only)', choices=OBSTACLE_SOURCES)
-        world_file = params.declare('world', '', 'world name or YAML file; used and required '
-                                    'only with obstacle_source or escape_source map')
-        map_params = MapParams(
-            cell=params.declare('map_cell', MapParams.cell, 'obstacle map cell size (m)',
-                                low=0.01, high=1.0),
-            ttl=params.declare('map_ttl', MapParams.ttl,
-                               'seconds an unseen map point is kept (s)', low=0.1, high=3600.0),
-            confirm_hits=params.declare('map_confirm_hits', MapParams.confirm_hits,
-                                        'returns in its cell that confirm a map point '
-                                        '(0, 1: every point is confirmed)', low=0, high=1000),
-            brief_ttl=params.declare('map_brief_ttl', MapParams.brief_ttl,
-                                     'seconds an unseen unconfirmed map point is kept (s)',
-                                     low=0.1, high=3600.0),
-            max_points=params.declare('map_max_points', MapParams.max_points,
-                                      'most points kept in the obstacle map', low=1,
-                                      high=100000),
-            clear_margin=params.declare('map_clear_margin', MapParams.clear_margin,
-                                        'points this much short of a reading are kept (m)',
-                                        low=0.0, high=1.0),
-            placement=params.declare('map_placement', MapParams.placement,
-                                     'ray of a cone a return is put on: edges (rules of '
-                                     'docs/navigation.md) or axis', choices=PLACEMENTS),
-            edge_tolerance=params.declare('map_edge_tolerance', MapParams.edge_tolerance,
-                                          'a neighbour cone reading at most this much farther '
-                                          'puts a return on the shared edge (m)',
-                                          low=0.0, high=3.0),
-            free_memory=params.declare('map_free_memory', MapParams.free_memory,
-                                       'seconds a cell seen empty refuses a return placed in '
-                                       'it (s, 0: off)', low=0.0, high=3600.0))
-        escape = EscapeParams(
-            enabled=params.declare('escape', True, 'local-minimum escape (docs/navigation.md)'),
-            detour=params.declare('escape_detour', EscapeParams.detour,
-                                  'also follow the map path when the straight line to the goal '
-                                  'is blocked in the sensed map'),
-            stall_time=params.declare('escape_stall_time', EscapeParams.stall_time,
-                                      'seconds without progress before escaping (s)',
-                                      low=0.1, high=600.0),
-            progress=params.declare('escape_progress', EscapeParams.progress,
-                                    'goal-distance decrease that counts as progress (m)',
-                                    low=0.01, high=10.0),
-            exit_gain=params.declare('escape_exit_gain', EscapeParams.exit_gain,
-                                     'how much closer than at entry before leaving (m)',
-                                     low=0.01, high=10.0),
-            lookahead=params.declare('escape_lookahead', EscapeParams.lookahead,
-                                     'distance of the sub-goal along the escape path (m)',
-                                     low=0.1, high=10.0),
-            unstick_time=params.declare('escape_unstick_time', EscapeParams.unstick_time,
-                                        'seconds standing still in the escape before heading '
-                                        'for the sub-goal itself (s, 0: never)',
-                                        low=0.0, high=600.0),
-            unknown_cost=params.declare('escape_unknown_cost', EscapeParams.unknown_cost,
-                                        'price factor of the escape path through cells no '
-                                        'cone has seen empty (1: priced as seen)',
-                                        low=1.0, high=100.0))
-        config = PlannerConfig(
-            obstacle_source=source, escape_source=escape_source, map=map_params, escape=escape,
-            sectors=params.declare('sectors', PlannerConfig.sectors,
-                                   'angular sectors for the nearest map points', low=1,
-                                   high=360),
-            passage_margin=params.declare('passage_margin', PlannerConfig.passage_margin,
-                                          'points beyond robot radius + this from the straight '
-                                          'run push sideways only (m, negative: off)',
-                                          low=-1.0, high=3.0))
-        truth = None
-        if 'map' in (source, escape_source):
-            from sim_world.obstacle_truth import TrueObstacles
-            from sim_world.world import load_world, WorldError
-            try:
-                truth = TrueObstacles(load_world(world_file))
-            except WorldError as error:
-                raise ValueError(f'parameter world (needed by obstacle_source or escape_source '
-                                 f'map): {error}') from error
-        geometry = RobotGeometry(**declare_robot(params, ('robot.radius',)),
-                                 **declare_cones(params, ('mount_angle', 'fov', 'max_range')))
-        self.step = PlannerStep(apf, geometry, config, truth=truth)
+        geometry = RobotGeometry(**declare_robot(params, ROBOT_NAMES),
+                                 **declare_cones(params, CONE_KEYS))
+        self.step = PlannerStep(apf, geometry, config, truth=self._truth(config, settings.world))
         self.check_cone = ConeCheck(self.get_logger(), geometry, ('fov', 'max_range'))
         self.goal = None
         self.odometry = None
         self.faults = EpisodeLog(self.get_logger())
+        self._wire()
+
+    @staticmethod
+    def _truth(config, world_file):
+        """Return the world's true obstacles when a source is ``map``, else None."""
+        if 'map' not in (config.obstacle_source, config.escape_source):
+            return None
+        from sim_world.obstacle_truth import TrueObstacles
+        from sim_world.world import load_world, WorldError
+        try:
+            return TrueObstacles(load_world(world_file))
+        except WorldError as error:
+            raise ValueError(f'parameter world (needed by obstacle_source or escape_source '
+                             f'map): {error}') from error
+
+    def _wire(self):
+        """Create the publishers, subscriptions and the cancel_goal service."""
+        self.pub_markers = self.create_publisher(MarkerArray, 'markers', RELIABLE_QOS)
         self.inputs = StampedInputs(('odom',) + SENSOR_NAMES,
                                     on_repeat=lambda stamp: self.pub.repeat())
         self.pub = RepeatablePublisher(self.create_publisher(
