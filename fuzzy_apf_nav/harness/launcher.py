@@ -345,18 +345,10 @@ class RunSession:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
         from diagnostic_msgs.msg import DiagnosticArray
-        from geometry_msgs.msg import PoseStamped
         from std_srvs.srv import Trigger
-        from fuzzy_apf_nav.ros.node_tools import LATCHED_QOS, RELIABLE_QOS
+        from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
 
-        world_file = self.args.world
-        if Path(world_file).is_file():
-            world_file = str(Path(world_file).resolve())
-        for name, params in self.node_parameters(world_file, run_dir).items():
-            graph.start(name, params)
-        (run_dir / 'pids.json').write_text(
-            json.dumps({'launcher': os.getpid(), **graph.pids()}, indent=2) + '\n')
-
+        self.start_nodes(graph, run_dir)
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
         context = rclpy.Context()
         rclpy.init(args=[], context=context, domain_id=domain,
@@ -368,25 +360,7 @@ class RunSession:
             node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
                                      RELIABLE_QOS)
             resume = node.create_client(Trigger, '/sim/resume')
-
-            def wait(predicate, seconds):
-                deadline = time.monotonic() + seconds
-                while time.monotonic() < deadline:
-                    if self.interrupted or graph.dead() or predicate():
-                        return True
-                    executor.spin_once(timeout_sec=0.05)
-                return False
-
-            def missing():
-                lacking = [f'{t} ({node.count_subscribers(t)}/{n} subscribers)'
-                           for t, n in READY_SUBSCRIBERS.items()
-                           if node.count_subscribers(t) < n]
-                if not resume.service_is_ready():
-                    lacking.append('/sim/resume service')
-                if self.args.live and not self.live_url(run_dir):
-                    lacking.append(f'the live view listening ({LIVE_NODE}.log)')
-                return lacking
-
+            wait, missing = self.waiters(graph, node, executor, resume, run_dir)
             ready = wait(lambda: not missing(), GRAPH_UP_TIMEOUT)
             failure = self.check(graph)
             if failure or not ready:
@@ -396,28 +370,12 @@ class RunSession:
                 return self.attend(graph, wait, run_dir)
             if self.args.live:
                 print(f'live view on {self.live_url(run_dir)}', flush=True)
-            goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
-            goal = PoseStamped()
-            goal.header.frame_id = 'odom'
-            goal.pose.position.x = float(self.world.goal.x)
-            goal.pose.position.y = float(self.world.goal.y)
-            goal.pose.orientation.w = 1.0
-            taken = []
-            node.create_subscription(
-                PoseStamped, '/apf/goal', lambda msg: taken.append(
-                    msg.header.frame_id == 'odom'
-                    and (msg.pose.position.x, msg.pose.position.y)
-                    == (goal.pose.position.x, goal.pose.position.y)), LATCHED_QOS)
-            for _ in range(int(GRAPH_UP_TIMEOUT / GOAL_RESEND)):   # until the planner took it
-                goal_pub.publish(goal)
-                if wait(lambda: any(taken), GOAL_RESEND):
-                    break
-            failure = self.check(graph)
-            if failure or not any(taken):
-                return failure or f'the planner did not take the goal within {GRAPH_UP_TIMEOUT} s'
+            failure = self.send_goal(graph, node, wait)
+            if failure:
+                return failure
             # The counts above are this node's view of the graph; give every other node time
             # to match the same endpoints, or tick 0 can be lost to a subscription not yet
-            # matched and be published again (which has made a run differ from in-process).
+            # matched and be published again.
             wait(lambda: False, STARTUP_SETTLE)
             resume.call_async(Trigger.Request())
             finished = wait(lambda: self.status.get('outcome', 'running') != 'running',
@@ -431,6 +389,68 @@ class RunSession:
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=context)
+
+    def start_nodes(self, graph, run_dir):
+        """Start every node of the graph with its parameters; write ``pids.json``."""
+        world_file = self.args.world
+        if Path(world_file).is_file():
+            world_file = str(Path(world_file).resolve())
+        for name, params in self.node_parameters(world_file, run_dir).items():
+            graph.start(name, params)
+        (run_dir / 'pids.json').write_text(
+            json.dumps({'launcher': os.getpid(), **graph.pids()}, indent=2) + '\n')
+
+    def waiters(self, graph, node, executor, resume, run_dir):
+        """Return ``(wait, missing)``: spin until a predicate holds; what the graph still lacks.
+
+        ``wait(predicate, seconds)`` returns True as soon as the predicate holds, the run is
+        interrupted or a node died, False after ``seconds``.
+        """
+        def wait(predicate, seconds):
+            deadline = time.monotonic() + seconds
+            while time.monotonic() < deadline:
+                if self.interrupted or graph.dead() or predicate():
+                    return True
+                executor.spin_once(timeout_sec=0.05)
+            return False
+
+        def missing():
+            lacking = [f'{t} ({node.count_subscribers(t)}/{n} subscribers)'
+                       for t, n in READY_SUBSCRIBERS.items()
+                       if node.count_subscribers(t) < n]
+            if not resume.service_is_ready():
+                lacking.append('/sim/resume service')
+            if self.args.live and not self.live_url(run_dir):
+                lacking.append(f'the live view listening ({LIVE_NODE}.log)')
+            return lacking
+
+        return wait, missing
+
+    def send_goal(self, graph, node, wait):
+        """Publish the world's goal until the planner echoes it; return a failure or None."""
+        from geometry_msgs.msg import PoseStamped
+        from fuzzy_apf_nav.ros.node_tools import LATCHED_QOS
+
+        goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
+        goal = PoseStamped()
+        goal.header.frame_id = 'odom'
+        goal.pose.position.x = float(self.world.goal.x)
+        goal.pose.position.y = float(self.world.goal.y)
+        goal.pose.orientation.w = 1.0
+        taken = []
+        node.create_subscription(
+            PoseStamped, '/apf/goal', lambda msg: taken.append(
+                msg.header.frame_id == 'odom'
+                and (msg.pose.position.x, msg.pose.position.y)
+                == (goal.pose.position.x, goal.pose.position.y)), LATCHED_QOS)
+        for _ in range(int(GRAPH_UP_TIMEOUT / GOAL_RESEND)):   # until the planner took it
+            goal_pub.publish(goal)
+            if wait(lambda: any(taken), GOAL_RESEND):
+                break
+        failure = self.check(graph)
+        if failure or not any(taken):
+            return failure or f'the planner did not take the goal within {GRAPH_UP_TIMEOUT} s'
+        return None
 
     @staticmethod
     def live_url(run_dir):

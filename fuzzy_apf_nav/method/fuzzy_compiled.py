@@ -77,14 +77,17 @@ class _OutputGroup:
         # Per row and cell j: (m_j, slope_j) for interpolation, m(x) = slope_j (x - x_j) + m_j.
         slope = np.diff(rows, axis=1) / dx
         self.cells = np.stack([rows[:, :-1], slope], axis=2).reshape(count * (n - 1), 2)
-        # Integrals of the grid hat functions phi_k and of x phi_k (half hats at the ends).
-        left_gap = np.concatenate([[0.0], dx])
-        right_gap = np.concatenate([dx, [0.0]])
-        previous = np.concatenate([[x[0]], x[:-1]])
-        following = np.concatenate([x[1:], [x[-1]]])
-        hat = 0.5 * (left_gap + right_gap)
-        # Search array: per row its rising half (up to the peak), then per row its falling
-        # half reversed (also non-decreasing), each shifted by a row offset.
+        peak, starts = self._build_search(rows)
+        self._build_crossings(rows, dx, peak, starts)
+        self._build_slots(dx)
+
+    def _build_search(self, rows):
+        """Build the crossing search array; return each row's peak index and halves' starts.
+
+        Per row its rising half (up to the peak), then per row its falling half reversed (also
+        non-decreasing), each shifted by a row offset.
+        """
+        count = rows.shape[0]
         peak = np.argmax(rows, axis=1)
         halves = [row[:peak[r] + 1] for r, row in enumerate(rows)]
         halves += [row[peak[r]:][::-1] for r, row in enumerate(rows)]
@@ -97,11 +100,18 @@ class _OutputGroup:
         self.search = np.concatenate([half + _ROW_OFFSET * h for h, half in enumerate(halves)])
         self.search_offset = _ROW_OFFSET * np.arange(2 * count)
         self.search_start = np.asarray(starts)
-        # Slot h < count: rising crossing of row h, in cell pos - 1, exists if 1 <= pos <= peak.
-        # Slot h >= count: falling crossing of row h - count, in cell n - 1 - pos, exists if
-        # 1 <= pos <= n - 1 - peak. Tables over the global search position g = start_h + pos:
-        # the cell, and (m_j, dx_j / (m_{j+1} - m_j)) of the slot's own row in that cell;
-        # all zero where there is no crossing (such a slot is parked at x_0 with offset 0).
+        return peak, starts
+
+    def _build_crossings(self, rows, dx, peak, starts):
+        """Build the tables of the crossing cell and line over the global search position.
+
+        Slot h < count: rising crossing of row h, in cell pos - 1, exists if 1 <= pos <= peak.
+        Slot h >= count: falling crossing of row h - count, in cell n - 1 - pos, exists if
+        1 <= pos <= n - 1 - peak. Tables over the global search position g = start_h + pos:
+        the cell, and (m_j, dx_j / (m_{j+1} - m_j)) of the slot's own row in that cell;
+        all zero where there is no crossing (such a slot is parked at x_0 with offset 0).
+        """
+        count, n = rows.shape
         size = self.search.size + 1
         self.cross_cell = np.zeros(size, dtype=int)
         self.cross_line = np.zeros((size, 2))
@@ -119,6 +129,17 @@ class _OutputGroup:
             gain = rows[row, cells + 1] - rows[row, cells]
             self.cross_line[g, 1] = np.divide(dx[cells], gain, out=np.zeros_like(gain),
                                               where=gain != 0.0)
+
+    def _build_slots(self, dx):
+        """Build the per-slot indices, the per-cell facts and the final integral matrices."""
+        x, n, terms = self.x, self.n, self.terms
+        count = self.outputs * terms
+        # Integrals of the grid hat functions phi_k and of x phi_k (half hats at the ends).
+        left_gap = np.concatenate([[0.0], dx])
+        right_gap = np.concatenate([dx, [0.0]])
+        previous = np.concatenate([[x[0]], x[:-1]])
+        following = np.concatenate([x[1:], [x[-1]]])
+        hat = 0.5 * (left_gap + right_gap)
         self.slot_row = np.concatenate([np.arange(count)] * 2)
         slot_output = self.slot_row // terms
         # For each slot, the rows of its own output (to evaluate the aggregate there).
@@ -159,7 +180,7 @@ class _OutputGroup:
         and ``b_k`` the integrals of the grid hat functions and of ``x`` times them.
         """
         b = cuts.shape[0]
-        x, n = self.x, self.n
+        n = self.n
         # Aggregate on the grid, y_k = max_t min(c_t, m_t(x_k)).
         y_grid = _max(np.minimum(self.m, cuts[..., None]), axis=2)
         flat_cuts = cuts.reshape(b, self.outputs * self.terms)
@@ -190,25 +211,36 @@ class _OutputGroup:
             hat_moment = hat_area * (info[..., 1] + offset)
             weights = self.weights
         else:
-            x_cross = x[cell] + offset
-            order = np.argsort(x_cross + self.slot_key, axis=1)
-            if b > 1:
-                order += (np.arange(b) * order.shape[1])[:, None]
-            x_cross = x_cross.reshape(-1)[order]
-            cell = cell.reshape(-1)[order]
-            height = height.reshape(-1)[order]
-            left, right = x[cell], self.x_next[cell]
-            same = (cell[:, 1:] == cell[:, :-1]) & self.same_owner
-            left[:, 1:] = np.where(same, x_cross[:, :-1], left[:, 1:])
-            right[:, :-1] = np.where(same, x_cross[:, 1:], right[:, :-1])
-            hat_area = height * (right - left)
-            hat_moment = hat_area * (left + x_cross + right)
+            hat_area, hat_moment = self._sorted_hats(cell, offset, height)
             weights = self.weights_sorted
         stacked = np.concatenate([y_grid.reshape(b, -1), hat_area, hat_moment], axis=1)
         integrals = stacked @ weights
         area = integrals[:, :self.outputs]
         result = integrals[:, self.outputs:] / np.fmax(area, _EPS)
         return np.where(area > 0.0, result, np.nan)
+
+    def _sorted_hats(self, cell, offset, height):
+        """Return the hats' areas and moments with each output's crossings sorted by position.
+
+        For two crossings of one output in one cell, each one's neighbour on the refined point
+        set is the other crossing instead of the cell's end.
+        """
+        x = self.x
+        b = cell.shape[0]
+        x_cross = x[cell] + offset
+        order = np.argsort(x_cross + self.slot_key, axis=1)
+        if b > 1:
+            order += (np.arange(b) * order.shape[1])[:, None]
+        x_cross = x_cross.reshape(-1)[order]
+        cell = cell.reshape(-1)[order]
+        height = height.reshape(-1)[order]
+        left, right = x[cell], self.x_next[cell]
+        same = (cell[:, 1:] == cell[:, :-1]) & self.same_owner
+        left[:, 1:] = np.where(same, x_cross[:, :-1], left[:, 1:])
+        right[:, :-1] = np.where(same, x_cross[:, 1:], right[:, :-1])
+        hat_area = height * (right - left)
+        hat_moment = hat_area * (left + x_cross + right)
+        return hat_area, hat_moment
 
 
 class CompiledFuzzySystem:
@@ -228,6 +260,33 @@ class CompiledFuzzySystem:
         self.input_names = tuple(name for name, _, _ in inputs)
         self.output_names = tuple(name for name, _, _ in outputs)
         self.rule_labels = tuple(label for label, _, _ in rules)
+        zero_slot = self._compile_inputs(inputs)
+        # Rules: antecedent slots, padded by repeating the first (min is idempotent).
+        width_a = max(len(antecedent) for _, antecedent, _ in rules)
+        self._rule_terms = np.full((len(rules) + 1, width_a), zero_slot, dtype=int)
+        for r, (_, antecedent, _) in enumerate(rules):
+            slots = [self.term_slot[item] for item in antecedent]
+            self._rule_terms[r] = slots + [slots[0]] * (width_a - len(slots))
+        cut_rows, mfs_per_output, group_keys, zero_row = self._compile_cuts(rules, outputs)
+        # Group outputs that share a universe grid.
+        self._groups = []
+        assigned = [False] * len(outputs)
+        for o in range(len(outputs)):
+            if assigned[o]:
+                continue
+            members = [p for p in range(len(outputs)) if not assigned[p]
+                       and group_keys[p].shape == group_keys[o].shape
+                       and np.array_equal(group_keys[p], group_keys[o])]
+            for p in members:
+                assigned[p] = True
+            group = _OutputGroup(group_keys[o], [mfs_per_output[p] for p in members],
+                                 [cut_rows[p] for p in members], zero_row)
+            self._groups.append((members, group))
+        single = len(self._groups) == 1 and self._groups[0][0] == list(range(len(outputs)))
+        self._single_group = self._groups[0][1] if single else None
+
+    def _compile_inputs(self, inputs):
+        """Build the inputs' ranges, interpolation table and kinks; return the zero slot."""
         lows, highs, width = [], [], 0.0
         for _, universe, _ in inputs:
             universe = np.asarray(universe, dtype=float)
@@ -259,7 +318,15 @@ class CompiledFuzzySystem:
         fp.append(np.zeros(first.size))
         term_var.append(0)
         term_shift.append(zero_slot * pitch - lows[0])
-        # Kinks of the input membership functions (slope changes), and the universe ends.
+        self._input_kinks(inputs)
+        self._xp = np.concatenate(xp)
+        self._fp = np.concatenate(fp)
+        self._term_var = np.asarray(term_var)
+        self._term_shift = np.asarray(term_shift)
+        return zero_slot
+
+    def _input_kinks(self, inputs):
+        """Store the kinks of the input membership functions (slope changes) and the ends."""
         self.input_vertices = {}
         for name, universe, terms in inputs:
             universe = np.asarray(universe, dtype=float)
@@ -268,17 +335,13 @@ class CompiledFuzzySystem:
                 bend = np.abs(np.diff(np.asarray(mf, dtype=float), 2)) > 1e-9
                 kinks.append(universe[1:-1][bend])
             self.input_vertices[name] = np.unique(np.concatenate(kinks))
-        self._xp = np.concatenate(xp)
-        self._fp = np.concatenate(fp)
-        self._term_var = np.asarray(term_var)
-        self._term_shift = np.asarray(term_shift)
-        # Rules: antecedent slots, padded by repeating the first (min is idempotent).
-        width_a = max(len(antecedent) for _, antecedent, _ in rules)
-        self._rule_terms = np.full((len(rules) + 1, width_a), zero_slot, dtype=int)
-        for r, (_, antecedent, _) in enumerate(rules):
-            slots = [self.term_slot[item] for item in antecedent]
-            self._rule_terms[r] = slots + [slots[0]] * (width_a - len(slots))
-        # Cut levels: one row per output term, fed by (rule, weight) contributions.
+
+    def _compile_cuts(self, rules, outputs):
+        """Build the cut-level rows: one per output term, fed by (rule, weight) contributions.
+
+        Return ``(cut_rows, mfs_per_output, group_keys, zero_row)``: per output its rows, its
+        membership arrays and its universe, and the last row, always zero (read by padding).
+        """
         contributions = {}
         for r, (_, _, consequent) in enumerate(rules):
             for name, term, weight in consequent:
@@ -309,22 +372,7 @@ class CompiledFuzzySystem:
         self._contrib_weight = np.asarray(contrib_weight)
         self._unit_weights = bool(np.all(self._contrib_weight == 1.0))
         self._row_start = np.asarray(row_start)
-        # Group outputs that share a universe grid.
-        self._groups = []
-        assigned = [False] * len(outputs)
-        for o in range(len(outputs)):
-            if assigned[o]:
-                continue
-            members = [p for p in range(len(outputs)) if not assigned[p]
-                       and group_keys[p].shape == group_keys[o].shape
-                       and np.array_equal(group_keys[p], group_keys[o])]
-            for p in members:
-                assigned[p] = True
-            group = _OutputGroup(group_keys[o], [mfs_per_output[p] for p in members],
-                                 [cut_rows[p] for p in members], zero_row)
-            self._groups.append((members, group))
-        single = len(self._groups) == 1 and self._groups[0][0] == list(range(len(outputs)))
-        self._single_group = self._groups[0][1] if single else None
+        return cut_rows, mfs_per_output, group_keys, zero_row
 
     @classmethod
     def from_control_system(cls, ctrl_system):

@@ -64,80 +64,101 @@ PAPER_DEVIATIONS = {
 ANGLE_MIRROR = {'N': 'P', 'Z': 'Z', 'P': 'N'}
 
 
-def _decide(front, left, right, angle, speed):
-    """Return ``(wr, wl, source, note)`` for one input combination (the design of the table)."""
-    slow = speed == 'slow'
-    if not (front or left or right):
-        if angle == 'N':
-            return ('SN', 'SP', 'Table 3 #1' if speed == 'fast' else 'derived',
-                    'free: goal to the right, turn right in place (as #1 at every speed)')
-        if angle == 'P':
-            return 'SP', 'SN', 'derived', 'free: goal to the left, turn left (mirror of #1)'
-        ahead = {'slow': 'Z', 'medium': 'SP', 'fast': 'BP'}[speed]
-        return ahead, ahead, 'derived', 'free and on heading: both wheels at the demanded speed'
-    if left and not front and not right:
-        if angle == 'N':
-            return ('SN', 'SP', 'derived',
-                    'left blocked, goal to the right: turn right, away from the obstacle')
-        if angle == 'P':
-            return ('SP', 'SP', 'derived',
-                    'left blocked, goal to the left: follow along instead of turning into it')
-        if speed == 'slow':
-            return 'Z', 'SP', 'derived', 'left blocked, on heading: veer right slowly'
-        if speed == 'medium':
-            return 'SP', 'BP', 'Table 3 #14', 'left blocked, on heading: veer right'
-        return ('SP', 'BP', 'derived',
-                'left blocked, on heading: veer right (replaces #12, which reverses)')
-    if right and not front and not left:
-        if angle == 'P':
-            note = 'right blocked, goal to the left: turn left in place (mirror of row N)'
-            if speed == 'fast':
-                note += ' (replaces #10, which reverses)'
-            return 'SP', 'SN', 'derived', note
-        if angle == 'N':
-            return ('SP', 'SP', 'derived',
-                    'right blocked, goal to the right: follow along instead of turning into it')
-        if speed == 'slow':
-            return 'SP', 'Z', 'derived', 'right blocked, on heading: veer left slowly'
-        if speed == 'medium':
-            return 'BP', 'SP', 'derived', 'right blocked, on heading: veer left (mirror of #14)'
-        return ('BP', 'SP', 'derived',
-                'right blocked, on heading: veer left (replaces #11, which reverses)')
-    if left and right and not front:
-        source = 'derived'
-        note = 'corridor (both sides blocked, front clear): drive straight on'
-        if angle == 'Z' and speed == 'medium':
-            note += ' (replaces #15, which spins into the right wall)'
-        return 'SP', 'SP', source, note
-    if front and not left and not right:
-        if angle == 'P':
-            if slow:
-                return 'SP', 'Z', 'Table 3 #2', 'front blocked, goal to the left: pivot left'
-            return ('SP', 'SN', 'Table 3 #13' if speed == 'fast' else 'derived',
-                    'front blocked, goal to the left: spin left')
-        if angle == 'N':
-            if slow:
-                return 'Z', 'SP', 'derived', 'front blocked, goal to the right: pivot right'
-            return ('SN', 'SP', 'Table 3 #5' if speed == 'fast' else 'derived',
-                    'front blocked, goal to the right: spin right')
-        if slow:
-            return ('Z', 'SP', 'derived',
-                    'front blocked, goal straight ahead: pivot right (tie: the right side, '
-                    'which the controller makes the freer one)')
+def _free(angle, speed):
+    """Return the decision with no collision possible on any side."""
+    if angle == 'N':
+        return ('SN', 'SP', 'Table 3 #1' if speed == 'fast' else 'derived',
+                'free: goal to the right, turn right in place (as #1 at every speed)')
+    if angle == 'P':
+        return 'SP', 'SN', 'derived', 'free: goal to the left, turn left (mirror of #1)'
+    ahead = {'slow': 'Z', 'medium': 'SP', 'fast': 'BP'}[speed]
+    return ahead, ahead, 'derived', 'free and on heading: both wheels at the demanded speed'
+
+
+def _left_only(angle, speed):
+    """Return the decision with only the left side blocked."""
+    if angle == 'N':
         return ('SN', 'SP', 'derived',
-                'front blocked, goal straight ahead: spin right (tie: the right side, which '
-                'the controller makes the freer one)')
-    if front and left and not right:
+                'left blocked, goal to the right: turn right, away from the obstacle')
+    if angle == 'P':
+        return ('SP', 'SP', 'derived',
+                'left blocked, goal to the left: follow along instead of turning into it')
+    if speed == 'slow':
+        return 'Z', 'SP', 'derived', 'left blocked, on heading: veer right slowly'
+    if speed == 'medium':
+        return 'SP', 'BP', 'Table 3 #14', 'left blocked, on heading: veer right'
+    return ('SP', 'BP', 'derived',
+            'left blocked, on heading: veer right (replaces #12, which reverses)')
+
+
+def _right_only(angle, speed):
+    """Return the decision with only the right side blocked."""
+    if angle == 'P':
+        note = 'right blocked, goal to the left: turn left in place (mirror of row N)'
+        if speed == 'fast':
+            note += ' (replaces #10, which reverses)'
+        return 'SP', 'SN', 'derived', note
+    if angle == 'N':
+        return ('SP', 'SP', 'derived',
+                'right blocked, goal to the right: follow along instead of turning into it')
+    if speed == 'slow':
+        return 'SP', 'Z', 'derived', 'right blocked, on heading: veer left slowly'
+    if speed == 'medium':
+        return 'BP', 'SP', 'derived', 'right blocked, on heading: veer left (mirror of #14)'
+    return ('BP', 'SP', 'derived',
+            'right blocked, on heading: veer left (replaces #11, which reverses)')
+
+
+def _corridor(angle, speed):
+    """Return the decision with both sides blocked and the front clear."""
+    source = 'derived'
+    note = 'corridor (both sides blocked, front clear): drive straight on'
+    if angle == 'Z' and speed == 'medium':
+        note += ' (replaces #15, which spins into the right wall)'
+    return 'SP', 'SP', source, note
+
+
+def _front_only(angle, speed):
+    """Return the decision with only the front blocked."""
+    slow = speed == 'slow'
+    if angle == 'P':
         if slow:
-            return ('Z', 'SP', 'Table 3 #3' if angle == 'Z' else 'derived',
-                    'front and left blocked: pivot right, whatever the goal')
-        return ('SN', 'SP', 'Table 3 #7, #9' if (angle, speed) == ('N', 'fast') else 'derived',
-                'front and left blocked: spin right, whatever the goal')
-    if front and right and not left:
+            return 'SP', 'Z', 'Table 3 #2', 'front blocked, goal to the left: pivot left'
+        return ('SP', 'SN', 'Table 3 #13' if speed == 'fast' else 'derived',
+                'front blocked, goal to the left: spin left')
+    if angle == 'N':
         if slow:
-            return 'SP', 'Z', 'derived', 'front and right blocked: pivot left (mirror of #3)'
-        return ('SP', 'SN', 'Table 3 #6, #8' if (angle, speed) == ('N', 'fast') else 'derived',
-                'front and right blocked: spin left, whatever the goal')
+            return 'Z', 'SP', 'derived', 'front blocked, goal to the right: pivot right'
+        return ('SN', 'SP', 'Table 3 #5' if speed == 'fast' else 'derived',
+                'front blocked, goal to the right: spin right')
+    if slow:
+        return ('Z', 'SP', 'derived',
+                'front blocked, goal straight ahead: pivot right (tie: the right side, '
+                'which the controller makes the freer one)')
+    return ('SN', 'SP', 'derived',
+            'front blocked, goal straight ahead: spin right (tie: the right side, which '
+            'the controller makes the freer one)')
+
+
+def _front_and_left(angle, speed):
+    """Return the decision with the front and the left side blocked."""
+    if speed == 'slow':
+        return ('Z', 'SP', 'Table 3 #3' if angle == 'Z' else 'derived',
+                'front and left blocked: pivot right, whatever the goal')
+    return ('SN', 'SP', 'Table 3 #7, #9' if (angle, speed) == ('N', 'fast') else 'derived',
+            'front and left blocked: spin right, whatever the goal')
+
+
+def _front_and_right(angle, speed):
+    """Return the decision with the front and the right side blocked."""
+    if speed == 'slow':
+        return 'SP', 'Z', 'derived', 'front and right blocked: pivot left (mirror of #3)'
+    return ('SP', 'SN', 'Table 3 #6, #8' if (angle, speed) == ('N', 'fast') else 'derived',
+            'front and right blocked: spin left, whatever the goal')
+
+
+def _boxed_in(angle, speed):
+    """Return the decision with all three sides blocked."""
     if angle == 'P':
         return ('BP', 'BN', 'derived',
                 'boxed in, goal to the left: spin left fast (mirror of #4)')
@@ -145,6 +166,24 @@ def _decide(front, left, right, angle, speed):
     tie = (' (tie: the right side as #4, which the controller makes the freer one)'
            if angle == 'Z' else '')
     return 'BN', 'BP', source, 'boxed in: spin right fast' + tie
+
+
+#: (front, left, right) blocked -> the decision of that situation.
+_SITUATIONS = {
+    (False, False, False): _free,
+    (False, True, False): _left_only,
+    (False, False, True): _right_only,
+    (False, True, True): _corridor,
+    (True, False, False): _front_only,
+    (True, True, False): _front_and_left,
+    (True, False, True): _front_and_right,
+    (True, True, True): _boxed_in,
+}
+
+
+def _decide(front, left, right, angle, speed):
+    """Return ``(wr, wl, source, note)`` for one input combination (the design of the table)."""
+    return _SITUATIONS[(bool(front), bool(left), bool(right))](angle, speed)
 
 
 def _build_rules():
