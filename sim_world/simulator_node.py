@@ -28,6 +28,7 @@ Every robot, motor and sensor constant is a parameter (``robot.*``, ``motor.*``,
 ``sensors.<name>.*``); the table with defaults and ranges is in docs/worlds.md.
 """
 
+from dataclasses import dataclass
 import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -40,15 +41,14 @@ from sensor_msgs.msg import JointState, Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fuzzy_apf_nav.ros import markers
 from fuzzy_apf_nav.basics.kinematics import quaternion_from_yaw
+from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
+from fuzzy_apf_nav.ros import markers
 from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, INPUT_TIMEOUT, LATCHED_QOS, ParameterSet,
                                           RELIABLE_QOS, run, SENSOR_QOS, stamp_ns)
-from fuzzy_apf_nav.ros.robot_parameters import declare_robot, declare_sensor, ROBOT_PARAMETERS
-from sim_world.live_tf import LiveTF
-from fuzzy_apf_nav.robot.body import RobotParams
-from fuzzy_apf_nav.robot.sensors import default_sensors
+from fuzzy_apf_nav.ros.robot_parameters import cone_groups, robot_group
 from sim_world.goal_session import GoalSession, SessionGoal
+from sim_world.live_tf import LiveTF
 from sim_world.simulation import COLLIDED, Simulation, TIMEOUT
 from sim_world.world import load_world
 
@@ -60,6 +60,41 @@ STATUS_LEVEL = {'running': DiagnosticStatus.OK, 'reached': DiagnosticStatus.OK,
                 'collided': DiagnosticStatus.ERROR}
 #: Goal outcomes after which the session calls the goal off, so the navigation stops.
 CALLED_OFF = (TIMEOUT, COLLIDED)
+
+
+@dataclass(frozen=True)
+class SimulatorSettings:
+    """The simulator's own parameters: world, stepping, timeouts, frames, markers."""
+
+    world: str = setting('paper_static', 'world to simulate: an installed name or a YAML path',
+                         read_only=True)
+    lockstep: bool = setting(True, 'advance only when the wheel command of the current tick '
+                             'arrived', read_only=True)
+    real_time_factor: float = setting(1.0, 'simulated seconds per wall second in real-time mode',
+                                      low=0.01, high=1000.0)
+    control_period: float = setting(0.05, 'seconds between ticks (sensor and control rate)',
+                                    low=0.001, high=1.0, read_only=True)
+    step_timeout: float = setting(2.0, 'lockstep: wall seconds to wait for a wheel command',
+                                  low=0.01, high=600.0)
+    command_timeout: float = setting(INPUT_TIMEOUT, 'real time: a wheel command older than this '
+                                     '(simulated s) is replaced by zero volts', low=0.01,
+                                     high=600.0)
+    start_paused: bool = setting(False, 'wait for the resume service before the first tick')
+    session: bool = setting(False, 'interactive session: no goal at start, goal after goal from '
+                            'apf/goal, each time limit from the goal\'s arrival', read_only=True)
+    odom_frame: str = setting('odom', 'world-fixed frame', read_only=True)
+    base_frame: str = setting('base_link', 'robot body frame', read_only=True)
+    marker_every: int = setting(2, 'publish /markers on every k-th tick (0: never)', low=0,
+                                high=1000)
+
+    def __post_init__(self):
+        """Refuse a value outside its schema."""
+        check_settings(self)
+
+
+#: The simulator's parameters: its own, the robot's (``robot.*``, ``motor.*``, ``physics_dt``,
+#: ``noise_seed``) and the three cones' (``sensors.<name>.*``).
+PARAMETERS = (Group(SimulatorSettings), robot_group(), *cone_groups())
 
 
 def time_msg(t_ns):
@@ -76,46 +111,22 @@ class Simulator(Node):
         """Load the world and set up topics, services and the stepping timer."""
         super().__init__('simulator')
         params = ParameterSet(self)
-        world_arg = params.declare('world', 'paper_static',
-                                   'world to simulate: an installed name or a YAML path',
-                                   read_only=True)
-        self.lockstep = params.declare(
-            'lockstep', True, 'advance only when the wheel command of the current tick arrived',
-            read_only=True)
-        self.real_time_factor = params.declare(
-            'real_time_factor', 1.0, 'simulated seconds per wall second in real-time mode',
-            low=0.01, high=1000.0)
-        control_period = params.declare('control_period', 0.05,
-                                        'seconds between ticks (sensor and control rate)',
-                                        low=0.001, high=1.0, read_only=True)
-        physics_dt = params.declare('physics_dt', 0.005, 'physics integration step (s)',
-                                    low=1e-4, high=0.1, read_only=True)
-        self.step_timeout = params.declare(
-            'step_timeout', 2.0, 'lockstep: wall seconds to wait for a wheel command',
-            low=0.01, high=600.0)
-        self.command_timeout_ns = int(1e9 * params.declare(
-            'command_timeout', INPUT_TIMEOUT, 'real time: a wheel command older than this '
-            '(simulated s) is replaced by zero volts', low=0.01, high=600.0))
-        paused = params.declare('start_paused', False,
-                                'wait for the resume service before the first tick')
-        self.session = params.declare(
-            'session', False, 'interactive session: no goal at start, goal after goal from '
-            'apf/goal, each time limit from the goal\'s arrival', read_only=True)
-        self.frame_odom = params.declare('odom_frame', 'odom', 'world-fixed frame',
-                                         read_only=True)
-        self.frame_base = params.declare('base_frame', 'base_link', 'robot body frame',
-                                         read_only=True)
-        seed = params.declare('noise_seed', 0, 'seed of the motor and sensor noise',
-                              low=0, high=2**31 - 1, read_only=True)
-        self.world = load_world(world_arg)
-        robot = RobotParams(physics_dt=physics_dt, noise_seed=seed,
-                            **declare_robot(params, ROBOT_PARAMETERS))
-        self.sensors = tuple(declare_sensor(params, sensor) for sensor in default_sensors())
+        settings, robot, *cones = [params.declare_group(group) for group in PARAMETERS]
+        self.sensors = tuple(cones)
+        self.lockstep = settings.lockstep
+        self.real_time_factor = settings.real_time_factor
+        self.step_timeout = settings.step_timeout
+        self.command_timeout_ns = int(1e9 * settings.command_timeout)
+        self.session = settings.session
+        self.frame_odom = settings.odom_frame
+        self.frame_base = settings.base_frame
+        self.marker_every = settings.marker_every
+        self.world = load_world(settings.world)
         self.sim = Simulation(self.world, robot=robot, sensors=self.sensors,
-                              control_period=control_period,
+                              control_period=settings.control_period,
                               goal=None if self.session else 'world')
         self.goals = GoalSession(self.sim, keep_going=self.session)
-        self.paused = paused
+        self.paused = settings.start_paused
         self.command = (0.0, 0.0)
         self.command_time = 0
         self.faults = EpisodeLog(self.get_logger())
@@ -124,14 +135,26 @@ class Simulator(Node):
         self.republished = 0
         self.tick = 0
         self.anchor = None
+        self.trail = markers.PathTrail(min_spacing=0.05)
+        self.create_interfaces()
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.timer = None
+        self.start_timer()
+        self.add_post_set_parameters_callback(self.on_parameters_set)
+        self.status_timer = self.create_timer(0.5, self.publish_status, clock=self.wall)
+        self.get_logger().info(
+            f"world '{self.world.name}', {'lockstep' if self.lockstep else 'real time'}, "
+            f"{'paused' if self.paused else 'running'}"
+            f"{', session: waiting for goals' if self.session else ''}")
+        if not self.paused:
+            self.publish_tick()
 
+    def create_interfaces(self):
+        """Create the publishers (live TF included), subscriptions and services."""
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', RELIABLE_QOS)
         self.pub_odom = self.create_publisher(Odometry, 'odom', RELIABLE_QOS)
         self.pub_truth = self.create_publisher(PoseStamped, 'ground_truth/pose', RELIABLE_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, 'markers', RELIABLE_QOS)
-        self.marker_every = params.declare(
-            'marker_every', 2, 'publish /markers on every k-th tick (0: never)', low=0, high=1000)
-        self.trail = markers.PathTrail(min_spacing=0.05)
         self.pub_joints = self.create_publisher(JointState, 'joint_states', RELIABLE_QOS)
         self.pub_status = self.create_publisher(DiagnosticArray, 'sim/status', RELIABLE_QOS)
         self.pub_ranges = {
@@ -146,17 +169,6 @@ class Simulator(Node):
         self.create_service(Trigger, 'sim/pause', self.on_pause)
         self.create_service(Trigger, 'sim/resume', self.on_resume)
         self.create_service(Trigger, 'sim/reset', self.on_reset)
-        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self.timer = None
-        self.start_timer()
-        self.add_post_set_parameters_callback(self.on_parameters_set)
-        self.status_timer = self.create_timer(0.5, self.publish_status, clock=self.wall)
-        self.get_logger().info(
-            f"world '{self.world.name}', {'lockstep' if self.lockstep else 'real time'}, "
-            f"{'paused' if paused else 'running'}"
-            f"{', session: waiting for goals' if self.session else ''}")
-        if not paused:
-            self.publish_tick()
 
     def start_timer(self):
         """(Re)create the stepping timer: lockstep watchdog or the real-time period."""

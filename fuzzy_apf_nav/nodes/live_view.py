@@ -47,6 +47,7 @@ the executor through a guard condition, so decoding and publishing run on the no
 SIGINT and SIGTERM stop the server and end the node with exit code 0 (``nodes.common.run``).
 """
 
+from dataclasses import dataclass
 import json
 import logging
 import queue
@@ -60,6 +61,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
+from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.ros.bag import BagError, normalize_msgtype, ros2msg_definition
 from fuzzy_apf_nav.ros.node_tools import ParameterSet, run, weakened_qos
 from fuzzy_apf_nav.nodes.recorder import (DEFAULT_TOPIC_TYPES, import_message_class,
@@ -90,6 +92,27 @@ FOXGLOVE_IGNORED = {'std_msgs/Header': {'seq'}}
 _FLOAT_TYPES = {'float', 'double'}
 _INT_TYPES = {'int8', 'uint8', 'int16', 'uint16', 'int32', 'uint32', 'int64', 'uint64',
               'octet', 'byte'}
+
+
+@dataclass(frozen=True)
+class LiveViewSettings:
+    """The live view's parameters: where the server listens and which topics it serves."""
+
+    address: str = setting('127.0.0.1', 'address the WebSocket server listens on '
+                           "(e.g. '0.0.0.0' for every interface)", read_only=True)
+    port: int = setting(8765, 'TCP port of the WebSocket server; 0 picks a free port (the log '
+                        "line 'live view: ws://HOST:PORT' gives it)", low=0, high=65535,
+                        read_only=True)
+    topics: tuple = setting(tuple(DEFAULT_TOPICS), 'topics served when a publisher offers them '
+                            '(types from the graph)', read_only=True)
+
+    def __post_init__(self):
+        """Refuse a value outside its schema."""
+        check_settings(self)
+
+
+#: The live view's parameters.
+PARAMETERS = (Group(LiveViewSettings),)
 
 
 def format_url(host: str, port: int) -> str:
@@ -272,15 +295,8 @@ class LiveView(Node):
         """Declare the parameters, start the server and look for the topics."""
         super().__init__('live_view', **kwargs)
         params = ParameterSet(self)
-        address = params.declare(
-            'address', '127.0.0.1', 'address the WebSocket server listens on '
-            "(e.g. '0.0.0.0' for every interface)", read_only=True)
-        port = params.declare(
-            'port', 8765, 'TCP port of the WebSocket server; 0 picks a free port (the log '
-            "line 'live view: ws://HOST:PORT' gives it)", low=0, high=65535, read_only=True)
-        topics = params.declare(
-            'topics', DEFAULT_TOPICS, 'topics served when a publisher offers them '
-            '(types from the graph)', read_only=True)
+        settings = params.declare_group(PARAMETERS[0])
+        address, port, topics = settings.address, settings.port, settings.topics
         bad = [topic for topic in topics if not topic.startswith('/')]
         if bad:
             raise ValueError(f"parameter topics: expected absolute names ('/...'), got {bad}")

@@ -50,10 +50,12 @@ finalized, counts per topic are logged, and the process exits 0.
 
 A subscription re-created for its QoS is destroyed at once, but the events executor may already
 hold a message or a match event of it; taking that raises ``InvalidHandle``. The spin loop
-(:func:`spin_once`) drops such a stale event with a debug line instead of ending the recording
-(seen on a loaded machine: the recorder died and the run lost its bag).
+(:func:`spin_once`) drops such a stale event with a debug line instead of ending the recording.
+
+Parameters: :data:`PARAMETERS`, the node's own (:class:`RecorderSettings`) and the mounts.
 """
 
+from dataclasses import dataclass
 import importlib
 from pathlib import Path
 import re
@@ -71,15 +73,14 @@ from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
+from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.ros.bag import (BagError, BagWriter, COMPRESSIONS, normalize_msgtype,
                                    qos_profile_dict)
 from fuzzy_apf_nav.ros.node_tools import (import_tf_message, ParameterSet, undeclared_overrides,
                                           weakened_qos)
-from fuzzy_apf_nav.ros.robot_parameters import declare_robot, declare_sensor
+from fuzzy_apf_nav.ros.robot_parameters import cone_groups, robot_group
 from fuzzy_apf_nav.ros.tf_frames import mount_transforms, pose_transform
-from fuzzy_apf_nav.robot.sensors import default_sensors
 
 #: The graph's topics and their types (design card and architecture page).
 DEFAULT_TOPIC_TYPES = {
@@ -124,6 +125,55 @@ DRAIN_MAX_S = 2.0
 
 class RecorderConfigError(ValueError):
     """A recorder parameter was refused; the message gives the reason."""
+
+
+@dataclass(frozen=True)
+class RecorderSettings:
+    """The recorder's own parameters: bag, topics, QoS and TF (see the module docstring)."""
+
+    output: str = setting('', 'bag folder to create (rosbag2, MCAP storage); must not exist '
+                          'yet; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory',
+                          read_only=True)
+    topics: tuple = setting(tuple(DEFAULT_TOPIC_TYPES), 'exact topic names to record',
+                            read_only=True)
+    topics_regex: str = setting('', "record every graph topic whose name matches this regular "
+                                "expression (re.search; '.*' records all) instead of the "
+                                "'topics' list; empty: use 'topics'", read_only=True)
+    compression: str = setting('none', 'MCAP chunk compression, one of: '
+                               + ', '.join(COMPRESSIONS), choices=COMPRESSIONS, read_only=True)
+    max_bag_size: int = setting(0, 'start a new MCAP file after this many bytes of messages; '
+                                '0: never', low=0, read_only=True)
+    max_bag_duration: float = setting(0.0, 'start a new MCAP file after this many seconds of '
+                                      'recording; 0: never', low=0.0, high=1e9, read_only=True)
+    # ('',) stands for "none": an uninitialised parameter would break the parameter services
+    # (get_parameters raises on it), and () would be typed as a byte array.
+    custom_data: tuple = setting(('',), "'key=value' entries kept in metadata.yaml custom_data",
+                                 read_only=True)
+    topic_types: tuple = setting(('',), "message types parallel to 'topics', e.g. "
+                                 "'sensor_msgs/msg/Range'; unset or empty entries take the "
+                                 'graph default of that topic', read_only=True)
+    best_effort_topics: tuple = setting(tuple(DEFAULT_BEST_EFFORT_TOPICS), 'topics subscribed '
+                                        'best effort (sensor-data publishers); the others are '
+                                        'reliable', read_only=True)
+    transient_local_topics: tuple = setting(tuple(DEFAULT_TRANSIENT_LOCAL_TOPICS), 'topics '
+                                            'subscribed transient local (latched publishers); '
+                                            'the others are volatile', read_only=True)
+    queue_depth: int = setting(DEFAULT_QUEUE_DEPTH, 'keep-last depth of every subscription',
+                               'messages', low=1, high=100000, read_only=True)
+    tf: str = setting('auto', "who makes /tf and /tf_static in the bag: 'synthesize' (the "
+                      "recorder writes them, from /odom and the mounts), 'record' (recorded as "
+                      "published), 'auto' (record where tf2_msgs is importable, else "
+                      "synthesize)", choices=TF_MODES, read_only=True)
+
+    def __post_init__(self):
+        """Refuse a value outside its schema."""
+        check_settings(self)
+
+
+#: The recorder's parameters: its own and the mounts of the synthesized ``/tf_static``
+#: (``robot.radius``, ``sensors.<name>.mount_angle``, the simulator's names).
+PARAMETERS = (Group(RecorderSettings), robot_group(('robot.radius',)),
+              *cone_groups(('mount_angle',)))
 
 
 def import_message_class(msgtype: str):
@@ -277,65 +327,16 @@ class Recorder(Node):
     def __init__(self, **kwargs):
         """Declare and check the parameters, open the bag and subscribe."""
         super().__init__('recorder', **kwargs)
-        self.declare_parameter('output', '', ParameterDescriptor(
-            description='bag folder to create (rosbag2, MCAP storage); must not exist yet; '
-                        'empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory',
-            read_only=True))
-        self.declare_parameter('topics', list(DEFAULT_TOPIC_TYPES), ParameterDescriptor(
-            description='exact topic names to record', read_only=True))
-        self.declare_parameter('topics_regex', '', ParameterDescriptor(
-            description="record every graph topic whose name matches this regular expression "
-                        "(re.search; '.*' records all) instead of the 'topics' list; "
-                        "empty: use 'topics'",
-            read_only=True))
-        self.declare_parameter('compression', 'none', ParameterDescriptor(
-            description="MCAP chunk compression, one of: " + ', '.join(COMPRESSIONS),
-            additional_constraints='one of: ' + ', '.join(COMPRESSIONS), read_only=True))
-        self.declare_parameter('max_bag_size', 0, ParameterDescriptor(
-            description='start a new MCAP file after this many bytes of messages; 0: never',
-            integer_range=[IntegerRange(from_value=0, to_value=2**62, step=1)],
-            read_only=True))
-        self.declare_parameter('max_bag_duration', 0.0, ParameterDescriptor(
-            description='start a new MCAP file after this many seconds of recording; 0: never',
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1e9, step=0.0)],
-            read_only=True))
-        # [''] stands for "none": an uninitialised parameter would break the parameter services
-        # (get_parameters raises on it), and [] would be typed as a byte array.
-        self.declare_parameter('custom_data', [''], ParameterDescriptor(
-            description="'key=value' entries kept in metadata.yaml custom_data",
-            read_only=True))
-        self.declare_parameter('topic_types', [''], ParameterDescriptor(
-            description="message types parallel to 'topics', e.g. 'sensor_msgs/msg/Range'; "
-                        'unset or empty entries take the graph default of that topic',
-            read_only=True))
-        self.declare_parameter('best_effort_topics', DEFAULT_BEST_EFFORT_TOPICS,
-                               ParameterDescriptor(
-                                   description='topics subscribed best effort (sensor-data '
-                                               'publishers); the others are reliable',
-                                   read_only=True))
-        self.declare_parameter('transient_local_topics', DEFAULT_TRANSIENT_LOCAL_TOPICS,
-                               ParameterDescriptor(
-                                   description='topics subscribed transient local (latched '
-                                               'publishers); the others are volatile',
-                                   read_only=True))
-        self.declare_parameter('queue_depth', DEFAULT_QUEUE_DEPTH, ParameterDescriptor(
-            description='keep-last depth of every subscription (messages)',
-            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)],
-            read_only=True))
-
-        self.mounts = self._declare_tf()
-
+        settings, self.mounts = self._declare()
         unknown = undeclared_overrides(self)
         if unknown:
             raise RecorderConfigError(f"unknown parameter(s) {', '.join(unknown)} "
                                       '(misspelt key in a params file or -p?)')
-        output = self.get_parameter('output').value or default_output()
-        self.tf_mode = resolve_tf_mode(self.get_parameter('tf').value,
-                                       import_tf_message() is not None)
-        self.topics_regex = compile_topics_regex(self.get_parameter('topics_regex').value)
+        output = settings.output or default_output()
+        self.tf_mode = resolve_tf_mode(settings.tf, import_tf_message() is not None)
+        self.topics_regex = compile_topics_regex(settings.topics_regex)
         if self.topics_regex is None:
-            self.topic_types = resolve_topic_types(
-                self.get_parameter('topics').value, self.get_parameter_or('topic_types').value)
+            self.topic_types = resolve_topic_types(settings.topics, settings.topic_types)
         else:
             self.topic_types = {}
         for topic, msgtype in TF_TOPIC_TYPES.items():
@@ -345,24 +346,17 @@ class Recorder(Node):
                 self.topic_types.setdefault(topic, msgtype)
         self.message_classes = {
             topic: import_message_class(msgtype) for topic, msgtype in self.topic_types.items()}
-        self.depth = self.get_parameter('queue_depth').value
-        self.best_effort = set(self.get_parameter('best_effort_topics').value)
-        self.transient_local = set(self.get_parameter('transient_local_topics').value)
+        self.depth = settings.queue_depth
+        self.best_effort = set(settings.best_effort_topics)
+        self.transient_local = set(settings.transient_local_topics)
         if self.tf_mode == 'record':
             self.transient_local.add('/tf_static')
         self.subscription_qos = {topic: self._configured_qos(topic) for topic in self.topic_types}
-        compression = self.get_parameter('compression').value
-        if compression not in COMPRESSIONS:
-            raise RecorderConfigError(
-                f'compression: {compression!r}, expected one of: ' + ', '.join(COMPRESSIONS))
-        custom_data = parse_custom_data(self.get_parameter_or('custom_data').value)
-
+        custom_data = parse_custom_data(settings.custom_data)
         try:
             self.bag = BagWriter(
-                output, compression=compression,
-                max_bag_size=self.get_parameter('max_bag_size').value,
-                max_bag_duration_ns=int(round(
-                    self.get_parameter('max_bag_duration').value * 1e9)),
+                output, compression=settings.compression, max_bag_size=settings.max_bag_size,
+                max_bag_duration_ns=int(round(settings.max_bag_duration * 1e9)),
                 custom_data=custom_data)
         except Exception as exc:  # rosbags' WriterError or an OSError: refuse with the reason
             raise RecorderConfigError(f'output: cannot create bag {output!r}: {exc}') from None
@@ -379,6 +373,24 @@ class Recorder(Node):
             self._subscribe(topic)
         self.watch_timer = self.create_timer(
             WATCH_PERIOD_S, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._log_start(output, settings.compression)
+
+    def _declare(self):
+        """Declare :data:`PARAMETERS`; return the settings and the mounts' static transforms.
+
+        The transforms are ``base_link`` -> ``range_<name>``; a refused value raises
+        RecorderConfigError naming its parameter.
+        """
+        params = ParameterSet(self)
+        try:
+            settings, robot, *cones = [params.declare_group(group) for group in PARAMETERS]
+        except ParameterException as exc:
+            raise RecorderConfigError(str(exc)) from None
+        return settings, mount_transforms(robot.radius,
+                                          {cone.name: cone.mount_angle for cone in cones})
+
+    def _log_start(self, output, compression) -> None:
+        """Log where the bag goes, what is recorded and who makes its TF."""
         what = (f'topics matching {self.topics_regex.pattern!r}' if self.topics_regex
                 else f'{len(self.topic_types)} topics: ' + ', '.join(self.topic_types))
         self.get_logger().info(f'recording to {Path(output).absolute()} ({compression} '
@@ -394,26 +406,6 @@ class Recorder(Node):
             self.get_logger().info('tf: recording /tf and /tf_static as published')
 
     # --- TF ------------------------------------------------------------------------------
-    def _declare_tf(self) -> list:
-        """Declare ``tf`` and the mounts (``robot.radius``, ``sensors.<name>.mount_angle``).
-
-        Returns the static transforms ``base_link`` -> ``range_<name>``; a refused value
-        raises RecorderConfigError naming its parameter.
-        """
-        params = ParameterSet(self)
-        try:
-            params.declare('tf', 'auto', "who makes /tf and /tf_static in the bag: "
-                           "'synthesize' (the recorder writes them, from /odom and the "
-                           "mounts), 'record' (recorded as published), 'auto' (record where "
-                           "tf2_msgs is importable, else synthesize)",
-                           choices=TF_MODES, read_only=True)
-            radius = declare_robot(params, ('robot.radius',))['radius']
-            sensors = [declare_sensor(params, sensor, ('mount_angle',))
-                       for sensor in default_sensors()]
-        except ParameterException as exc:
-            raise RecorderConfigError(str(exc)) from None
-        return mount_transforms(radius, {s.name: s.mount_angle for s in sensors})
-
     def _start_tf(self) -> None:
         """Register the synthesized TF topics and write /tf_static (held back until a clock)."""
         for topic, msgtype in TF_TOPIC_TYPES.items():
@@ -588,9 +580,8 @@ class Recorder(Node):
 def make_executor():
     """Return rclpy's events executor, or the single-threaded one where it is missing.
 
-    The events executor takes each message without rebuilding a wait set, which lets the
-    recorder keep up with more than 10000 messages per second, where the single-threaded
-    executor loses messages from about 2000 per second on.
+    The events executor takes each message without rebuilding a wait set, so the recorder
+    keeps up with a higher message rate than with the single-threaded executor.
     """
     try:
         from rclpy.experimental import EventsExecutor

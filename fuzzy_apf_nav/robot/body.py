@@ -5,37 +5,44 @@ Defaults are the robot of docs/architecture.md: a disc of radius 0.2 m on two wh
 time constant tau, voltage saturated to +-``max_voltage``). ``max_speed`` is the navigation's
 speed limit, not enforced by the physics. ``physics_dt``, ``voltage_noise`` and ``noise_seed``
 are the simulator's.
+
+Each field's schema (``basics/schema.py``) is also its node parameter: ``robot.*`` and
+``motor.*`` as every node that uses them declares them, ``physics_dt`` and ``noise_seed`` the
+simulator's own names.
 """
 
-from dataclasses import dataclass, fields
-import math
+from dataclasses import dataclass
+
+from fuzzy_apf_nav.basics.schema import check_settings, setting
 
 
 @dataclass(frozen=True)
 class RobotParams:
     """Physical parameters of the robot (defaults of docs/architecture.md), SI units."""
 
-    radius: float = 0.2
-    wheel_radius: float = 0.05
-    wheel_separation: float = 0.3
-    max_speed: float = 1.0
-    motor_gain: float = 2.0
-    motor_time_constant: float = 0.1
-    max_voltage: float = 12.0
-    physics_dt: float = 0.005
-    voltage_noise: float = 0.0
-    noise_seed: int = 0
+    radius: float = setting(0.2, 'radius of the robot disc', 'm', low=0.01, high=5.0,
+                            read_only=True, name='robot.radius')
+    wheel_radius: float = setting(0.05, 'wheel radius', 'm', low=0.001, high=1.0,
+                                  read_only=True, name='robot.wheel_radius')
+    wheel_separation: float = setting(0.3, 'distance between the wheels', 'm', low=0.01,
+                                      high=5.0, read_only=True, name='robot.wheel_separation')
+    max_speed: float = setting(1.0, 'speed limit of the navigation, not enforced by the physics',
+                               'm/s', low=0.01, high=10.0, read_only=True,
+                               name='robot.max_speed')
+    motor_gain: float = setting(2.0, 'motor gain K: steady wheel speed per volt', 'rad/s/V',
+                                low=0.001, high=1000.0, read_only=True, name='motor.gain')
+    motor_time_constant: float = setting(0.1, 'motor lag tau', 's', low=1e-4, high=10.0,
+                                         read_only=True, name='motor.time_constant')
+    max_voltage: float = setting(12.0, 'voltage saturation +-', 'V', low=0.01, high=1000.0,
+                                 read_only=True, name='motor.max_voltage')
+    physics_dt: float = setting(0.005, 'physics integration step', 's', low=1e-4, high=0.1,
+                                read_only=True, name='physics_dt')
+    voltage_noise: float = setting(0.0, 'std of Gaussian noise added to each wheel voltage each '
+                                   'physics step, 0 = none', 'V', low=0.0, high=100.0,
+                                   read_only=True, name='motor.voltage_noise')
+    noise_seed: int = setting(0, 'seed of the motor and sensor noise', low=0, high=2**31 - 1,
+                              read_only=True, name='noise_seed')
 
     def __post_init__(self):
-        """Refuse non-positive parameters (the noise may be 0, the seed any integer >= 0)."""
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if item.name == 'noise_seed':
-                if not (isinstance(value, int) and value >= 0):
-                    raise ValueError(f'RobotParams.noise_seed: expected an integer >= 0, got '
-                                     f'{value!r}')
-                continue
-            low_ok = value >= 0 if item.name == 'voltage_noise' else value > 0
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and low_ok):
-                expected = 'a number >= 0' if item.name == 'voltage_noise' else 'a positive number'
-                raise ValueError(f'RobotParams.{item.name}: expected {expected}, got {value!r}')
+        """Refuse a value outside its schema (ValueError naming ``RobotParams.<field>``)."""
+        check_settings(self)

@@ -2,35 +2,41 @@
 
 ``RobotGeometry`` is the part of the robot's description (``robot/body.py``,
 ``robot/sensors.py``) that the planner and the controllers use: radius, wheels, speed limit
-and the cones' mounts, with one width and one range for the three cones.
+and the cones' mounts, with one width and one range for the three cones. Its defaults are
+those of ``RobotParams`` and ``default_sensors`` (written there only).
 """
 
 from dataclasses import dataclass, field
-import math
 
-from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
+from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.sensors import default_sensors, SENSOR_NAMES
 
-#: Mount angles of the three cones in base_link (rad), as the simulator's defaults.
-DEFAULT_MOUNTS = {'front': 0.0, 'left': math.pi / 3, 'right': -math.pi / 3}
+#: The default cones (``default_sensors``); the first gives the one width and range.
+_CONES = default_sensors()
+
+
+def default_mounts():
+    """Return the default cones' mount angles in base_link (rad): ``{name: angle}``."""
+    return {cone.name: cone.mount_angle for cone in default_sensors()}
 
 
 @dataclass
 class RobotGeometry:
     """What the controllers know of the robot's body and sensors."""
 
-    radius: float = 0.2
-    wheel_radius: float = 0.05
-    wheel_separation: float = 0.3
-    max_speed: float = 1.0
-    max_range: float = 3.0
-    fov: float = math.pi / 3
-    mounts: dict = field(default_factory=lambda: dict(DEFAULT_MOUNTS))
+    radius: float = RobotParams.radius
+    wheel_radius: float = RobotParams.wheel_radius
+    wheel_separation: float = RobotParams.wheel_separation
+    max_speed: float = RobotParams.max_speed
+    max_range: float = _CONES[0].max_range
+    fov: float = _CONES[0].fov
+    mounts: dict = field(default_factory=default_mounts)
 
     @classmethod
     def of_robot(cls, robot, sensors=None):
-        """Return the geometry of a simulated robot (``sim_world.dynamics.RobotParams``).
+        """Return the geometry of a robot (``robot.body.RobotParams``).
 
-        ``sensors`` (``sim_world.range_sensing.RangeSensorParams``, one per name of
+        ``sensors`` (``robot.sensors.RangeSensorParams``, one per name of
         ``SENSOR_NAMES``; None: the defaults) give the mounts, the width and the range; the
         three cones must have one width and one range (ValueError otherwise).
         """

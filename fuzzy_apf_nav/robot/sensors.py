@@ -5,10 +5,15 @@ a cone of width ``fov`` mounted on the rim of the disc at ``mount_angle`` in ``b
 readings follow REP 117 (``+inf`` nothing within ``max_range``, ``-inf`` closer than
 ``min_range``). The simulator casts ``rays`` rays across the cone; ``noise`` and
 ``publish_every`` are the simulator's too.
+
+Each field's schema (``basics/schema.py``) is also its node parameter, declared per cone as
+``sensors.<name>.<field>`` (``ros/robot_parameters.py``), the cone's own values the defaults.
 """
 
 from dataclasses import dataclass
 import math
+
+from fuzzy_apf_nav.basics.schema import check_settings, setting
 
 #: The three cones' names, in the order the navigation reads them.
 SENSOR_NAMES = ('front', 'left', 'right')
@@ -19,29 +24,26 @@ class RangeSensorParams:
     """One range cone: name, mount angle in ``base_link`` (rad), width, range limits, rays."""
 
     name: str
-    mount_angle: float = 0.0
-    fov: float = math.pi / 3.0
-    min_range: float = 0.02
-    max_range: float = 3.0
-    rays: int = 9
-    noise: float = 0.0
-    publish_every: int = 1
+    mount_angle: float = setting(0.0, 'direction of the cone in base_link', 'rad',
+                                 low=-math.pi, high=math.pi, read_only=True)
+    fov: float = setting(math.pi / 3.0, 'width of the cone', 'rad', low=0.0,
+                         high=2.0 * math.pi, read_only=True)
+    min_range: float = setting(0.02, 'below this the reading is -inf', 'm', low=0.0,
+                               high=100.0, read_only=True)
+    max_range: float = setting(3.0, 'beyond this the reading is +inf', 'm', low=0.001,
+                               high=100.0, read_only=True)
+    rays: int = setting(9, 'rays cast across the cone', low=1, high=1000, read_only=True)
+    noise: float = setting(0.0, 'std of Gaussian noise on a finite return, 0 = none', 'm',
+                           low=0.0, high=10.0, read_only=True)
+    publish_every: int = setting(1, 'publish on every k-th tick', low=1, high=1000,
+                                 read_only=True)
 
     def __post_init__(self):
-        """Refuse impossible parameters."""
-        if not 0.0 <= self.fov <= 2.0 * math.pi:
-            raise ValueError(f'RangeSensorParams.fov: expected 0..2 pi, got {self.fov!r}')
-        if not 0.0 <= self.min_range < self.max_range:
-            raise ValueError('RangeSensorParams: expected 0 <= min_range < max_range, got '
+        """Refuse a value outside its schema, and a ``min_range`` not below ``max_range``."""
+        check_settings(self)
+        if not self.min_range < self.max_range:
+            raise ValueError('RangeSensorParams: expected min_range < max_range, got '
                              f'{self.min_range!r}, {self.max_range!r}')
-        for name in ('rays', 'publish_every'):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and value >= 1):
-                raise ValueError(f'RangeSensorParams.{name}: expected an integer >= 1, got '
-                                 f'{value!r}')
-        if not (math.isfinite(self.noise) and self.noise >= 0.0):
-            raise ValueError('RangeSensorParams.noise: expected a number >= 0, got '
-                             f'{self.noise!r}')
 
 
 def default_sensors():
@@ -49,3 +51,4 @@ def default_sensors():
     return (RangeSensorParams('front', 0.0),
             RangeSensorParams('left', math.pi / 3.0),
             RangeSensorParams('right', -math.pi / 3.0))
+

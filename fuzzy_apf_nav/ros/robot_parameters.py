@@ -1,8 +1,8 @@
 """The robot's description as node parameters: one set of names for the simulator and the nodes.
 
 The simulator declares every constant of the robot (``robot.*``, ``motor.*``,
-``sensors.<name>.*``). Each navigation node declares, under the same names and with the same
-defaults, the ones it uses:
+``sensors.<name>.*``, and its own ``physics_dt`` and ``noise_seed``). Each navigation node
+declares, under the same names and with the same defaults, the ones it uses:
 
 - planner: ``robot.radius``; ``sensors.<name>.mount_angle``, ``.fov`` and ``.max_range``;
 - fuzzy_controller: ``robot.radius``, ``robot.max_speed``, ``robot.wheel_separation``;
@@ -15,84 +15,70 @@ So the nodes run on another robot with their params files changed, and the launc
 ``sensors.``: ``node_settings.DESCRIPTION_PREFIXES``) on to every node that declares ``KEY``. The
 navigation takes one width and one range for the three cones (the map's placement rules pair
 cones of one width): values that differ are refused at start, naming the three parameters.
-"""
 
-from dataclasses import replace
-import math
+Names, defaults, ranges and descriptions are the schemas of ``RobotParams`` and
+``RangeSensorParams`` (``robot/body.py``, ``robot/sensors.py``); this module only groups them
+(:func:`robot_group`, :func:`cone_group`) for ``ParameterSet.declare_group`` and for the
+nodes' ``PARAMETERS`` tuples.
+"""
 
 from rclpy.exceptions import ParameterException
 
-from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.basics.schema import Group, schemas
 from fuzzy_apf_nav.robot.body import RobotParams
-from fuzzy_apf_nav.robot.sensors import default_sensors
+from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.sensors import default_sensors, RangeSensorParams
 
-#: Robot and motor parameters: name -> (field, description, low, high); the field is the
-#: ``sim_world.dynamics.RobotParams`` one (and the ``RobotGeometry`` one where it has it).
-ROBOT_PARAMETERS = {
-    'robot.radius': ('radius', 'radius of the robot disc (m)', 0.01, 5.0),
-    'robot.wheel_radius': ('wheel_radius', 'wheel radius (m)', 0.001, 1.0),
-    'robot.wheel_separation': ('wheel_separation', 'distance between the wheels (m)', 0.01, 5.0),
-    'robot.max_speed': ('max_speed', 'speed limit of the navigation (m/s), not enforced by '
-                        'the physics', 0.01, 10.0),
-    'motor.gain': ('motor_gain', 'motor gain K: steady wheel speed per volt (rad/s/V)',
-                   0.001, 1000.0),
-    'motor.time_constant': ('motor_time_constant', 'motor lag tau (s)', 1e-4, 10.0),
-    'motor.max_voltage': ('max_voltage', 'voltage saturation +- (V)', 0.01, 1000.0),
-    'motor.voltage_noise': ('voltage_noise', 'std of Gaussian noise added to each wheel voltage '
-                            'each physics step (V), 0 = none', 0.0, 100.0),
-}
-#: Sensor parameters (``sensors.<name>.KEY``): KEY -> (field of
-#: ``sim_world.range_sensing.RangeSensorParams``, description, low, high).
-SENSOR_PARAMETERS = {
-    'mount_angle': ('mount_angle', 'direction of the cone in base_link (rad)', -math.pi, math.pi),
-    'fov': ('fov', 'width of the cone (rad)', 0.0, 2.0 * math.pi),
-    'min_range': ('min_range', 'below this the reading is -inf (m)', 0.0, 100.0),
-    'max_range': ('max_range', 'beyond this the reading is +inf (m)', 0.001, 100.0),
-    'rays': ('rays', 'rays cast across the cone', 1, 1000),
-    'noise': ('noise', 'std of Gaussian noise on a finite return (m), 0 = none', 0.0, 10.0),
-    'publish_every': ('publish_every', 'publish on every k-th tick', 1, 1000),
-}
+#: Name prefixes of the description the nodes share (``physics_dt`` and ``noise_seed`` are the
+#: simulator's own).
+SHARED_PREFIXES = ('robot.', 'motor.')
+#: ``{parameter name: RobotParams field}`` of the shared ``robot.*`` / ``motor.*`` parameters.
+ROBOT_FIELDS = {name: field_name for name, (field_name, _) in schemas(RobotParams).items()
+                if name.startswith(SHARED_PREFIXES)}
+#: ``{key: RangeSensorParams field}`` of a cone's parameters ``sensors.<name>.<key>``.
+CONE_FIELDS = {key: field_name for key, (field_name, _) in schemas(RangeSensorParams).items()}
 
 
-def sensor_description(name, key):
-    """Return the description of ``sensors.<name>.<key>``."""
-    return f'{name} range sensor: {SENSOR_PARAMETERS[key][1]}'
+def robot_group(names=None):
+    """Return the ``Group`` of the ``RobotParams`` parameters ``names`` (None: all of them)."""
+    return Group(RobotParams, only=None if names is None else tuple(names))
+
+
+def cone_group(cone, keys=None):
+    """Return the ``Group`` of ``sensors.<name>.<key>`` of ``cone`` for ``keys`` (None: all).
+
+    The defaults are the cone's own values (its mount angle, say).
+    """
+    prefix = f'sensors.{cone.name}.'
+    only = None if keys is None else tuple(prefix + key for key in keys)
+    return Group(RangeSensorParams, prefix, only=only, base=cone)
+
+
+def cone_groups(keys=None):
+    """Return the groups of ``keys`` (None: all) of the three default cones, in their order."""
+    return tuple(cone_group(cone, keys) for cone in default_sensors())
 
 
 def declare_robot(params, names):
     """Declare the ``robot.*`` / ``motor.*`` parameters ``names`` (read-only); their values.
 
-    Returns ``{field: value}`` with the fields of ``ROBOT_PARAMETERS``, the defaults those of
-    the simulator's robot (``RobotParams``).
+    Returns ``{field: value}`` with the ``RobotParams`` fields of ``names``, the defaults those
+    of ``RobotParams``.
     """
-    values = {}
-    for name in names:
-        field_name, text, low, high = ROBOT_PARAMETERS[name]
-        values[field_name] = float(params.declare(name, float(getattr(RobotParams, field_name)),
-                                                  text, low=low, high=high, read_only=True))
-    return values
+    group = robot_group(names)
+    robot = params.declare_group(group)
+    return {field_name: getattr(robot, field_name)
+            for field_name, _ in group.parameters().values()}
 
 
-def declare_sensor(params, sensor, keys=tuple(SENSOR_PARAMETERS)):
-    """Declare ``sensors.<name>.<key>`` of ``sensor`` for ``keys``; return it with their values.
+def declare_sensor(params, sensor, keys=None):
+    """Declare ``sensors.<name>.<key>`` of ``sensor`` for ``keys`` (None: all); return it.
 
     Read-only, the sensor's own values the defaults. A combination ``RangeSensorParams``
-    refuses (``min_range`` >= ``max_range``) raises ParameterException naming
-    ``sensors.<name>``.
+    refuses (``min_range`` >= ``max_range``) raises ParameterException naming the cone's
+    parameters.
     """
-    values = {}
-    for key in keys:
-        field_name, _, low, high = SENSOR_PARAMETERS[key]
-        default = getattr(sensor, field_name)
-        values[field_name] = params.declare(
-            f'sensors.{sensor.name}.{key}', default if isinstance(default, int) else
-            float(default), sensor_description(sensor.name, key), low=low, high=high,
-            read_only=True)
-    try:
-        return replace(sensor, **values)
-    except ValueError as error:
-        raise ParameterException(f'sensors.{sensor.name}: {error}',
-                                 [f'sensors.{sensor.name}']) from None
+    return params.declare_group(cone_group(sensor, keys))
 
 
 def declare_cones(params, keys):
