@@ -48,6 +48,7 @@ from sim_world.dynamics import DiffDriveRobot
 from fuzzy_apf_nav.robot.body import RobotParams
 from fuzzy_apf_nav.robot.sensors import default_sensors
 from sim_world.range_sensing import noisy, ray_angles, RayScene, sensor_origin, to_rep117
+from sim_world.run_metrics import run_metrics
 from sim_world.world import motion_offset, translated
 
 RUNNING = 'running'
@@ -335,19 +336,11 @@ class Simulation:
         return self.contacts[0][1:] if self.contacts else None
 
     def metrics(self):
-        """Return the run's metrics, in simulated seconds and SI units.
+        """Return the run's metrics record so far (``sim_world.run_metrics``).
 
-        ``min_clearance_m`` is the smallest robot-disc-to-obstacle gap seen at any physics step
-        (negative once in contact, ``inf`` in a world without obstacles); ``time_to_goal_s`` is
-        ``None`` unless the goal was reached; ``stalled`` is True when the run ended as a
-        ``timeout`` because the robot stalled (``world.stall_time``).
+        Measured at every physics step: ``min_clearance_m`` is the smallest gap seen at any
+        of them, ``path_length_m`` the distance the robot's centre travelled.
         """
-        return {
-            'outcome': self.outcome,
-            'stalled': self.stalled,
-            'time_to_goal_s': self.time_to_goal,
-            'path_length_m': self.robot.distance_travelled,
-            'min_clearance_m': self.min_clearance,
-            'collisions': self.collisions,
-            'sim_time_s': self.time,
-        }
+        return run_metrics(self.outcome, self.stalled, self.time_to_goal,
+                           self.robot.distance_travelled, self.min_clearance, self.collisions,
+                           self.time)

@@ -14,9 +14,9 @@ import shutil
 import pytest
 
 from fuzzy_apf_nav.ros.bag import message_counts, read_bag_mcap, read_bag_rosbags
-from fuzzy_apf_nav.reporting.run_report import (locate_bag, main, make_report, min_clearance,
-                                                obstacle_points, path_length, ReportError,
-                                                time_to_goal)
+from fuzzy_apf_nav.reporting.run_report import (locate_bag, main, make_report, obstacle_points,
+                                                ReportError)
+from sim_world.run_metrics import min_clearance, path_length, time_to_goal
 from sim_world.world import Circle, load_world, Polygon
 
 FIGURES = ('trajectory.png', 'speeds.png', 'ranges.png', 'potential_field.png')

@@ -2,7 +2,8 @@
 
 Nothing but the bag is needed (no live graph): the metrics are recomputed from the recorded
 messages and the world's geometry, and written as ``summary.json`` with the figures into DIR
-(by default ``report/`` in the run folder):
+(by default ``report/`` in the run folder). The metrics are
+``sim_world.run_metrics.sampled_metrics`` of the ``/odom`` poses:
 
 - ``path_length_m``: the polyline through the ``/odom`` positions (one per control tick);
 - ``min_clearance_m``: over the ``/odom`` poses, the smallest
@@ -30,7 +31,6 @@ bag; the ``hardware_id`` of ``/sim/status`` (the world's name).
 
 import argparse
 import json
-import math
 from pathlib import Path
 import sys
 
@@ -41,9 +41,10 @@ from fuzzy_apf_nav.ros.bag import BagError, message_counts, read_bag_rosbags, re
 from fuzzy_apf_nav.method.apf import APFParams, total_force, total_potential
 from fuzzy_apf_nav.basics.kinematics import yaw_from_quaternion
 from fuzzy_apf_nav.reporting.run_summary import parse_value, SUMMARY_KEYS, write_trajectory
-from sim_world import geometry
 from fuzzy_apf_nav.robot.body import RobotParams
-from sim_world.world import load_world, obstacles_at, segment_outline, WorldError
+from sim_world.obstacle_truth import outline_points
+from sim_world.run_metrics import sampled_metrics
+from sim_world.world import load_world, obstacles_at, WorldError
 
 RANGE_TOPICS = {'front': '/range/front', 'left': '/range/left', 'right': '/range/right'}
 #: Spacing (m) of the points sampled on obstacle boundaries for the potential-field plot.
@@ -127,34 +128,6 @@ def odometry_series(messages) -> dict:
     return {key: np.asarray(values, dtype=float) for key, values in series.items()}
 
 
-def path_length(xs, ys) -> float:
-    """Return the length of the polyline through ``(xs, ys)`` (m)."""
-    if len(xs) < 2:
-        return 0.0
-    return float(np.sum(np.hypot(np.diff(xs), np.diff(ys))))
-
-
-def min_clearance(world, times, xs, ys, robot_radius) -> float:
-    """Return the smallest gap between the robot's disc and any obstacle over the samples.
-
-    Each obstacle is taken where it was at the sample's time; negative means contact,
-    ``inf`` a world without obstacles (or no samples).
-    """
-    best = math.inf
-    for t, x, y in zip(times, xs, ys):
-        for obstacle in obstacles_at(world.obstacles, float(t)):
-            best = min(best, geometry.signed_distance((float(x), float(y)), obstacle)
-                       - robot_radius)
-    return float(best)
-
-
-def time_to_goal(world, times, xs, ys):
-    """Return the first sample time within the goal tolerance, or None."""
-    inside = np.hypot(np.asarray(xs) - world.goal.x,
-                      np.asarray(ys) - world.goal.y) <= world.goal.tolerance
-    return float(np.asarray(times)[inside][0]) if inside.any() else None
-
-
 def bag_metrics(messages, world, robot_radius) -> dict:
     """Recompute a run's metrics from decoded bag messages (see the module text)."""
     odom = odometry_series(messages)
@@ -162,40 +135,15 @@ def bag_metrics(messages, world, robot_radius) -> dict:
     clocks = messages.get('/clock', [])
     sim_time = (clocks[-1][1].clock.sec + 1e-9 * clocks[-1][1].clock.nanosec
                 if clocks else status.get('sim_time_s'))
-    return {
-        'outcome': status.get('outcome', 'unknown'),
-        'stalled': status.get('stalled'),
-        'time_to_goal_s': time_to_goal(world, odom['t'], odom['x'], odom['y']),
-        'path_length_m': path_length(odom['x'], odom['y']),
-        'min_clearance_m': min_clearance(world, odom['t'], odom['x'], odom['y'], robot_radius),
-        'collisions': status.get('collisions'),
-        'sim_time_s': sim_time,
-    }
+    return sampled_metrics(world, odom['t'], odom['x'], odom['y'], robot_radius,
+                           outcome=status.get('outcome', 'unknown'),
+                           stalled=status.get('stalled'), collisions=status.get('collisions'),
+                           sim_time_s=sim_time)
 
 
 def obstacle_points(obstacles, spacing=OBSTACLE_POINT_SPACING) -> np.ndarray:
     """Return points every ``spacing`` m along the obstacles' boundaries, shape ``(N, 2)``."""
-    points = []
-    for obstacle in obstacles:
-        if geometry.is_circle(obstacle):
-            count = max(8, int(math.ceil(2 * math.pi * obstacle.radius / spacing)))
-            angles = np.linspace(0.0, 2 * math.pi, count, endpoint=False)
-            points += list(zip(obstacle.center[0] + obstacle.radius * np.cos(angles),
-                               obstacle.center[1] + obstacle.radius * np.sin(angles)))
-            continue
-        if geometry.is_segment(obstacle):
-            corners = np.asarray(segment_outline(obstacle), dtype=float)
-            closed = len(corners) > 2  # a wall of zero thickness is its centre line
-        else:
-            corners, closed = np.asarray(obstacle.points, dtype=float), True
-        ends = np.roll(corners, -1, axis=0) if closed else corners[1:]
-        for start, end in zip(corners, ends):
-            count = max(1, int(math.ceil(np.hypot(*(end - start)) / spacing)))
-            for k in range(count):
-                points.append(tuple(start + (end - start) * k / count))
-        if not closed:
-            points.append(tuple(corners[-1]))
-    return np.asarray(points, dtype=float).reshape(-1, 2)
+    return outline_points(obstacles, spacing, 'boundary')
 
 
 def planner_params() -> APFParams:

@@ -4,9 +4,10 @@ import json
 from pathlib import Path
 
 from fuzzy_apf_nav.reporting.plots import plot_trajectory
+from sim_world.run_metrics import METRIC_KEYS, run_metrics
 
-SUMMARY_KEYS = ('world', 'controller', 'outcome', 'stalled', 'time_to_goal_s', 'path_length_m',
-                'min_clearance_m', 'collisions', 'sim_time_s', 'wall_time_s')
+#: The keys every summary and bench record starts with: the run's metrics among them.
+SUMMARY_KEYS = ('world', 'controller') + METRIC_KEYS + ('wall_time_s',)
 
 
 def parse_value(text):
@@ -58,13 +59,9 @@ def run_summary(world, run_dir, status, failure, wall_time, controller, domain_i
     summary = {
         'world': world.name,
         'controller': controller,
-        'outcome': outcome,
-        'stalled': values.get('stalled'),
-        'time_to_goal_s': values.get('time_to_goal_s'),
-        'path_length_m': values.get('path_length_m'),
-        'min_clearance_m': values.get('min_clearance_m'),
-        'collisions': values.get('collisions'),
-        'sim_time_s': values.get('sim_time_s'),
+        **run_metrics(outcome, values.get('stalled'), values.get('time_to_goal_s'),
+                      values.get('path_length_m'), values.get('min_clearance_m'),
+                      values.get('collisions'), values.get('sim_time_s')),
         'wall_time_s': round(wall_time, 3),
         'failure': failure,
         'ticks': values.get('ticks_published'),
