@@ -9,6 +9,8 @@ fuzzy_controller:
     heading_gain: 3.0           # tracker: omega = heading_gain x angle error (1/s)
     max_omega: 4.0              # tracker's turn-rate limit (rad/s)
     turn_speed: 0.2             # fuzzy speed (m/s) from which the fuzzy turn has its full share
+    straight_on_turn: 0.5       # rad/s: a slower fuzzy turn counts as straight on; held by the
+                                # speed bound, its share is that of the bounded speed
     time_gap: 0.3               # fuzzy: v <= (range - contact_margin) / time_gap (s, 0: off)
     contact_margin: 0.06        # m the speed bound keeps from what a cone reads
     floor_gap: 1.0              # fuzzy: v >= min(tracker, range / floor_gap) while no cone
@@ -17,6 +19,9 @@ fuzzy_controller:
                                 # motion explains, drive at least this fast (m/s, 0: off)
     approach_margin: 0.05       # m a side reading must fall beyond the commanded motion
     approach_hold: 1.0          # s the approach alarm holds
+    approach_window: 0.3        # s: a side reading is compared with the one this long before
+    approach_reach: 1.5         # m: only side readings nearer than this raise the alarm
+    approach_front: 0.5         # m: the alarm speeds up only while the front reads beyond this
     max_range: 3.0
     possible_full: 0.25
     possible_zero: 0.6

@@ -14,7 +14,7 @@ from fuzzy_apf_nav.evaluation.navigation_bench import wheel_gains
 from fuzzy_apf_nav.method.apf import APFParams
 from fuzzy_apf_nav.harness.closed_loop import run_world
 from fuzzy_apf_nav.additions.escape import EscapeParams
-from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 from fuzzy_apf_nav.additions.sensed_map import MapParams
 from fuzzy_apf_nav.evaluation.suites import discs_world
 from sim_world.world import load_world
@@ -80,7 +80,7 @@ def discs_metrics(seed, planner_config=RECORDED_PLANNER, avoidance_options=NO_FL
 
 @pytest.mark.parametrize('seed', [16, 45])
 def test_fuzzy_apf_does_not_hit_the_posts_it_hit_before_the_speed_bound(seed):
-    """Two ``discs`` worlds where fuzzy_apf drove into a post (contact_speed's docstring),
+    """Two ``discs`` worlds where fuzzy_apf drove into a post (docs/experiments.md),
     with the speed law of the recording and with today's."""
     for speed_law in (RECORDED_SPEED_LAW, APFParams()):
         metrics = discs_metrics(seed, avoidance_options=TODAYS_AVOIDANCE, apf_params=speed_law)
@@ -108,17 +108,16 @@ def test_fuzzy_apf_standing_still_in_the_escape_heads_for_the_path():
     assert after['outcome'] == 'reached' and after['collisions'] == 0
 
 
-def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint(monkeypatch):
+def test_fuzzy_apf_held_by_the_speed_bound_turns_toward_the_setpoint():
     """``discs_16``: between two posts the fuzzy rules steer straight on, the speed bound
     stops the robot, and with the fuzzy turn's full share nothing turned it: it stood still
     after 3.3 m of path to the end (where it was recorded; the last bits of the libraries'
     floating point differ between CPUs, and on others the run wanders to the time limit
     instead). With the tracker's turn it gets through."""
-    from fuzzy_apf_nav.pipeline import navigation
     after = discs_metrics(16)
     assert after['outcome'] == 'reached' and after['collisions'] == 0
-    monkeypatch.setattr(navigation, 'STRAIGHT_ON_TURN', 0.0)     # every fuzzy turn keeps it
-    before = discs_metrics(16)
+    every_turn_keeps_it = dict(NO_FLOOR, straight_on_turn=0.0)
+    before = discs_metrics(16, avoidance_options=every_turn_keeps_it)
     assert before['outcome'] == 'timeout'
 
 

@@ -148,18 +148,19 @@ def test_fuzzy_controller_takes_tracker_parameters_live_and_refuses_bad_ones():
     """heading_gain, max_omega and turn_speed apply from the next tick; out of range: refused."""
     with Caught(FuzzyController()) as caught:
         node = caught.node
-        assert (node.step.heading_gain, node.step.max_omega, node.step.turn_speed) == \
+        step = node.step
+        assert (step.tracker.heading_gain, step.tracker.max_omega, step.hand_over.turn_speed) == \
             (3.0, 4.0, 0.2)
         feed_fuzzy(node, 0, setpoint=(0.0, 0.5))        # setpoint 90 degrees left: turn
         assert caught.sent[-1].angular.z == pytest.approx(4.0)      # 3 x pi/2, capped at 4
         ok = node.set_parameters([rclpy.parameter.Parameter('max_omega', value=2.5)])[0]
-        assert ok.successful and node.step.max_omega == 2.5
+        assert ok.successful and node.step.tracker.max_omega == 2.5
         feed_fuzzy(node, TICK, setpoint=(0.0, 0.5))
         assert caught.sent[-1].angular.z == pytest.approx(2.5)
         for name in ('heading_gain', 'max_omega', 'turn_speed'):
             result = node.set_parameters([rclpy.parameter.Parameter(name, value=0.0)])[0]
             assert not result.successful and 'out of range' in result.reason
-        assert (node.step.heading_gain, node.step.turn_speed) == (3.0, 0.2)
+        assert (node.step.tracker.heading_gain, node.step.hand_over.turn_speed) == (3.0, 0.2)
         # The membership parameters are compiled at start: a change is refused, not ignored.
         result = node.set_parameters([rclpy.parameter.Parameter('possible_zero', value=0.8)])[0]
         assert not result.successful

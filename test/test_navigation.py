@@ -17,9 +17,13 @@ from fuzzy_apf_nav.method.apf import APFParams
 from fuzzy_apf_nav.method.fuzzy import build_control_system, FuzzyParams
 from fuzzy_apf_nav.method.fuzzy_compiled import (CompiledFuzzySystem, max_difference,
                                                  reference_batch)
-from fuzzy_apf_nav.pipeline.navigation import (CollisionAvoidanceStep, contact_speed, MAX_OMEGA,
-                                               nearest_per_sector, PlannerStep, slide_heading,
-                                               STRAIGHT_ON_TURN)
+from fuzzy_apf_nav.additions.heading_rules import slide_heading
+from fuzzy_apf_nav.additions.sectors import nearest_per_sector
+from fuzzy_apf_nav.additions.approach_alarm import ApproachAlarm, ApproachSettings
+from fuzzy_apf_nav.additions.speed_bounds import contact_speed, speed_floor, SpeedBoundSettings
+from fuzzy_apf_nav.pipeline.avoidance_step import (avoidance_settings, CollisionAvoidanceStep,
+                                                   HandOverSettings, TrackerSettings)
+from fuzzy_apf_nav.pipeline.planner_step import PlannerStep
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
 
 # scikit-fuzzy 0.5.0 calls np.maximum with a positional output array (deprecated in numpy 2).
@@ -31,6 +35,13 @@ coordinate = st.floats(-20.0, 20.0, allow_nan=False)
 reading = st.one_of(st.floats(0.0, 3.0), st.just(math.inf), st.just(-math.inf),
                     st.floats(3.0, 100.0))
 RANGE_SETS = st.fixed_dictionaries({'front': reading, 'left': reading, 'right': reading})
+MAX_OMEGA = TrackerSettings().max_omega
+STRAIGHT_ON_TURN = HandOverSettings().straight_on_turn
+
+
+def avoidance(mode='fuzzy', **options):
+    """Return a CollisionAvoidanceStep of ``mode`` with node parameters ``options`` set."""
+    return CollisionAvoidanceStep(mode=mode, **avoidance_settings(options))
 
 
 def input_column(index):
@@ -65,7 +76,7 @@ def test_collision_avoidance_command_is_finite_and_within_limits(mode, vx, vy, y
     assert abs(v) <= geometry.max_speed + 1e-12
     if mode == 'follow':
         assert 0.0 <= v <= math.hypot(vx, vy) + 1e-12
-    assert abs(omega) <= max(step.max_omega, 2.0 * geometry.max_speed
+    assert abs(omega) <= max(step.tracker.max_omega, 2.0 * geometry.max_speed
                              / geometry.wheel_separation) + 1e-12
 
 
@@ -112,7 +123,7 @@ def test_setpoint_behind_turns_the_tracker_way_even_near_obstacles():
     ranges = {'front': 0.3, 'left': 0.25, 'right': math.inf}
     v, omega = step((math.cos(2.8), math.sin(2.8)), 0.0, ranges)
     assert step.info['collision_possibility'] > 0.9       # the fuzzy rules are in charge
-    assert omega == pytest.approx(step.max_omega)         # the tracker: clip(3 * 2.8) = +4
+    assert omega == pytest.approx(MAX_OMEGA)              # the tracker: clip(3 * 2.8) = +4
     assert abs(v) < 0.2
 
 
@@ -130,10 +141,13 @@ def test_setpoint_behind_turns_in_place_instead_of_driving_the_fuzzy_speed():
 
 def test_contact_speed_is_range_over_time_gap_and_closing_factor():
     """Front cone: v <= (r - margin) / gap; side cones (60 deg mount, 30 deg half width):
-    the nearest ray is 30 deg off the heading, so the bound is divided by cos 30 deg."""
+    the nearest ray is 30 deg off the heading, so the bound is divided by cos 30 deg. NaN (no
+    valid reading) is an obstacle at the rim: the bound is 0."""
     geometry = RobotGeometry()
-    free = {'front': math.inf, 'left': math.inf, 'right': math.nan}
+    free = {'front': math.inf, 'left': math.inf, 'right': math.inf}
     assert contact_speed(free, geometry, 0.3) == math.inf
+    assert contact_speed(dict(free, right=math.nan), geometry, 0.3) == 0.0
+    assert contact_speed(dict(free, front=math.nan), geometry, 0.3, 0.06) == 0.0
     assert contact_speed(dict(free, front=0.36), geometry, 0.3, 0.06) == pytest.approx(1.0)
     assert contact_speed(dict(free, left=0.3), geometry, 0.5) == pytest.approx(
         0.3 / (0.5 * math.cos(math.radians(30.0))))
@@ -151,42 +165,48 @@ def test_a_post_on_the_goal_side_is_not_driven_into_at_the_fuzzy_speed():
     fuzzy turn's full share it did not turn, and stood between two posts for good)."""
     ranges = {'front': 1.31, 'left': 0.07, 'right': 0.65}
     desired = (0.27 * math.cos(math.radians(88.0)), 0.27 * math.sin(math.radians(88.0)))
-    unbounded = CollisionAvoidanceStep(mode='fuzzy', time_gap=0.0)
+    unbounded = avoidance(time_gap=0.0)
     v_old, omega_old = unbounded(desired, 0.0, ranges)
     assert v_old > 0.5 and abs(omega_old) < 0.1
     v, omega = CollisionAvoidanceStep(mode='fuzzy')(desired, 0.0, ranges)
     assert v == pytest.approx((0.07 - 0.06) / (0.3 * math.cos(math.radians(30.0))))
     assert omega > 0.75 * MAX_OMEGA                      # toward the setpoint
     with pytest.raises(ValueError, match='time_gap'):
-        CollisionAvoidanceStep(time_gap=-1.0)
+        avoidance(time_gap=-1.0)
     with pytest.raises(ValueError, match='contact_margin'):
-        CollisionAvoidanceStep(contact_margin=math.nan)
+        avoidance(contact_margin=math.nan)
 
 
 def test_a_return_in_the_possible_band_slows_the_robot_no_lower_than_the_floor():
     """Setpoint 60 degrees left at 0.8 m/s (tracker speed 0.4), a post 0.4 m off in the right
     cone, front free: the fuzzy rules turn left and slow to 0.15 m/s; the floor keeps
     ``min(0.4, (0.4 - 0.06) / (1 s cos 30 deg))``. Closer than ``possible_full`` (0.25 m) the
-    fuzzy rules alone set the speed, and the floor never exceeds the tracker's speed."""
+    fuzzy rules alone set the speed, and the floor never exceeds the tracker's speed. A NaN
+    reading (an obstacle at the rim) leaves no floor."""
     heading = math.radians(60.0)
 
     def setpoint(speed):
         return speed * math.cos(heading), speed * math.sin(heading)
 
     beside = {'front': math.inf, 'left': math.inf, 'right': 0.4}
-    v_rules, _ = CollisionAvoidanceStep(mode='fuzzy', floor_gap=0.0)(setpoint(0.8), 0.0, beside)
+    v_rules, _ = avoidance(floor_gap=0.0)(setpoint(0.8), 0.0, beside)
     floor = (0.4 - 0.06) / (1.0 * math.cos(math.radians(30.0)))
     assert v_rules < floor - 0.2                        # the rules alone crawl past the post
     v, _ = CollisionAvoidanceStep(mode='fuzzy')(setpoint(0.8), 0.0, beside)
     assert v == pytest.approx(floor)
     near = dict(beside, right=0.2)
     assert CollisionAvoidanceStep(mode='fuzzy')(setpoint(0.8), 0.0, near) == \
-        CollisionAvoidanceStep(mode='fuzzy', floor_gap=0.0)(setpoint(0.8), 0.0, near)
+        avoidance(floor_gap=0.0)(setpoint(0.8), 0.0, near)
     tracker = 0.2 * math.cos(heading)
     assert CollisionAvoidanceStep(mode='fuzzy')(setpoint(0.2), 0.0, beside)[0] == \
         pytest.approx(tracker)
+    bound, geometry = SpeedBoundSettings(), RobotGeometry()
+    assert speed_floor(bound, 0.4, beside, geometry, 0.25) == pytest.approx(floor)
+    blind = dict(beside, left=math.nan)
+    assert speed_floor(bound, 0.4, blind, geometry, 0.25) == -math.inf
+    assert CollisionAvoidanceStep(mode='fuzzy')(setpoint(0.8), 0.0, blind)[0] <= 0.0   # bound 0
     with pytest.raises(ValueError, match='floor_gap'):
-        CollisionAvoidanceStep(floor_gap=-0.5)
+        avoidance(floor_gap=-0.5)
 
 
 def test_approach_alarm_rises_for_a_reading_falling_faster_than_the_command_explains():
@@ -194,7 +214,7 @@ def test_approach_alarm_rises_for_a_reading_falling_faster_than_the_command_expl
     window (0.3 s) holds a fall of 0.15 m > 0.05 m, holds for 1 s after the last such fall,
     then ends. The same fall while commanded to drive at 0.5 m/s is explained: no alarm. A
     time that goes back starts afresh."""
-    from fuzzy_apf_nav.pipeline.navigation import ApproachAlarm
+    settings = ApproachSettings(approach_margin=0.05, approach_hold=1.0)
 
     def run(alarm, commanded, ticks, t0=0.0, fall=0.5):
         raised = []
@@ -202,15 +222,15 @@ def test_approach_alarm_rises_for_a_reading_falling_faster_than_the_command_expl
             t = t0 + 0.05 * k
             alarm.commanded = commanded
             ranges = {'left': 1.2 - fall * 0.05 * k, 'right': math.inf}
-            raised.append(alarm.update(t, 0.0, ranges, 0.05, 1.0))
+            raised.append(alarm.update(t, 0.0, ranges, settings))
         return raised
 
     standing = ApproachAlarm(0.2)
     raised = run(standing, 0.0, 10)
     assert raised.index(True) == 6 and all(raised[6:])     # t = 0.3 s: 0.15 m fallen
     still = {'left': 1.2 - 0.5 * 0.45, 'right': math.inf}    # the mover stopped
-    assert standing.update(0.45 + 1.0, 0.0, still, 0.05, 1.0)
-    assert not standing.update(0.45 + 1.05, 0.0, still, 0.05, 1.0)
+    assert standing.update(0.45 + 1.0, 0.0, still, settings)
+    assert not standing.update(0.45 + 1.05, 0.0, still, settings)
     assert not any(run(ApproachAlarm(0.2), 0.5, 10))       # driving toward it: explained
     assert not any(run(standing, 0.0, 3, t0=0.0))          # time back at 0: a new record
 
@@ -223,7 +243,7 @@ def test_approach_alarm_keeps_the_speed_up_while_the_front_is_clear():
     setpoint = (0.8 * math.cos(0.6), 0.8 * math.sin(0.6))
 
     def last_speed(front, **options):
-        step = CollisionAvoidanceStep(**options)
+        step = avoidance(**options)
         for k in range(8):          # the left reading falls 0.6 m/s: something comes closer
             ranges = {'front': front, 'left': 0.71 - 0.03 * k, 'right': 0.2}
             v, _ = step(setpoint, 0.0, ranges, 0.05 * k)
@@ -231,12 +251,13 @@ def test_approach_alarm_keeps_the_speed_up_while_the_front_is_clear():
 
     v, ranges = last_speed(math.inf, mode='fuzzy')
     quiet, _ = last_speed(math.inf, mode='fuzzy', approach_speed=0.0)
+    nan_front, _ = last_speed(math.nan, mode='fuzzy')
     cap = (0.2 - 0.06) / (0.3 * math.cos(math.radians(30.0)))     # the right cone's bound
     assert quiet < 0.3 and v == pytest.approx(min(0.6, cap))
+    assert nan_front <= 0.0                        # NaN: an obstacle at the rim, no speed
     assert last_speed(0.45, mode='fuzzy')[0] < 0.3
     step = CollisionAvoidanceStep(mode='fuzzy')
-    assert step(setpoint, 0.0, ranges) == CollisionAvoidanceStep(
-        mode='fuzzy', approach_speed=0.0)(setpoint, 0.0, ranges)
+    assert step(setpoint, 0.0, ranges) == avoidance(approach_speed=0.0)(setpoint, 0.0, ranges)
     assert last_speed(math.inf, mode='follow')[0] == pytest.approx(
         CollisionAvoidanceStep(mode='follow')(setpoint, 0.0, ranges)[0])
 
@@ -262,17 +283,19 @@ def test_stopped_by_the_fuzzy_rules_the_robot_turns_toward_the_setpoint():
     the turn is now the tracker's (toward the setpoint); driving, the fuzzy turn keeps its share.
     The blend is checked without the speed floor (tested on its own above).
     """
-    step = CollisionAvoidanceStep(mode='fuzzy', floor_gap=0.0)
+    step = avoidance(floor_gap=0.0)
     ranges = {'front': 0.35, 'left': 0.5, 'right': 0.36}
     error = -1.55
     fuzzy_speed, fuzzy_turn, info = step.controller.command(ranges, error, 0.5)
     assert fuzzy_speed < 0.05 and fuzzy_turn > 0.3 and info['collision_possibility'] > 0.7
     v, omega = step((0.5 * math.cos(error), 0.5 * math.sin(error)), 0.0, ranges)
-    assert omega < -0.5 * step.max_omega                 # toward the setpoint, not away
+    assert omega < -0.5 * MAX_OMEGA                      # toward the setpoint, not away
     assert v == pytest.approx(fuzzy_speed * info['collision_possibility']
                               + (1 - info['collision_possibility']) * 0.5 * math.cos(error))
     with pytest.raises(ValueError, match='turn_speed'):
-        CollisionAvoidanceStep(mode='fuzzy', turn_speed=0.0)
+        avoidance(turn_speed=0.0)
+    with pytest.raises(ValueError, match='not a collision-avoidance setting: turn_sped'):
+        avoidance(turn_sped=0.3)
 
 
 def test_escape_detours_round_a_sensed_wall_and_returns_when_the_line_is_free():
@@ -417,7 +440,7 @@ def test_true_surface_points_lie_on_every_surface_and_nowhere_else():
 
 def test_escape_source_is_checked_and_map_needs_the_world():
     """A wrong escape_source is refused by name; 'map' without the world too."""
-    from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+    from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 
     with pytest.raises(ValueError, match='escape_source'):
         PlannerConfig(escape_source='oracle')
@@ -431,7 +454,7 @@ def test_escape_source_map_plans_through_the_true_obstacles_at_the_tick_time():
     from sim_world.obstacle_truth import TrueObstacles
     from sim_world.world import obstacles_at
     from fuzzy_apf_nav.evaluation import suites
-    from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+    from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 
     world = suites.dynamic_world(1000)
     movers = [o for o in world.obstacles if o.motion is not None]

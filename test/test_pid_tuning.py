@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from fuzzy_apf_nav.pipeline.navigation import WheelControlStep
+from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
 from fuzzy_apf_nav.method.pid import PID, WheelVelocityController
 from fuzzy_apf_nav.tuning.pid_objective import (BatchPID, BatchRobot, BatchWheelController,
                                                 DEFAULT_GAINS, default_profiles, GAIN_BOUNDS,

@@ -1,7 +1,7 @@
 """The whole navigation loop in one process: simulator, planner, fuzzy controller and PID.
 
-It runs the same steps as the nodes (``fuzzy_apf_nav.pipeline.navigation``) on the same values the
-messages carry, tick by tick as the lockstep graph does:
+It runs the same steps as the nodes (``fuzzy_apf_nav.pipeline``) on the same values the messages
+carry, tick by tick as the lockstep graph does:
 
     tick k: ranges, odometry, wheel speeds of the simulator at t_k
         -> planner -> desired velocity -> fuzzy controller -> cmd_vel -> PID -> wheel voltages
@@ -15,9 +15,10 @@ from dataclasses import dataclass, field, replace
 from fuzzy_apf_nav.method.apf import APFParams
 from fuzzy_apf_nav.basics.kinematics import quaternion_from_yaw, yaw_from_quaternion
 from fuzzy_apf_nav.method.pid import DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS
-from fuzzy_apf_nav.pipeline.navigation import (CollisionAvoidanceStep, PlannerConfig, PlannerStep,
-                                               WheelControlStep)
+from fuzzy_apf_nav.pipeline.avoidance_step import avoidance_settings, CollisionAvoidanceStep
+from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig, PlannerStep
 from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
+from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
 from fuzzy_apf_nav.robot.body import RobotParams
 from fuzzy_apf_nav.pipeline.dwa import DWA
@@ -93,9 +94,10 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     gains; the graph's pid_controller loads config/pid_gains.yaml over its defaults, so pass
     ``fuzzy_apf_nav.tuning.tune_pid.load_gains(...)`` of that file to run as the graph does (None:
     the
-    ``core.pid`` defaults). ``avoidance_options`` (a dict) are keyword arguments of
-    ``CollisionAvoidanceStep`` (``time_gap``, ``floor_gap``, ...: the fuzzy_controller node's
-    parameters of the same names). ``robot`` and ``sensors`` (``sim_world.dynamics.RobotParams``,
+    ``core.pid`` defaults). ``avoidance_options`` (a dict, ``{parameter name: value}``) are the
+    fuzzy_controller node's collision-avoidance parameters (``time_gap``, ``floor_gap``, ...:
+    ``pipeline.avoidance_step.AVOIDANCE_GROUPS``), built into the step's settings by
+    ``avoidance_settings``. ``robot`` and ``sensors`` (``sim_world.dynamics.RobotParams``,
     ``sim_world.range_sensing.RangeSensorParams``; None: the defaults) describe the simulated
     robot,
     and every step is given the same description, as the launcher gives the simulator's to
@@ -107,8 +109,8 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     config = replace(config, escape=replace(config.escape, enabled=escape))
     geometry = RobotGeometry.of_robot(robot or RobotParams(), sensors)
     planner = PlannerStep(apf_params, geometry, config, truth=TrueObstacles(world))
-    avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode=mode,
-                                       **(avoidance_options or {}))
+    avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode,
+                                       **avoidance_settings(avoidance_options))
     goal = (world.goal.x, world.goal.y, world.goal.tolerance)
 
     def command(pose, ranges, t):

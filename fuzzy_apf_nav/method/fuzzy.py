@@ -36,6 +36,8 @@ from fuzzy_apf_nav.method.fuzzy_rules import (ANGLE_TERMS, mirror_inputs, MIRROR
                                               NOT_POSSIBLE, POSSIBLE, RULES, SPEED_TERMS,
                                               WHEEL_TERMS)
 from fuzzy_apf_nav.basics.kinematics import wrap_angle
+from fuzzy_apf_nav.basics.schema import check_settings, setting
+from fuzzy_apf_nav.robot.sensors import reading_or_rim
 
 SENSORS = ('front', 'left', 'right')
 INPUT_NAMES = SENSORS + ('angle_error', 'speed_demand')
@@ -48,28 +50,39 @@ WHEEL_PEAKS = {'BN': -1.0, 'SN': -0.5, 'Z': 0.0, 'SP': 0.5, 'BP': 1.0}
 class FuzzyParams:
     """Membership function parameters (distances in m from the rim, angles in rad).
 
-    Frozen (hashable): the compiled system is cached per parameter set (:func:`compiled_system`).
+    Frozen (hashable): the compiled system is cached per parameter set (:func:`compiled_system`),
+    so a node compiles it once at start and its parameters are read-only. Beyond each field's
+    range, the sets need ``possible_full < possible_zero <= max_range`` and
+    ``angle_zero_width < pi``.
     """
 
-    max_range: float = 3.0
-    possible_full: float = 0.25
-    possible_zero: float = 0.6
-    angle_zero_width: float = math.pi / 4
-    distance_step: float = 0.01
-    angle_step: float = math.pi / 180
-    speed_step: float = 0.01
-    output_step: float = 0.01
+    max_range: float = setting(3.0, "upper end of the distance universe, the sensors' max range",
+                               'm', low=0.1, high=20.0, read_only=True)
+    possible_full: float = setting(
+        0.25, 'distance from the rim below which a collision is fully possible', 'm',
+        low=0.01, high=10.0, read_only=True)
+    possible_zero: float = setting(
+        0.6, 'distance from the rim above which a collision is not possible', 'm',
+        low=0.02, high=20.0, read_only=True)
+    angle_zero_width: float = setting(math.pi / 4, 'half width of the angle error term Z', 'rad',
+                                      low=0.01, high=3.1, read_only=True)
+    distance_step: float = setting(0.01, 'distance universe resolution', 'm',
+                                   low=0.001, high=0.25, read_only=True)
+    angle_step: float = setting(math.pi / 180, 'angle universe resolution', 'rad',
+                                low=0.001, high=0.25, read_only=True)
+    speed_step: float = setting(0.01, 'speed-demand universe resolution',
+                                low=0.001, high=0.25, read_only=True)
+    output_step: float = setting(0.01, 'wheel-output universe resolution',
+                                 low=0.001, high=0.25, read_only=True)
 
     def __post_init__(self):
         """Refuse parameters that do not make valid fuzzy sets, with the reason."""
+        check_settings(self)
         if not 0.0 < self.possible_full < self.possible_zero <= self.max_range:
             raise ValueError('need 0 < possible_full < possible_zero <= max_range, got '
                              f'{self.possible_full}, {self.possible_zero}, {self.max_range}')
         if not 0.0 < self.angle_zero_width < math.pi:
             raise ValueError(f'angle_zero_width must lie in (0, pi), got {self.angle_zero_width}')
-        for name in ('distance_step', 'angle_step', 'speed_step', 'output_step'):
-            if not 0.0 < getattr(self, name) <= 0.25:
-                raise ValueError(f'{name} must lie in (0, 0.25], got {getattr(self, name)}')
 
 
 def _grid(low, high, step):
@@ -172,12 +185,10 @@ def sanitize_range(distance, max_range):
     """Map a REP 117 range reading to the distance universe ``[0, max_range]``.
 
     ``+inf`` (nothing within range) -> ``max_range``; ``-inf`` (closer than the minimum range:
-    collision imminent) -> 0; NaN (invalid reading: unknown is unsafe) -> 0; others clipped.
+    collision imminent) -> 0; NaN (invalid reading: unknown is unsafe) -> 0
+    (``robot.sensors.reading_or_rim``); others clipped.
     """
-    distance = float(distance)
-    if math.isnan(distance):
-        return 0.0
-    return min(max(distance, 0.0), max_range)
+    return min(max(reading_or_rim(distance), 0.0), max_range)
 
 
 class FuzzyCollisionController:

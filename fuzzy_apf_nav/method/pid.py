@@ -33,16 +33,55 @@ plant; on this one its ``Kp1`` = 110 puts the velocity pole at ``a - b Kp1`` = -
 held only by the voltage limit), so they are kept as a reference, not as defaults.
 """
 
+from dataclasses import dataclass
 import math
 from typing import NamedTuple
 
 from fuzzy_apf_nav.basics.checks import require_positive
 from fuzzy_apf_nav.basics.kinematics import body_to_wheels
+from fuzzy_apf_nav.basics.schema import check_settings, setting
 
-#: Hand-set velocity loop gains (Kp V/(m/s), Ki V/m, Kd V s^2/m) for the default motor model.
-DEFAULT_VELOCITY_GAINS = (10.0, 5.0, 0.0)
-#: Hand-set angle (yaw-rate) loop gains (Kp V/(rad/s), Ki V/rad, Kd V s^2/rad).
-DEFAULT_ANGLE_GAINS = (1.5, 0.75, 0.0)
+
+def _gain(default, term, loop, unit):
+    """Return the setting of one gain: >= 0, changeable while a node runs."""
+    return setting(default, f'{term} gain of the {loop} loop (eq. 13), changeable live', unit,
+                   low=0.0, high=1e4)
+
+
+@dataclass(frozen=True)
+class WheelGains:
+    """The hand-set gains of the two loops for the default motor model (the module text).
+
+    Velocity loop: kp V/(m/s), ki V/m, kd V s^2/m; angle (yaw-rate) loop: kp V/(rad/s),
+    ki V/rad, kd V s^2/rad. The pid_controller's parameters ``velocity_kp`` ... ``angle_kd``.
+    """
+
+    velocity_kp: float = _gain(10.0, 'kp', 'velocity', 'V s/m')
+    velocity_ki: float = _gain(5.0, 'ki', 'velocity', 'V/m')
+    velocity_kd: float = _gain(0.0, 'kd', 'velocity', 'V s^2/m')
+    angle_kp: float = _gain(1.5, 'kp', 'angle', 'V s/rad')
+    angle_ki: float = _gain(0.75, 'ki', 'angle', 'V/rad')
+    angle_kd: float = _gain(0.0, 'kd', 'angle', 'V s^2/rad')
+
+    def __post_init__(self):
+        """Refuse gains outside the schemas' ranges."""
+        check_settings(self)
+
+    @property
+    def velocity(self):
+        """Return the velocity loop's ``(kp, ki, kd)``."""
+        return (self.velocity_kp, self.velocity_ki, self.velocity_kd)
+
+    @property
+    def angle(self):
+        """Return the angle loop's ``(kp, ki, kd)``."""
+        return (self.angle_kp, self.angle_ki, self.angle_kd)
+
+
+#: Hand-set velocity loop gains (kp, ki, kd) for the default motor model (:class:`WheelGains`).
+DEFAULT_VELOCITY_GAINS = WheelGains().velocity
+#: Hand-set angle (yaw-rate) loop gains (kp, ki, kd) (:class:`WheelGains`).
+DEFAULT_ANGLE_GAINS = WheelGains().angle
 
 
 class LoopGains(NamedTuple):

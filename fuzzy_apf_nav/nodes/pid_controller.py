@@ -8,7 +8,7 @@ The six gains (``velocity_kp`` ... ``angle_kd``) are parameters that may be chan
 node runs (``ros2 param set``, a ``SetParameters`` call, or ``--params-file
 config/pid_gains.yaml`` at start, as written by ``fuzzy-apf-nav tune-pid``). A value outside
 its range is refused with the reason; an accepted one takes effect from the next command on
-(bumpless for the integral term, ``core.pid.PID.set_gains``). Parameter callbacks run on the
+(bumpless for the integral term, ``method.pid.PID.set_gains``). Parameter callbacks run on the
 node's executor between messages, so the one-command-per-tick lockstep is unchanged.
 
 Fail safe (README, "Safety and failure behaviour"): every tick is answered, so a lockstep
@@ -27,64 +27,75 @@ The wheels, the motor model of the feed-forward and the voltage limit (``robot.w
 simulator's names (``ros/robot_parameters.py``).
 """
 
+from dataclasses import dataclass
 import math
 
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
+from fuzzy_apf_nav.method.pid import WheelGains
+from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
-from fuzzy_apf_nav.pipeline.navigation import WheelControlStep
-from fuzzy_apf_nav.method.pid import DEFAULT_ANGLE_GAINS, DEFAULT_VELOCITY_GAINS
 from fuzzy_apf_nav.ros.node_tools import (EmergencyStop, EpisodeLog, finite, INPUT_TIMEOUT,
                                           InputWatchdog, ParameterSet, RELIABLE_QOS, run, stamp_ns)
-from fuzzy_apf_nav.ros.robot_parameters import declare_robot
+from fuzzy_apf_nav.ros.robot_parameters import declare_robot, robot_group
 
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
 LOOPS = ('velocity', 'angle')
 TERMS = ('kp', 'ki', 'kd')
 
 
+@dataclass(frozen=True)
+class PidControllerSettings:
+    """The node's own parameters: the control period, the input timeout, the cmd_vel type."""
+
+    control_period: float = setting(0.05, 'seconds between commands', 's', low=0.001, high=1.0,
+                                    read_only=True)
+    input_timeout: float = setting(INPUT_TIMEOUT, 'cmd_vel older than this stops the wheels',
+                                   'simulated s', low=0.01, high=60.0)
+    cmd_vel_stamped: bool = setting(
+        False, 'take cmd_vel as geometry_msgs/TwistStamped instead of Twist (set the '
+        'fuzzy_controller alike)', read_only=True)
+
+    def __post_init__(self):
+        """Refuse a value its schema refuses, naming the field."""
+        check_settings(self)
+
+
+#: The robot's parameters the node declares (``ros/robot_parameters.py``).
+ROBOT_NAMES = ('robot.wheel_radius', 'robot.wheel_separation', 'motor.gain', 'motor.max_voltage')
+#: The node's parameters: the gains (taken live), its own and the robot's description.
+PARAMETERS = (Group(WheelGains), Group(PidControllerSettings), robot_group(ROBOT_NAMES))
+
+
 class PidController(Node):
     """Two PID loops (eq. 13) with gains from parameters."""
 
     def __init__(self):
-        """Declare gains and wire the topics."""
+        """Declare the parameters (``PARAMETERS``) and wire the topics."""
         super().__init__('pid_controller')
         params = ParameterSet(self)
-        gains = {}
-        for loop, default in zip(LOOPS, (DEFAULT_VELOCITY_GAINS, DEFAULT_ANGLE_GAINS)):
-            gains[loop] = tuple(
-                params.declare(f'{loop}_{term}', float(value),
-                               f'{term} gain of the {loop} loop (eq. 13), changeable live',
-                               low=0.0, high=1e4)
-                for term, value in zip(TERMS, default))
-        period = params.declare('control_period', 0.05, 'seconds between commands',
-                                low=0.001, high=1.0, read_only=True)
-        robot = declare_robot(params, ('robot.wheel_radius', 'robot.wheel_separation',
-                                       'motor.gain', 'motor.max_voltage'))
+        gains = params.declare_group(PARAMETERS[0])
+        own = params.declare_group(PARAMETERS[1])
+        robot = declare_robot(params, ROBOT_NAMES)
         motor_gain, max_voltage = robot.pop('motor_gain'), robot.pop('max_voltage')
-        self.step = WheelControlStep(period, gains['velocity'], gains['angle'],
+        self.step = WheelControlStep(own.control_period, gains.velocity, gains.angle,
                                      geometry=RobotGeometry(**robot), max_voltage=max_voltage,
                                      motor_gain=motor_gain)
         self.add_post_set_parameters_callback(self.on_parameters_set)
-        self.get_logger().info(f"gains velocity {gains['velocity']}, angle {gains['angle']}")
-        timeout = params.declare('input_timeout', INPUT_TIMEOUT,
-                                 'cmd_vel older than this (simulated s) stops the wheels',
-                                 low=0.01, high=60.0)
+        self.get_logger().info(f'gains velocity {gains.velocity}, angle {gains.angle}')
         self.cmd = None
         self.joints = None
         self.answered = -1
         self.last_sent = None
-        self.watchdog = InputWatchdog(('cmd_vel',), timeout)
+        self.watchdog = InputWatchdog(('cmd_vel',), own.input_timeout)
         self.faults = EpisodeLog(self.get_logger())
         self.pub = self.create_publisher(JointState, 'wheel_command', RELIABLE_QOS)
         self.estop = EmergencyStop(self, on_change=self.on_emergency_stop)
-        stamped = params.declare(
-            'cmd_vel_stamped', False, 'take cmd_vel as geometry_msgs/TwistStamped instead of '
-            'Twist (set the fuzzy_controller alike)', read_only=True)
-        self.create_subscription(TwistStamped if stamped else Twist, 'cmd_vel', self.on_cmd,
-                                 RELIABLE_QOS)
+        self.create_subscription(TwistStamped if own.cmd_vel_stamped else Twist, 'cmd_vel',
+                                 self.on_cmd, RELIABLE_QOS)
         self.create_subscription(JointState, 'joint_states', self.on_joints, RELIABLE_QOS)
 
     def on_parameters_set(self, parameters):

@@ -39,7 +39,7 @@ from scipy.spatial import cKDTree
 
 from fuzzy_apf_nav.basics.checks import check_fields, require_count
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
-from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
+from fuzzy_apf_nav.robot.sensors import reading_or_rim, SENSOR_NAMES
 from fuzzy_apf_nav.additions.sensed_map import MapParams, ObstacleMap
 
 
@@ -78,14 +78,15 @@ class DWAParams:
 def cone_arcs(pose, ranges, geometry, points_per_cone):
     """Return the (N, 2) odom points of each finite reading spread across its cone.
 
-    A reading ``r`` (``-inf`` as 0) of the cone mounted at angle ``m`` on the rim gives the
-    points ``rim + r (cos a, sin a)`` for ``a`` evenly across ``m +- fov / 2`` (plus the yaw).
+    A reading ``r`` (``-inf`` and NaN as 0, ``robot.sensors.reading_or_rim``) of the cone
+    mounted at angle ``m`` on the rim gives the points ``rim + r (cos a, sin a)`` for ``a``
+    evenly across ``m +- fov / 2`` (plus the yaw).
     """
     x, y, yaw = pose
     out = []
     for name in SENSOR_NAMES:
-        reading = ranges[name]
-        if math.isnan(reading) or reading == math.inf or reading > geometry.max_range:
+        reading = reading_or_rim(ranges[name])
+        if reading == math.inf or reading > geometry.max_range:
             continue
         reading = max(0.0, reading)
         mount = yaw + geometry.mounts[name]
@@ -207,4 +208,5 @@ def _freer_side(ranges):
 
 def _reading(value):
     """Return a range reading as a comparable distance (``+inf`` far, ``-inf``/NaN as 0)."""
-    return 0.0 if math.isnan(value) or value < 0.0 else value
+    value = reading_or_rim(value)
+    return 0.0 if value < 0.0 else value

@@ -52,3 +52,14 @@ def default_sensors():
             RangeSensorParams('left', math.pi / 3.0),
             RangeSensorParams('right', -math.pi / 3.0))
 
+
+def reading_or_rim(reading):
+    """Return a REP 117 range reading (m) with NaN read as 0: unsafe, an obstacle at the rim.
+
+    NaN is a reading that says nothing (an invalid message, ``ros.node_tools.rep117_range``).
+    Every controller reads it alike: as a return touching the rim, which bounds the speed to 0
+    and makes the cone count as blocked. ``+inf``, ``-inf`` and finite readings are returned
+    as they are (as floats).
+    """
+    reading = float(reading)
+    return 0.0 if math.isnan(reading) else reading

@@ -25,8 +25,9 @@ def benchmark(world='paper_static', max_ticks=600):
     from fuzzy_apf_nav.method.apf import APFParams
     from fuzzy_apf_nav.harness.closed_loop import tick_time, wire_yaw
     from fuzzy_apf_nav.pipeline.dwa import DWA
-    from fuzzy_apf_nav.pipeline.navigation import (CollisionAvoidanceStep, PlannerConfig,
-                                                   PlannerStep, WheelControlStep)
+    from fuzzy_apf_nav.pipeline.avoidance_step import CollisionAvoidanceStep
+    from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
+    from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig, PlannerStep
     from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
     from fuzzy_apf_nav.robot.geometry import RobotGeometry
     from sim_world.simulation import Simulation
