@@ -3,8 +3,7 @@
 ``write_docs(result, path)`` turns the JSON document of a ``fuzzy-apf-nav bench`` run (see
 ``bench.benchmark_result``) into ``path`` (Markdown) and its PNG figures in ``figures/`` beside
 it. ``python -m fuzzy_apf_nav.evaluation.bench_report OUT.json docs/benchmarks.md`` redraws the
-page from a
-saved document without running anything.
+page from a saved document without running anything.
 """
 
 import argparse

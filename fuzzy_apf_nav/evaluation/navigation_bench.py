@@ -6,27 +6,27 @@
                         [--time-limit SECONDS] [--json FILE] [--docs FILE]
 
 Worlds come from suites (``fuzzy_apf_nav.evaluation.suites``: paper, traps, clutter, dynamic,
-discs,
-all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files (each its
-own family, or all one with ``--family NAME``), or a generated family with ``--seeds``
-(``--suite clutter --seeds 0-9``).
-Controllers: ``apf``, ``modified_apf``, ``fuzzy_apf`` (``core.closed_loop.run_world``) and the
-reference baseline ``dwa`` (``core.dwa.run_dwa_world``). Backend ``inprocess`` (default) runs the
-closed loop in worker processes, one task per (world, controller) over ``--jobs`` processes (all
-cores by default); ``ros`` runs each world through the launcher (``fuzzy-apf-nav run``, a full
-ROS graph per run, each reserving its own domain), ``dwa`` excepted (it has no node).
+discs, all; comma-separated for several, ``--suite all,discs``), a glob of world YAML files
+(each its own family, or all one with ``--family NAME``), or a generated family with
+``--seeds`` (``--suite clutter --seeds 0-9``).
+Controllers (``pipeline.presets.COMPARED``): ``apf``, ``modified_apf``, ``fuzzy_apf``
+(``harness.closed_loop.run_world``) and the reference baseline ``dwa``
+(``harness.closed_loop.run_dwa_world``). Backend ``inprocess`` (default) runs the closed loop
+in worker processes, one task per (world, controller) over ``--jobs`` processes (all cores by
+default); ``ros`` runs each world through the launcher (``fuzzy-apf-nav run``, a full ROS graph
+per run, each reserving its own domain), ``dwa`` excepted (it has no node).
 ``--set NODE.NAME=VALUE`` sets a node parameter over its params file for every run but
-``dwa``'s: passed to each launcher run with ``ros``, mapped onto the loop's dataclasses in-process
-(``fuzzy_apf_nav.harness.parameter_overrides``; e.g. ``--set planner.escape_source=map``, the
-comparison with
-a perfect map of docs/navigation.md). ``--time-limit SECONDS`` gives every world that time
-limit and no stall rule, in place of its own (the suites' generated worlds get four times the
-straight line at full speed and a stall rule, ``fuzzy_apf_nav.evaluation.suites``).
+``dwa``'s: passed to each launcher run with ``ros``, mapped onto the loop's dataclasses
+in-process (``fuzzy_apf_nav.harness.parameter_overrides``; e.g. ``--set
+planner.escape_source=map``, the comparison with a perfect map of docs/navigation.md).
+``--time-limit SECONDS`` gives every world that time limit and no stall rule, in place of its
+own (the suites' generated worlds get four times the straight line at full speed and a stall
+rule, ``fuzzy_apf_nav.evaluation.suites``).
 
 Each world also gets one reference task: the length of its shortest collision-free path for the
-robot's disc (``evaluation.world_paths``, static obstacles at t = 0). A run's ``path_ratio`` is its
-path length over that length minus the goal tolerance (the run stops at the tolerance circle),
-for reached runs only.
+robot's disc (``evaluation.world_paths``, static obstacles at t = 0). A run's ``path_ratio``
+is its path length over that length minus the goal tolerance (the run stops at the tolerance
+circle), for reached runs only.
 
 Output: a progress bar on stderr, the aggregate table on stdout, ``--json`` with one record per
 run and the aggregates, ``--docs`` the benchmark page with its figures (``bench_report``).

@@ -1,8 +1,7 @@
 """Soak test: many consecutive lockstep runs of one world through the ROS graph (``make soak``).
 
 Each run is the launcher itself (``fuzzy_apf_nav.harness.launcher.main``) called in this process,
-so a
-leak in the launcher (an rclpy context, a file, a thread) shows as growth of this process's
+so a leak in the launcher (an rclpy context, a file, a thread) shows as growth of this process's
 resident memory. After every run it checks
 
 - **leaked processes**: every process id of the run's ``pids.json`` is gone, and this process

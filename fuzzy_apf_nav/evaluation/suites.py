@@ -12,17 +12,14 @@ runs (in a worker process), so a suite of a hundred generated worlds costs nothi
   back;
 - ``discs``: 50 seeded worlds (seeds 0..49) of small discs only (radius 0.1-0.2 m, like a
   field of posts: the kind of narrow, cluttered field of round obstacles the navigation is
-  judged on outside these suites); not part of ``all``, which keeps the bench under ten
-  minutes;
+  judged on outside these suites); not part of ``all``;
 - ``all``: ``paper``, ``traps``, ``clutter`` and ``dynamic`` together.
 
 Generated worlds get ``time_limit = TIME_LIMIT_BASE + TIME_LIMIT_FACTOR * d / v_max`` (``d`` the
 straight start-goal distance, ``v_max`` the robot's 1 m/s): four times the time of the straight
 line at full speed, so a stuck run ends as a timeout without spending minutes of simulation. They
 also get ``stall_time = STALL_TIME``: a robot that stays within ``stall_radius`` (0.5 m) of one
-point for 15 s ends as a stalled timeout there (``sim_world.simulation``). Over 260 recorded runs
-of the four controllers no run that later reached the goal or collided stood that long; it cuts
-about a quarter of the suites' simulated time (the baselines parked in local minima).
+point for 15 s ends as a stalled timeout there (``sim_world.simulation``).
 """
 
 from dataclasses import dataclass, replace

@@ -2,8 +2,7 @@
 
 Both ways of starting the graph read this module and nothing else for what to start and how:
 the Python launcher (``fuzzy-apf-nav run`` / ``session``, ``fuzzy_apf_nav/harness/launcher.py``)
-and
-the launch file (``ros2 launch fuzzy_apf_nav navigation.launch.py``). Contract:
+and the launch file (``ros2 launch fuzzy_apf_nav navigation.launch.py``). Contract:
 
 - :data:`NODES`: node name (= executable = params file ``config/<name>.yaml``) -> (python
   module, uses simulated time). :data:`GRAPH_NODES` are always started, in that order (the

@@ -2,8 +2,7 @@
 
 Each node runs as its own process on a domain of its own with localhost-only discovery; what
 runs, with which params files and parameters, is ``fuzzy_apf_nav.harness.graph`` (the launch file
-reads
-the same table). Two modes:
+reads the same table). Two modes:
 
 - ``run`` (``fuzzy-apf-nav run WORLD``): one goal. The launcher sends the world's goal, resumes
   the simulator, waits for the outcome (reached, collided, timeout) or a node's death, stops

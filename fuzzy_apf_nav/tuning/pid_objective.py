@@ -12,7 +12,7 @@ the shape ``(particles, profiles)``.
 - Controller: :class:`BatchWheelController` is ``fuzzy_apf_nav.method.pid.WheelVelocityController``
   (the two loops of Fig. 6 with feedforward, clamping anti-windup, wheel-saturation anti-windup)
   over arrays, also checked step for step. It measures ``(v, omega)`` from the wheel speeds of the
-  tick through ``core.kinematics.wheels_to_body``, as the pid_controller node does.
+  tick through ``basics.kinematics.wheels_to_body``, as the pid_controller node does.
 - Gain vector (6 dimensions, the paper's order): ``[Kp1, Ki1, Kd1, Kp2, Ki2, Kd2]``, velocity loop
   then angle (yaw-rate) loop.
 - Fitness, eq. 14: ``MSE(e_theta) + MSE(e_v)`` over every physics-step sample of every profile.
@@ -49,7 +49,7 @@ from fuzzy_apf_nav.robot.body import RobotParams
 
 #: The order of the six tuned gains (paper section VI).
 GAIN_NAMES = ('velocity_kp', 'velocity_ki', 'velocity_kd', 'angle_kp', 'angle_ki', 'angle_kd')
-#: Search box of the PSO, per gain (lower, upper), from the sampled plant of ``core.pid``: a
+#: Search box of the PSO, per gain (lower, upper), from the sampled plant of ``method.pid``: a
 #: P-only velocity loop is unstable beyond ``(1 + a) / b`` = 41 V/(m/s), so ``Kp1`` < 40; ``Ki1``
 #: and ``Kd1`` up to 200 V/m and 1 V s^2/m (``Ki1 dt``, ``Kd1 / dt`` both 10 to 20 V/(m/s), the
 #: same order as ``Kp1``). The angle loop's plant gain is 6.7 times larger (``b`` = 0.262 against
@@ -127,7 +127,7 @@ class BatchRobot:
 
 
 class BatchPID:
-    """``core.pid.PID`` over arrays of gains and states (no derivative filter state sharing)."""
+    """``method.pid.PID`` over arrays of gains and states (no derivative filter state sharing)."""
 
     def __init__(self, kp, ki, kd, dt, shape, output_limits, derivative_filter_tau=0.0):
         """Gains broadcast against ``shape``; ``output_limits`` is (low, high)."""
@@ -191,7 +191,7 @@ class BatchPID:
 
 
 class BatchWheelController:
-    """``core.pid.WheelVelocityController`` over arrays: gains ``(..., 6)`` per element."""
+    """``method.pid.WheelVelocityController`` over arrays: gains ``(..., 6)`` per element."""
 
     def __init__(self, gains, shape, dt=0.05, params=RobotParams(), derivative_filter_tau=0.0):
         """Create both loops for ``shape`` controllers; ``gains[..., :]`` broadcast to it."""
@@ -208,13 +208,13 @@ class BatchWheelController:
                                   limits, derivative_filter_tau)
 
     def measure(self, w_left, w_right):
-        """Return ``(v, omega)`` from wheel speeds as ``core.kinematics.wheels_to_body``."""
+        """Return ``(v, omega)`` from wheel speeds as ``basics.kinematics.wheels_to_body``."""
         v = 0.5 * self.wheel_radius * (w_right + w_left)
         omega = self.wheel_radius * (w_right - w_left) / self.wheel_separation
         return v, omega
 
     def feedforward(self, v_ref, omega_ref):
-        """Return the steady-state voltages as ``core.kinematics.body_to_wheels`` / K."""
+        """Return the steady-state voltages as ``basics.kinematics.body_to_wheels`` / K."""
         half_track_rate = 0.5 * omega_ref * self.wheel_separation
         w_left = (v_ref - half_track_rate) / self.wheel_radius
         w_right = (v_ref + half_track_rate) / self.wheel_radius

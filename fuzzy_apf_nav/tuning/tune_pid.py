@@ -2,8 +2,8 @@
 
     fuzzy-apf-nav tune-pid [--seed S] [--out FILE] [--report DIR] [--swarm N] [--iterations N]
 
-Runs the particle swarm of ``core.pso`` (Table 1 defaults: swarm 100, 200 iterations) on the
-eq. 14 fitness of ``core.pid_tuning`` (the simulator's robot, the documented reference
+Runs the particle swarm of ``method.pso`` (Table 1 defaults: swarm 100, 200 iterations) on the
+eq. 14 fitness of ``tuning.pid_objective`` (the simulator's robot, the documented reference
 profiles), then writes
 
 - ``--out`` (default ``config/pid_gains.yaml``): a ROS 2 params file for the pid_controller
