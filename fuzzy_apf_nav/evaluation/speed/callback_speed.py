@@ -1,10 +1,10 @@
 """Control-step cost of each node's per-tick callback, for ``make bench``.
 
-Each node's callback is a thin wrapper around one step of ``core.navigation`` (planner:
+Each node's callback is a thin wrapper around one step of the pipeline (planner:
 ``PlannerStep``, fuzzy_controller: ``CollisionAvoidanceStep``, pid_controller:
 ``WheelControlStep``), so the steps are timed in-process on the inputs of a real closed-loop run
 of ``paper_static`` with ``fuzzy_apf`` (the simulator makes the inputs; only the steps are
-timed). The dynamic-window baseline's step (``core.dwa.DWA``) is timed on the same inputs for
+timed). The dynamic-window baseline's step (``pipeline.dwa.DWA``) is timed on the same inputs for
 comparison. Message (de)serialisation and executor overhead are not included.
 """
 
