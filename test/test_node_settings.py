@@ -1,4 +1,4 @@
-"""``--set NODE.NAME=VALUE`` on the in-process loop: the nodes' names mapped onto the dataclasses.
+"""``--set NODE.NAME=VALUE`` on the in-process loop: the nodes' parameter tables, the settings.
 
 The bench runs in-process by default and through the graph with ``--backend ros``; one
 ``--set`` must mean the same on both. These tests hold the mapping to the nodes' params files:
@@ -16,7 +16,7 @@ from fuzzy_apf_nav.method.apf import APFParams
 from fuzzy_apf_nav.additions.escape import EscapeParams
 from fuzzy_apf_nav.method.fuzzy import FuzzyParams
 from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
-from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 from fuzzy_apf_nav.harness.launcher import node_parameter
 from fuzzy_apf_nav.harness.parameter_overrides import (CONTROLLER_OWNED, declared_names,
                                                        loop_settings)
@@ -81,21 +81,25 @@ def test_overrides_land_in_the_fields_they_name():
 
 @pytest.mark.parametrize('override, expected', [
     (('planner', 'squeeze', '0.2'), "planner.squeeze: node planner has no parameter"),
-    (('planner', 'd0', 'abc'), 'planner.d0: expected a float'),
-    (('planner', 'd0', '-1'), 'd0 must be finite and > 0'),
-    (('planner', 'sectors', '2.5'), 'planner.sectors: expected an int'),
+    (('planner', 'd0', 'abc'), 'planner.d0: expected a number'),
+    (('planner', 'd0', '-1'), 'planner.d0: expected >= 0.001, got -1'),
+    (('planner', 'sectors', '2.5'), 'planner.sectors: expected an integer'),
     (('planner', 'escape_detour', 'maybe'), 'planner.escape_detour: expected true or false'),
-    (('planner', 'escape_source', 'oracle'), 'escape_source must be one of'),
+    (('planner', 'escape_source', 'oracle'), 'planner.escape_source: expected one of'),
     (('planner', 'variant', 'apf'), 'planner.variant is set by --controller'),
     (('fuzzy_controller', 'mode', 'follow'), 'fuzzy_controller.mode is set by --controller'),
-    (('fuzzy_controller', 'time_gap', '-0.1'), 'time_gap'),
+    (('fuzzy_controller', 'time_gap', '-0.1'), 'fuzzy_controller.time_gap: expected >= 0'),
     (('fuzzy_controller', 'possible_full', '0.9'), 'possible_full < possible_zero'),
     (('simulator', 'lockstep', 'false'), 'simulator.lockstep: the in-process loop has no'),
     (('planner', 'robot.radius', '0.3'), 'planner.robot.radius: in-process the steps take the '
                                          'robot of the simulator: set simulator.robot.radius'),
-    (('simulator', 'robot.radius', 'wide'), 'simulator.robot.radius: expected a float'),
+    (('simulator', 'robot.radius', 'wide'), 'simulator.robot.radius: expected a number'),
     (('simulator', 'sensors.left.fov', '0.9'), 'one fov for the three cones'),
-    (('simulator', 'sensors.rear.fov', '0.9'), 'simulator.sensors.rear.fov: the in-process'),
+    (('simulator', 'sensors.rear.fov', '0.9'), 'simulator.sensors.rear.fov: node simulator has'),
+    (('simulator', 'physics_dt', '0.001'), 'simulator.physics_dt: the in-process loop has no'),
+    (('pid_controller', 'velocity_kp', '3'), 'pid_controller.velocity_kp: the in-process loop'),
+    (('pid_controller', 'control_period', '0.1'), 'set simulator.control_period'),
+    (('recorder', 'queue_depth', '0'), 'recorder.queue_depth: the in-process loop has no'),
     (('simulator', 'control_period', '0.052'), 'a positive multiple of physics_dt'),
 ])
 def test_bad_overrides_are_refused_naming_the_key(override, expected):
@@ -105,8 +109,10 @@ def test_bad_overrides_are_refused_naming_the_key(override, expected):
 
 
 def test_the_simulator_s_robot_is_the_loop_s_robot():
-    """simulator.robot.X, motor.X and sensors.NAME.X become run_world's robot and sensors,
-    simulator.control_period its tick."""
+    """simulator.robot.X, motor.X, sensors.NAME.X, control_period: robot, sensors, tick.
+
+    They become run_world's ``robot``, ``sensors`` and ``control_period``.
+    """
     settings = loop_settings([('simulator', 'robot.radius', '0.25'),
                               ('simulator', 'motor.gain', '2.2'),
                               ('simulator', 'sensors.front.mount_angle', '0.05'),

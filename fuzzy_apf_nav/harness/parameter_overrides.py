@@ -1,95 +1,78 @@
 """Node parameters by name, applied to the in-process loop (``bench --set``).
 
-The graph's nodes take their settings as ROS parameters (README, "Parameters"); the in-process
-loop takes dataclasses. This module maps the first onto the second, by the nodes' naming rule,
-so that one ``NODE.NAME=VALUE`` means the same on both backends:
+The graph's nodes take their settings as ROS parameters (``docs/parameters.md``); the
+in-process loop takes the settings objects those parameters build. This module looks a
+``NODE.NAME=VALUE`` up in the node's own parameter table (its ``PARAMETERS``:
+``harness/node_parameters.py``), converts and checks the value with that parameter's schema and
+builds the settings objects from the node's groups, so that one ``--set`` means the same on
+both backends. Nothing here names a parameter, a default or a range. The rules:
 
-- ``planner.NAME``: a field of ``APFParams`` (``d0``, ``eta``, ...), a scalar field of
-  ``PlannerConfig`` (``escape_source``, ``sectors``, ...), ``map_X`` the field ``X`` of
-  ``MapParams``, ``escape_X`` the field ``X`` of ``EscapeParams``. ``variant`` and ``escape``
-  (on/off) belong to ``--controller``.
-- ``fuzzy_controller.NAME``: a keyword of ``CollisionAvoidanceStep`` (``time_gap``,
-  ``floor_gap``, ...) or a field of ``FuzzyParams`` (``possible_full``, ...); ``mode``
-  belongs to ``--controller``.
+- ``planner.NAME``: a parameter of the planner's ``APFParams``, ``PlannerConfig``,
+  ``MapParams`` (``map_X``) or ``EscapeParams`` (``escape_X``) group: ``run_world``'s
+  ``apf_params`` and ``planner_config`` (the map and escape settings nested in it).
+- ``fuzzy_controller.NAME``: a parameter of its ``FuzzyParams`` group (``fuzzy_params``) or of
+  its collision-avoidance groups (``pipeline/avoidance_step.py`` ``AVOIDANCE_GROUPS``):
+  ``avoidance_options``, parameter name -> value.
 - ``simulator.robot.X``, ``simulator.motor.X``, ``simulator.sensors.NAME.X``: the robot's
-  description (``ros/robot_parameters.py``), a field of ``RobotParams`` or of the cone
-  ``NAME``'s ``RangeSensorParams``. The loop gives it to every step, as the launcher gives it
-  to every node that declares it; set on a navigation node alone it is refused here, since
-  the loop has one robot. ``simulator.control_period`` likewise: the loop's tick, the
-  simulator's and the PID's.
+  description (``RobotParams``, the cone ``NAME``'s ``RangeSensorParams``): ``robot`` and
+  ``sensors``. The loop gives it to every step, as the launcher gives it to every node that
+  declares it; set on a navigation node it is refused here, since the loop has one robot.
+  ``simulator.control_period`` likewise: the loop's tick, the simulator's and the PID's.
+- Names ``--controller`` sets (``variant``, ``escape``, ``mode``: ``graph.preset_parameters``)
+  are refused, and so is every other parameter (frames, topics, timeouts, the PID's gains,
+  ...): the loop has no counterpart (``--backend ros`` passes any node parameter).
 
-Only names the node's params file holds (``config/NODE.yaml``, every parameter the node
-declares) are taken, so a name the node would refuse is refused here too. A value is read as
-YAML, as ``-p NAME:=VALUE`` reads it, then converted to the type of the field's default; the
-dataclasses check the ranges. Anything else is refused with a message naming the key.
+Only names the node declares are taken, so a name the node would refuse is refused here too. A
+value is read as YAML, as ``-p NAME:=VALUE`` reads it, then checked and converted by its schema
+(an int given for a float becomes a float); the settings classes check their relations. Every
+refusal is a ValueError naming the key.
 """
 
-from dataclasses import fields, replace
+from dataclasses import replace
 from functools import lru_cache
-import inspect
 
 import yaml
 
-from fuzzy_apf_nav.method.apf import APFParams
 from fuzzy_apf_nav.additions.escape import EscapeParams
-from fuzzy_apf_nav.method.fuzzy import FuzzyParams
-from fuzzy_apf_nav.pipeline.navigation import CollisionAvoidanceStep, PlannerConfig
-from fuzzy_apf_nav.robot.geometry import RobotGeometry
 from fuzzy_apf_nav.additions.sensed_map import MapParams
-from fuzzy_apf_nav.harness.graph import DEFAULT_CONTROLLER, preset_parameters
-from fuzzy_apf_nav.ros.robot_parameters import ROBOT_PARAMETERS, SENSOR_PARAMETERS
 from fuzzy_apf_nav.basics.resources import config_file
+from fuzzy_apf_nav.harness.graph import DEFAULT_CONTROLLER, NODES, preset_parameters
+from fuzzy_apf_nav.harness.node_parameters import node_parameters
+from fuzzy_apf_nav.method.apf import APFParams
+from fuzzy_apf_nav.method.fuzzy import FuzzyParams
+from fuzzy_apf_nav.pipeline.avoidance_step import AVOIDANCE_GROUPS, avoidance_settings
+from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 from fuzzy_apf_nav.robot.body import RobotParams
-from fuzzy_apf_nav.robot.sensors import default_sensors
+from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.sensors import RangeSensorParams, default_sensors
 from sim_world.simulation import check_control_period
 
-#: Name prefixes of the robot's description (``ros/robot_parameters.py``): the simulator's
-#: is every step's in-process, and the launcher gives it to every node that declares it.
+#: Name prefixes of the robot's description: the simulator's is every step's in-process, and
+#: the launcher gives it to every node that declares it.
 DESCRIPTION_PREFIXES = ('robot.', 'motor.', 'sensors.')
 #: The tick period: shared by the simulator and the pid_controller (the PID's dt) like the
 #: description.
 TICK_PERIOD = 'control_period'
+#: Parameters that ``--controller`` sets (not settable by name): the presets' (``graph``).
+CONTROLLER_OWNED = {node: tuple(values)
+                    for node, values in preset_parameters(DEFAULT_CONTROLLER).items()}
+#: Settings class of a node's group -> the ``run_world`` keyword it becomes (``A.B``: the
+#: field ``B`` of keyword ``A``'s settings). The simulator gives only the description.
+LOOP_KEYWORDS = {
+    APFParams: 'apf_params',
+    PlannerConfig: 'planner_config',
+    MapParams: 'planner_config.map',
+    EscapeParams: 'planner_config.escape',
+    FuzzyParams: 'fuzzy_params',
+    **{group.cls: 'avoidance_options' for group in AVOIDANCE_GROUPS.values()},
+    RobotParams: 'robot',
+    RangeSensorParams: 'sensors',
+}
 
 
 def shared_with_nodes(name):
     """Return True if a simulator parameter ``name`` is also every declaring node's."""
     return name.startswith(DESCRIPTION_PREFIXES) or name == TICK_PERIOD
-
-
-#: Parameters that ``--controller`` sets (not settable by name): the presets' (``graph``).
-CONTROLLER_OWNED = {node: tuple(values)
-                    for node, values in preset_parameters(DEFAULT_CONTROLLER).items()}
-#: Keywords of ``CollisionAvoidanceStep`` that are node parameters of the same name: defaults.
-AVOIDANCE_DEFAULTS = {
-    name: p.default for name, p in inspect.signature(CollisionAvoidanceStep).parameters.items()
-    if p.default is not inspect.Parameter.empty
-    and name not in ('fuzzy_params', 'geometry', 'mode')}
-
-
-def _defaults(cls):
-    return {f.name: f.default for f in fields(cls)
-            if isinstance(f.default, (bool, int, float, str))}
-
-
-def convert(key, text, default):
-    """Return ``text`` (YAML) as the type of ``default``; ValueError naming ``key`` if not."""
-    try:
-        value = yaml.safe_load(text) if isinstance(text, str) else text
-    except yaml.YAMLError as error:
-        raise ValueError(f'{key}: not a YAML value ({error})') from error
-    kind = type(default)
-    if kind is bool:
-        if not isinstance(value, bool):
-            raise ValueError(f'{key}: expected true or false, got {text!r}')
-        return value
-    if kind is float and isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(value)
-    if kind is int and isinstance(value, int) and not isinstance(value, bool):
-        return value
-    if kind is str and isinstance(value, str):
-        return value
-    article = 'an' if kind is int else 'a'
-    raise ValueError(f'{key}: expected {article} {kind.__name__}, got {text!r}')
 
 
 @lru_cache(maxsize=None)
@@ -99,12 +82,100 @@ def declared_names(node):
     return frozenset((document.get(node) or {}).get('ros__parameters') or {})
 
 
-def _cone_key(name):
-    """Return ``(NAME, X)`` of a parameter ``sensors.NAME.X`` of a known ``X``, else None."""
-    parts = name.split('.')
-    if len(parts) == 3 and parts[0] == 'sensors' and parts[2] in SENSOR_PARAMETERS:
-        return parts[1], parts[2]
-    return None
+def parse_value(key, text, schema):
+    """Return ``text`` (YAML, or a value) checked and converted by ``schema``.
+
+    ValueError ``KEY: expected ..., got ...`` when the schema refuses it.
+    """
+    try:
+        value = yaml.safe_load(text) if isinstance(text, str) else text
+    except yaml.YAMLError as error:
+        raise ValueError(f'{key}: not a YAML value ({error})') from error
+    reason = schema.reason(value)
+    if reason:
+        raise ValueError(f'{key}: {reason}')
+    return schema.convert(value)
+
+
+def lookup(node, name):
+    """Return ``(group, schema)`` of ``node``'s parameter ``name`` if the loop takes it.
+
+    ValueError naming ``NODE.NAME`` for an unknown node or name, a name ``--controller``
+    owns, the description or tick set on a node other than the simulator, and a parameter
+    the in-process loop has no counterpart for.
+    """
+    key = f'{node}.{name}'
+    if node not in NODES:
+        raise ValueError(f'{key}: no node {node!r} (expected one of {", ".join(NODES)})')
+    table = node_parameters(node)
+    if name not in table:
+        raise ValueError(f'{key}: node {node} has no parameter {name!r}')
+    if name in CONTROLLER_OWNED.get(node, ()):
+        raise ValueError(f'{key} is set by --controller')
+    if node != 'simulator' and shared_with_nodes(name):
+        raise ValueError(f'{key}: in-process the steps take the robot of the simulator: '
+                         f'set simulator.{name}')
+    group, _, schema = table[name]
+    taken = group.cls in LOOP_KEYWORDS
+    if node == 'simulator':     # the description and the tick only
+        taken = name == TICK_PERIOD or (taken and shared_with_nodes(name))
+    if not taken:
+        raise ValueError(f'{key}: the in-process loop has no such parameter '
+                         '(--backend ros passes any node parameter)')
+    return group, schema
+
+
+def _fold(chosen, cls, start):
+    """Return ``start`` with the values ``chosen`` holds for the groups of ``cls``."""
+    for group, values in chosen.items():
+        if group.cls is cls:
+            start = replace(group, base=start).build(values)
+    return start
+
+
+def _planner_config(chosen):
+    """Return the ``PlannerConfig`` of the planner's chosen values, map and escape nested."""
+    config = _fold(chosen, PlannerConfig, PlannerConfig())
+    return replace(config, map=_fold(chosen, MapParams, config.map),
+                   escape=_fold(chosen, EscapeParams, config.escape))
+
+
+def _sensors(chosen):
+    """Return the three cones with the chosen values; ValueError if the loop cannot take them."""
+    cones = {}
+    for group, values in chosen.items():
+        if group.cls is RangeSensorParams:
+            cone = group.build(values)
+            cones[cone.name] = cone
+    sensors = tuple(cones.get(sensor.name, sensor) for sensor in default_sensors())
+    RobotGeometry.of_robot(RobotParams(), sensors)    # one width and range for all
+    return sensors
+
+
+def _settings(chosen, period):
+    """Return the run_world keywords of ``chosen`` ({group: {name: value}}) and ``period``."""
+    touched = {LOOP_KEYWORDS[group.cls].split('.')[0] for group in chosen}
+    settings = {}
+    if 'apf_params' in touched:
+        settings['apf_params'] = _fold(chosen, APFParams, APFParams())
+    if 'planner_config' in touched:
+        settings['planner_config'] = _planner_config(chosen)
+    if 'fuzzy_params' in touched:
+        settings['fuzzy_params'] = _fold(chosen, FuzzyParams, FuzzyParams())
+    if 'avoidance_options' in touched:
+        options = {name: value for group, values in chosen.items()
+                   if LOOP_KEYWORDS[group.cls] == 'avoidance_options'
+                   for name, value in values.items()}
+        avoidance_settings(options)        # checks the values
+        settings['avoidance_options'] = options
+    if period is not None:
+        check_control_period(period, RobotParams.physics_dt)    # not settable here
+        settings['control_period'] = period
+    if 'robot' in touched:
+        settings['robot'] = _fold(chosen, RobotParams, RobotParams())
+    if 'sensors' in touched:
+        settings['sensors'] = _sensors(chosen)
+    return settings
 
 
 def loop_settings(overrides):
@@ -112,75 +183,20 @@ def loop_settings(overrides):
 
     The result holds ``apf_params``, ``planner_config``, ``fuzzy_params``,
     ``avoidance_options``, ``robot``, ``sensors`` and ``control_period`` (only those the
-    overrides touch).
-    ValueError, naming ``NODE.NAME``, for a parameter the in-process loop has no counterpart
-    for, one that ``--controller`` owns, or a value of the wrong type or outside its range.
+    overrides touch). ValueError, naming ``NODE.NAME``, for a parameter the in-process loop
+    has no counterpart for, one that ``--controller`` owns, or a value its schema refuses;
+    ``--set KEYS: ...`` for values a settings class refuses together.
     """
-    groups = {'apf': {}, 'config': {}, 'map': {}, 'escape': {}, 'fuzzy': {}, 'avoidance': {},
-              'robot': {}}
-    cones = {sensor.name: {} for sensor in default_sensors()}
-    period = None
-    tables = {'apf': _defaults(APFParams), 'config': _defaults(PlannerConfig),
-              'map': _defaults(MapParams), 'escape': _defaults(EscapeParams),
-              'fuzzy': _defaults(FuzzyParams)}
+    chosen, period = {}, None
     for node, name, text in overrides:
-        key = f'{node}.{name}'
-        if node in ('planner', 'fuzzy_controller') and name not in declared_names(node):
-            raise ValueError(f'{key}: node {node} has no parameter {name!r}')
-        if name in CONTROLLER_OWNED.get(node, ()):
-            raise ValueError(f'{key} is set by --controller')
+        group, schema = lookup(node, name)
+        value = parse_value(f'{node}.{name}', text, schema)
         if node == 'simulator' and name == TICK_PERIOD:
-            period = convert(key, text, 0.05)
-        elif node == 'simulator' and name in ROBOT_PARAMETERS:
-            field_name = ROBOT_PARAMETERS[name][0]
-            groups['robot'][field_name] = convert(key, text, getattr(RobotParams, field_name))
-        elif node == 'simulator' and _cone_key(name) and _cone_key(name)[0] in cones:
-            cone, cone_key = _cone_key(name)
-            field_name = SENSOR_PARAMETERS[cone_key][0]
-            default = getattr(default_sensors()[0], field_name)
-            cones[cone][field_name] = convert(key, text, default)
-        elif node != 'simulator' and name.startswith(DESCRIPTION_PREFIXES):
-            raise ValueError(f'{key}: in-process the steps take the robot of the simulator: '
-                             f'set simulator.{name}')
-        elif node == 'planner':
-            for group, prefix in (('apf', ''), ('config', ''), ('map', 'map_'),
-                                  ('escape', 'escape_')):
-                field_name = name[len(prefix):] if name.startswith(prefix) else None
-                if field_name in tables[group]:
-                    groups[group][field_name] = convert(key, text, tables[group][field_name])
-                    break
-            else:
-                raise ValueError(f'{key}: not a planner parameter of the in-process loop')
-        elif node == 'fuzzy_controller' and name in AVOIDANCE_DEFAULTS:
-            groups['avoidance'][name] = convert(key, text, AVOIDANCE_DEFAULTS[name])
-        elif node == 'fuzzy_controller' and name in tables['fuzzy']:
-            groups['fuzzy'][name] = convert(key, text, tables['fuzzy'][name])
+            period = value
         else:
-            raise ValueError(f'{key}: the in-process loop has no such parameter '
-                             '(--backend ros passes any node parameter)')
-    settings = {}
+            chosen.setdefault(group, {})[name] = value
     try:
-        if groups['apf']:
-            settings['apf_params'] = APFParams(**groups['apf'])
-        if groups['config'] or groups['map'] or groups['escape']:
-            base = PlannerConfig()
-            settings['planner_config'] = replace(
-                base, map=replace(base.map, **groups['map']),
-                escape=replace(base.escape, **groups['escape']), **groups['config'])
-        if groups['fuzzy']:
-            settings['fuzzy_params'] = FuzzyParams(**groups['fuzzy'])
-        if groups['avoidance']:
-            CollisionAvoidanceStep(**groups['avoidance'])        # checks the values
-            settings['avoidance_options'] = groups['avoidance']
-        if period is not None:
-            check_control_period(period, RobotParams.physics_dt)    # not settable here
-            settings['control_period'] = period
-        if groups['robot']:
-            settings['robot'] = RobotParams(**groups['robot'])
-        if any(cones.values()):
-            sensors = tuple(replace(s, **cones[s.name]) for s in default_sensors())
-            RobotGeometry.of_robot(RobotParams(), sensors)    # one width and range for all
-            settings['sensors'] = sensors
+        return _settings(chosen, period)
     except ValueError as error:
-        raise ValueError(f'--set: {error}') from error
-    return settings
+        keys = ', '.join(f'{node}.{name}' for node, name, _ in overrides)
+        raise ValueError(f'--set {keys}: {error}') from error
