@@ -47,7 +47,8 @@ from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, pose_from_odometry, finite
                                           LATCHED_QOS, odometry_fault, ParameterSet, RELIABLE_QOS,
                                           rep117_range, RepeatablePublisher, run, SENSOR_QOS,
                                           stamp_ns, StampedInputs)
-from fuzzy_apf_nav.ros.robot_parameters import ConeCheck, declare_cones, declare_robot
+from fuzzy_apf_nav.ros.robot_parameters import (ConeCheck, cone_groups, declare_cones,
+                                                declare_robot, robot_group)
 
 
 @dataclass(frozen=True)
@@ -67,9 +68,12 @@ class PlannerNodeSettings:
         check_settings(self)
 
 
-#: The planner's parameters but the robot's description (``declare_robot``/``declare_cones``).
-#: ``d_att`` (APFParams), ``tangential`` and ``path_slide`` (PlannerConfig) and the map's and
-#: escape's inner constants are not node parameters.
+#: The robot's parameters the planner declares (``ros/robot_parameters.py``).
+ROBOT_NAMES, CONE_KEYS = ('robot.radius',), ('mount_angle', 'fov', 'max_range')
+#: The planner's parameters: its five settings groups, then the robot's description (declared
+#: by ``declare_robot``/``declare_cones``, which check the cones together). ``d_att``
+#: (APFParams), ``tangential`` and ``path_slide`` (PlannerConfig) and the map's and escape's
+#: inner constants are not node parameters.
 PARAMETERS = (
     Group(APFParams, only=('variant', 'zeta', 'eta', 'd0', 'n', 'max_speed', 'min_speed',
                            'slow_radius', 'obstacle_slow_radius')),
@@ -82,9 +86,9 @@ PARAMETERS = (
                                          'escape_progress', 'escape_exit_gain',
                                          'escape_lookahead', 'escape_unstick_time',
                                          'escape_unknown_cost')),
+    robot_group(ROBOT_NAMES),
+    *cone_groups(CONE_KEYS),
 )
-#: The robot's parameters the planner declares (``ros/robot_parameters.py``).
-ROBOT_NAMES, CONE_KEYS = ('robot.radius',), ('mount_angle', 'fov', 'max_range')
 
 
 class Planner(Node):
@@ -95,7 +99,7 @@ class Planner(Node):
         super().__init__('planner')
         params = ParameterSet(self)
         apf, settings, config, map_params, escape = (params.declare_group(group)
-                                                     for group in PARAMETERS)
+                                                     for group in PARAMETERS[:5])
         config = replace(config, map=map_params, escape=escape)
         self.tolerance = settings.goal_tolerance
         self.frame = settings.odom_frame
