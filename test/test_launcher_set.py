@@ -20,7 +20,7 @@ from dataclasses import replace
 
 from fuzzy_apf_nav.ros.bag import read_metadata
 from fuzzy_apf_nav.harness.closed_loop import run_world
-from fuzzy_apf_nav.pipeline.navigation import PlannerConfig
+from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 from fuzzy_apf_nav.basics.resources import config_file
 from fuzzy_apf_nav.tuning.tune_pid import load_gains
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env
