@@ -39,8 +39,15 @@ import numpy as np
 from fuzzy_apf_nav.robot.body import RobotParams
 
 
-def wrap_angle(angle):
-    """Wrap ``angle`` (rad) to (-pi, pi]."""
+def simulator_wrap_angle(angle):
+    """Wrap ``angle`` (rad) to (-pi, pi] as the simulator does: ``fmod(angle + pi, 2 pi) - pi``.
+
+    The simulator's own wrap, not ``basics.kinematics.wrap_angle``: this one always rounds
+    through ``angle + pi``, so it changes the last bits of many yaws already in (-pi, pi],
+    which the other returns unchanged. Every simulated pose depends on those bits, so the
+    simulated runs are those of this arithmetic; ``tuning.pid_objective.wrap_angles`` is its
+    array twin.
+    """
     wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
     if wrapped <= 0.0:
         wrapped += 2.0 * math.pi
@@ -55,7 +62,7 @@ class DiffDriveRobot:
         self.params = params
         self.x = float(x)
         self.y = float(y)
-        self.yaw = wrap_angle(float(yaw))
+        self.yaw = simulator_wrap_angle(float(yaw))
         self.w_left = 0.0
         self.w_right = 0.0
         self.angle_left = 0.0
@@ -109,5 +116,5 @@ class DiffDriveRobot:
             radius = v / omega
             self.x += radius * (math.sin(self.yaw + turn) - math.sin(self.yaw))
             self.y -= radius * (math.cos(self.yaw + turn) - math.cos(self.yaw))
-        self.yaw = wrap_angle(self.yaw + turn)
+        self.yaw = simulator_wrap_angle(self.yaw + turn)
         self.distance_travelled += abs(v) * dt

@@ -106,119 +106,159 @@ def test_json_goals_set_fields_and_refuse_unknown_keys():
             decode_goal('json', garbage)
 
 
-@pytest.mark.ros
-def test_live_view_serves_odom_and_takes_goals(tmp_path, domain_id):
-    """Subscribe and decode /odom; CDR and JSON goals reach /goal_pose; garbage is warned once."""
+def _graph_endpoints(ros, live_view):
+    """Publish /clock and /odom, subscribe /goal_pose; return them once the node serves them."""
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Odometry
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
 
+    node = ros.node
+    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+    clock_pub = node.create_publisher(Clock, '/clock', reliable)
+    odom_pub = node.create_publisher(Odometry, '/odom', reliable)
+    goals = []
+    goal_sub = node.create_subscription(PoseStamped, '/goal_pose', goals.append, reliable)
+    clock = Clock()
+    clock.clock.sec, clock.clock.nanosec = divmod(CLOCK_NS, 10**9)
+    clock_pub.publish(clock)
+    odom_pub.publish(odometry(0.0, 0.0, 0.0))
+    wait_for_log(live_view, r'serving /odom \(nav_msgs/msg/Odometry, RELIABLE / VOLATILE')
+    wait_for_log(live_view, r'serving /clock')
+    assert ros.spin_until(lambda: odom_pub.get_subscription_count() >= 1
+                          and clock_pub.get_subscription_count() >= 2
+                          and goal_sub.get_publisher_count() >= 1, 15.0)
+    return clock_pub, odom_pub, clock, goals
+
+
+def _check_odom_served(client, live_view, clock_pub, odom_pub, clock):
+    """Check the /odom channel: its schema, a message decoded by mcap_ros2 at the node clock."""
+    info = client.server_info
+    assert 'clientPublish' in info['capabilities']
+    assert info['supportedEncodings'] == ['cdr', 'json']
+    channel = client.channel('/odom')
+    assert (channel['encoding'], channel['schemaEncoding'],
+            channel['schemaName']) == ('cdr', 'ros2msg', 'nav_msgs/msg/Odometry')
+    assert channel['schema'] == ros2msg_definition('nav_msgs/msg/Odometry')
+    client.subscribe('/odom')
+    stream = client.messages('/odom', timeout=0.2)
+    received = None
+    deadline = time.monotonic() + 15.0
+    while received is None and time.monotonic() < deadline:
+        clock_pub.publish(clock)
+        odom_pub.publish(odometry(1.5, -2.25, 0.5))
+        try:
+            received = next(stream)
+        except AssertionError:
+            stream = client.messages('/odom', timeout=0.2)
+        if received is not None and received[0] == 0:
+            received = None     # taken before the node's first /clock
+    assert received is not None, live_view.output()
+    log_time, odom = received
+    assert log_time == CLOCK_NS     # the node's clock: simulated time
+    assert (odom.header.frame_id, odom.child_frame_id) == ('odom', 'base_link')
+    assert (odom.pose.pose.position.x, odom.pose.pose.position.y) == (1.5, -2.25)
+    assert math.isclose(2 * math.atan2(odom.pose.pose.orientation.z,
+                                       odom.pose.pose.orientation.w), 0.5)
+    assert odom.twist.twist.linear.x == 0.75
+
+
+def _send_goals(client, ros, live_view, goals):
+    """Send a CDR goal, a JSON goal in Foxglove spellings and a cancel; return the channels."""
+    def goal_arrives(count):
+        assert ros.spin_until(lambda: len(goals) >= count, 10.0), live_view.output()
+        return goals[count - 1]
+
+    # a CDR goal, the way Foxglove's Publish pose sends it
+    cdr = client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped', 'cdr')
+    # (sent again until one arrives: a reliable volatile sample published before the node's
+    # writer knows our reader is lost; later ones are sent once)
+    for _ in range(10):
+        client.publish(cdr, pose_stamped_cdr(3.25, -1.5, 'odom', stamp_ns=CLOCK_NS))
+        if ros.spin_until(lambda: goals, 1.0):
+            break
+    goal = goal_arrives(1)
+    ros.spin_for(0.2)
+    del goals[1:]
+    assert (goal.pose.position.x, goal.pose.position.y,
+            goal.header.frame_id) == (3.25, -1.5, 'odom')
+    assert (goal.header.stamp.sec, goal.header.stamp.nanosec) == (42, 500_000_000)
+    # a JSON goal with Foxglove's spellings, then an empty frame (a cancel)
+    as_json = client.advertise('/goal_pose', 'geometry_msgs/PoseStamped', 'json')
+    client.publish(as_json, {
+        'header': {'seq': 0, 'stamp': {'sec': 1, 'nsec': 2}, 'frame_id': 'odom'},
+        'pose': {'position': {'x': -0.5, 'y': 4, 'z': 0},
+                 'orientation': {'x': 0, 'y': 0, 'z': 0, 'w': 1}}})
+    goal = goal_arrives(2)
+    assert (goal.pose.position.x, goal.pose.position.y,
+            goal.header.frame_id) == (-0.5, 4.0, 'odom')
+    client.publish(cdr, pose_stamped_cdr(0.0, 0.0, ''))
+    assert goal_arrives(3).header.frame_id == ''
+    return cdr, as_json, goal_arrives
+
+
+def _send_garbage(client, cdr, as_json):
+    """Send garbage twice each on bad and good channels; return the bad channels by kind."""
+    bad = {'unknown_key': client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped',
+                                           'json'),
+           'wrong_schema': client.advertise('/goal_pose', 'std_msgs/msg/String', 'cdr'),
+           'other_topic': client.advertise('/cmd_vel', 'geometry_msgs/msg/Twist', 'cdr'),
+           'wrong_encoding': client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped',
+                                              'protobuf')}
+    for _ in range(2):
+        client.publish(cdr, b'\xff' + os.urandom(43))
+        client.publish(cdr, b'\x00\x01\x00\x00' + os.urandom(9))
+        client.publish(as_json, b'{"pose": ')
+        client.publish(bad['unknown_key'], {'pose': {'positon': {'x': 1.0}}})
+        client.publish(bad['wrong_schema'], b'\x00\x01\x00\x00\x03\x00\x00\x00ab\x00')
+        client.publish(bad['other_topic'], os.urandom(52))
+        client.publish(bad['wrong_encoding'], os.urandom(8))
+        client.publish(4242, b'\x00\x01\x00\x00')
+        client.send_text('not json at all')
+        client.send_binary(b'\x09' + os.urandom(12))
+    client.drain(0.5)
+    return bad
+
+
+def _check_warned_once_per_channel(log, channels, statuses):
+    """Every bad client channel is warned of once, and the clients got a status of it."""
+    warnings = [line for line in log.splitlines() if line.startswith('[WARN]')]
+
+    def warned_once(text):
+        hits = [line for line in warnings if text in line]
+        assert len(hits) == 1, (text, hits, log)
+        return hits[0]
+
+    assert 'expected geometry_msgs/msg/PoseStamped in cdr' in warned_once(
+        f"channel {channels['cdr']} on /goal_pose: message dropped")
+    assert 'bad JSON' in warned_once(
+        f"channel {channels['as_json']} on /goal_pose: message dropped")
+    assert 'pose.positon: no such field' in warned_once(
+        f"channel {channels['unknown_key']} on /goal_pose: message dropped")
+    assert "schema 'std_msgs/msg/String'" in warned_once(
+        f"channel {channels['wrong_schema']} on /goal_pose: refused")
+    assert "topic '/cmd_vel' not accepted" in warned_once(
+        f"channel {channels['other_topic']} on /cmd_vel: refused")
+    assert "encoding 'protobuf'" in warned_once(
+        f"channel {channels['wrong_encoding']} on /goal_pose: refused")
+    warned_once('unknown channel: 4242')
+    assert sum('channel' in line for line in warnings) == 7, warnings
+    assert any('message dropped' in status for status in statuses), statuses
+
+
+@pytest.mark.ros
+def test_live_view_serves_odom_and_takes_goals(tmp_path, domain_id):
+    """Subscribe and decode /odom; CDR and JSON goals reach /goal_pose; garbage is warned once."""
     live_view, url = start_live_view(tmp_path, domain_id)
     try:
         with RosTestNode(domain_id, 'live_view_test') as ros:
-            node = ros.node
-            reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                                  durability=DurabilityPolicy.VOLATILE)
-            clock_pub = node.create_publisher(Clock, '/clock', reliable)
-            odom_pub = node.create_publisher(Odometry, '/odom', reliable)
-            goals = []
-            goal_sub = node.create_subscription(PoseStamped, '/goal_pose', goals.append,
-                                                reliable)
-            clock = Clock()
-            clock.clock.sec, clock.clock.nanosec = divmod(CLOCK_NS, 10**9)
-            clock_pub.publish(clock)
-            odom_pub.publish(odometry(0.0, 0.0, 0.0))
-            wait_for_log(live_view, r'serving /odom \(nav_msgs/msg/Odometry, RELIABLE / VOLATILE')
-            wait_for_log(live_view, r'serving /clock')
-            assert ros.spin_until(lambda: odom_pub.get_subscription_count() >= 1
-                                  and clock_pub.get_subscription_count() >= 2
-                                  and goal_sub.get_publisher_count() >= 1, 15.0)
-
+            clock_pub, odom_pub, clock, goals = _graph_endpoints(ros, live_view)
             with FoxgloveClient(url) as client:
-                info = client.server_info
-                assert 'clientPublish' in info['capabilities']
-                assert info['supportedEncodings'] == ['cdr', 'json']
-                channel = client.channel('/odom')
-                assert (channel['encoding'], channel['schemaEncoding'],
-                        channel['schemaName']) == ('cdr', 'ros2msg', 'nav_msgs/msg/Odometry')
-                assert channel['schema'] == ros2msg_definition('nav_msgs/msg/Odometry')
-
-                # /odom: binary message data, decoded by mcap_ros2 from the advertised schema
-                client.subscribe('/odom')
-                stream = client.messages('/odom', timeout=0.2)
-                received = None
-                deadline = time.monotonic() + 15.0
-                while received is None and time.monotonic() < deadline:
-                    clock_pub.publish(clock)
-                    odom_pub.publish(odometry(1.5, -2.25, 0.5))
-                    try:
-                        received = next(stream)
-                    except AssertionError:
-                        stream = client.messages('/odom', timeout=0.2)
-                    if received is not None and received[0] == 0:
-                        received = None     # taken before the node's first /clock
-                assert received is not None, live_view.output()
-                log_time, odom = received
-                assert log_time == CLOCK_NS     # the node's clock: simulated time
-                assert (odom.header.frame_id, odom.child_frame_id) == ('odom', 'base_link')
-                assert (odom.pose.pose.position.x, odom.pose.pose.position.y) == (1.5, -2.25)
-                assert math.isclose(2 * math.atan2(odom.pose.pose.orientation.z,
-                                                   odom.pose.pose.orientation.w), 0.5)
-                assert odom.twist.twist.linear.x == 0.75
-
-                def goal_arrives(count):
-                    assert ros.spin_until(lambda: len(goals) >= count, 10.0), \
-                        live_view.output()
-                    return goals[count - 1]
-
-                # a CDR goal, the way Foxglove's Publish pose sends it
-                cdr = client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped', 'cdr')
-                # (sent again until one arrives: a reliable volatile sample published before
-                # the node's writer knows our reader is lost; later ones are sent once)
-                for _ in range(10):
-                    client.publish(cdr, pose_stamped_cdr(3.25, -1.5, 'odom', stamp_ns=CLOCK_NS))
-                    if ros.spin_until(lambda: goals, 1.0):
-                        break
-                goal = goal_arrives(1)
-                ros.spin_for(0.2)
-                del goals[1:]
-                assert (goal.pose.position.x, goal.pose.position.y,
-                        goal.header.frame_id) == (3.25, -1.5, 'odom')
-                assert (goal.header.stamp.sec, goal.header.stamp.nanosec) == (42, 500_000_000)
-
-                # a JSON goal with Foxglove's spellings, then an empty frame (a cancel)
-                as_json = client.advertise('/goal_pose', 'geometry_msgs/PoseStamped', 'json')
-                client.publish(as_json, {
-                    'header': {'seq': 0, 'stamp': {'sec': 1, 'nsec': 2}, 'frame_id': 'odom'},
-                    'pose': {'position': {'x': -0.5, 'y': 4, 'z': 0},
-                             'orientation': {'x': 0, 'y': 0, 'z': 0, 'w': 1}}})
-                goal = goal_arrives(2)
-                assert (goal.pose.position.x, goal.pose.position.y,
-                        goal.header.frame_id) == (-0.5, 4.0, 'odom')
-                client.publish(cdr, pose_stamped_cdr(0.0, 0.0, ''))
-                assert goal_arrives(3).header.frame_id == ''
-
-                # garbage, twice each: every bad client channel is warned of once
-                unknown_key = client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped',
-                                               'json')
-                wrong_schema = client.advertise('/goal_pose', 'std_msgs/msg/String', 'cdr')
-                other_topic = client.advertise('/cmd_vel', 'geometry_msgs/msg/Twist', 'cdr')
-                wrong_encoding = client.advertise('/goal_pose', 'geometry_msgs/msg/PoseStamped',
-                                                  'protobuf')
-                for _ in range(2):
-                    client.publish(cdr, b'\xff' + os.urandom(43))
-                    client.publish(cdr, b'\x00\x01\x00\x00' + os.urandom(9))
-                    client.publish(as_json, b'{"pose": ')
-                    client.publish(unknown_key, {'pose': {'positon': {'x': 1.0}}})
-                    client.publish(wrong_schema, b'\x00\x01\x00\x00\x03\x00\x00\x00ab\x00')
-                    client.publish(other_topic, os.urandom(52))
-                    client.publish(wrong_encoding, os.urandom(8))
-                    client.publish(4242, b'\x00\x01\x00\x00')
-                    client.send_text('not json at all')
-                    client.send_binary(b'\x09' + os.urandom(12))
-                client.drain(0.5)
-
+                _check_odom_served(client, live_view, clock_pub, odom_pub, clock)
+                cdr, as_json, goal_arrives = _send_goals(client, ros, live_view, goals)
+                channels = {'cdr': cdr, 'as_json': as_json,
+                            **_send_garbage(client, cdr, as_json)}
                 # still serving, and a good goal on the channel that sent garbage arrives
                 client.publish(cdr, pose_stamped_cdr(-2.0, 0.75, 'odom'))
                 goal = goal_arrives(4)
@@ -227,31 +267,9 @@ def test_live_view_serves_odom_and_takes_goals(tmp_path, domain_id):
                 odom_pub.publish(odometry(2.0, 1.0, 0.0))
                 assert client.raw_message('/odom', 10.0)
                 statuses = [status['message'] for status in client.statuses]
-
             ros.spin_for(0.2)
             assert len(goals) == 4, [(g.pose.position.x, g.header.frame_id) for g in goals]
-        log = live_view.output()
-        warnings = [line for line in log.splitlines() if line.startswith('[WARN]')]
-
-        def warned_once(text):
-            hits = [line for line in warnings if text in line]
-            assert len(hits) == 1, (text, hits, log)
-            return hits[0]
-
-        assert 'expected geometry_msgs/msg/PoseStamped in cdr' in warned_once(
-            f'channel {cdr} on /goal_pose: message dropped')
-        assert 'bad JSON' in warned_once(f'channel {as_json} on /goal_pose: message dropped')
-        assert 'pose.positon: no such field' in warned_once(
-            f'channel {unknown_key} on /goal_pose: message dropped')
-        assert "schema 'std_msgs/msg/String'" in warned_once(
-            f'channel {wrong_schema} on /goal_pose: refused')
-        assert "topic '/cmd_vel' not accepted" in warned_once(
-            f'channel {other_topic} on /cmd_vel: refused')
-        assert "encoding 'protobuf'" in warned_once(
-            f'channel {wrong_encoding} on /goal_pose: refused')
-        warned_once('unknown channel: 4242')
-        assert sum('channel' in line for line in warnings) == 7, warnings
-        assert any('message dropped' in status for status in statuses), statuses
+        _check_warned_once_per_channel(live_view.output(), channels, statuses)
     finally:
         code = live_view.stop()
     assert code == 0, live_view.output()

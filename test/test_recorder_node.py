@@ -424,6 +424,76 @@ def test_recorder_without_output_records_into_a_timestamped_folder(tmp_path, dom
 
 
 @pytest.mark.skipif(not SYNTHESIZED_TF, reason='tf2_msgs is importable: tf auto records /tf')
+def _odometry(index, x, y, yaw):
+    """Return an odom -> base_link Odometry at ``(x, y, yaw)``, stamped 7 + index s."""
+    from nav_msgs.msg import Odometry
+
+    msg = Odometry()
+    msg.header.frame_id, msg.child_frame_id = 'odom', 'base_link'
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 7 + index, 1000 * index
+    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+    msg.pose.pose.orientation.z = math.sin(0.5 * yaw)
+    msg.pose.pose.orientation.w = math.cos(0.5 * yaw)
+    return msg
+
+
+def _publish_odometry_around_a_clock(ros, recorder, poses):
+    """Publish one odometry before any /clock, then /clock T1, then the others and a NaN one."""
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+
+    reliable = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+    clock_pub = ros.node.create_publisher(Clock, '/clock', reliable)
+    odom_pub = ros.node.create_publisher(Odometry, '/odom', reliable)
+    assert ros.spin_until(lambda: clock_pub.get_subscription_count() >= 1
+                          and odom_pub.get_subscription_count() >= 1, 20.0)
+    assert recorder.wait_for_output('/odom: 1 publisher(s) matched', 20.0), recorder.output()
+    odom_pub.publish(_odometry(0, *poses[0]))       # before any clock: held back
+    ros.spin_for(0.3)
+    clock = Clock()
+    clock.clock.sec = T1_NS // 10**9
+    for _ in range(3):
+        clock_pub.publish(clock)
+        ros.spin_for(0.1)
+    for index, pose in enumerate(poses[1:], start=1):
+        odom_pub.publish(_odometry(index, *pose))
+        if index == 2:
+            odom_pub.publish(_odometry(index, math.nan, 0.0, 0.0))
+        ros.spin_for(0.02)
+    ros.spin_for(0.5)
+
+
+def _check_tf_static(messages, mounts, radius):
+    """Check the one /tf_static: at T1, base_link -> range_<name> at the mounts of ``radius``."""
+    [(static_time, static)] = messages['/tf_static']
+    assert static_time == T1_NS
+    assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == [
+        ('base_link', f'range_{name}') for name in mounts]
+    for got, want in zip(static.transforms, mount_transforms(radius, mounts)):
+        translation = got.transform.translation
+        rotation = got.transform.rotation
+        assert (translation.x, translation.y, translation.z) == pytest.approx(
+            want.translation, abs=1e-12)
+        assert (rotation.x, rotation.y, rotation.z, rotation.w) == pytest.approx(
+            want.rotation, abs=1e-12)
+
+
+def _check_tf(messages):
+    """Check one /tf per finite /odom, at its log time, with its frames, stamp and pose."""
+    finite = [(t, m) for t, m in messages['/odom'] if math.isfinite(m.pose.pose.position.x)]
+    assert [t for t, _ in messages['/tf']] == [t for t, _ in finite]
+    assert [t for t, _ in finite][0] == T1_NS
+    for (_, tf), (_, odom) in zip(messages['/tf'], finite):
+        [transform] = tf.transforms
+        assert (transform.header.frame_id, transform.child_frame_id) == ('odom', 'base_link')
+        assert (transform.header.stamp.sec, transform.header.stamp.nanosec) == (
+            odom.header.stamp.sec, odom.header.stamp.nanosec)
+        p, q = odom.pose.pose.position, odom.pose.pose.orientation
+        t, r = transform.transform.translation, transform.transform.rotation
+        assert (t.x, t.y, t.z, r.x, r.y, r.z, r.w) == (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+
+
 def test_recorder_writes_tf_static_from_its_mounts_and_tf_from_odom(tmp_path, domain_id):
     """/tf_static: base_link -> range_<name> at the mount parameters, latched in metadata.
 
@@ -431,10 +501,6 @@ def test_recorder_writes_tf_static_from_its_mounts_and_tf_from_odom(tmp_path, do
     an odometry with a NaN pose gives none (one warning). Messages before the first /clock
     (/tf_static included) are logged at that clock's time. Read back with rosbags and mcap.
     """
-    from nav_msgs.msg import Odometry
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rosgraph_msgs.msg import Clock
-
     bag_path = tmp_path / 'bag'
     mounts = {'front': 0.0, 'left': 1.0, 'right': -0.5}
     params = {'output': str(bag_path), 'topics': ['/odom'], 'use_sim_time': True,
@@ -444,36 +510,7 @@ def test_recorder_writes_tf_static_from_its_mounts_and_tf_from_odom(tmp_path, do
                               params=params)
     poses = [(0.1 * i, -0.2 * i, 0.3 * i) for i in range(5)]
     with recorder, RosTestNode(domain_id, 'tf_test_publisher') as ros:
-        reliable = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-        clock_pub = ros.node.create_publisher(Clock, '/clock', reliable)
-        odom_pub = ros.node.create_publisher(Odometry, '/odom', reliable)
-        assert ros.spin_until(lambda: clock_pub.get_subscription_count() >= 1
-                              and odom_pub.get_subscription_count() >= 1, 20.0)
-        assert recorder.wait_for_output('/odom: 1 publisher(s) matched', 20.0), \
-            recorder.output()
-
-        def odometry(index, x, y, yaw):
-            msg = Odometry()
-            msg.header.frame_id, msg.child_frame_id = 'odom', 'base_link'
-            msg.header.stamp.sec, msg.header.stamp.nanosec = 7 + index, 1000 * index
-            msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-            msg.pose.pose.orientation.z = math.sin(0.5 * yaw)
-            msg.pose.pose.orientation.w = math.cos(0.5 * yaw)
-            return msg
-
-        odom_pub.publish(odometry(0, *poses[0]))       # before any clock: held back
-        ros.spin_for(0.3)
-        clock = Clock()
-        clock.clock.sec = T1_NS // 10**9
-        for _ in range(3):
-            clock_pub.publish(clock)
-            ros.spin_for(0.1)
-        for index, pose in enumerate(poses[1:], start=1):
-            odom_pub.publish(odometry(index, *pose))
-            if index == 2:
-                odom_pub.publish(odometry(index, math.nan, 0.0, 0.0))
-            ros.spin_for(0.02)
-        ros.spin_for(0.5)
+        _publish_odometry_around_a_clock(ros, recorder, poses)
         recorder.send_signal(signal.SIGINT)
         exit_code = recorder.wait(timeout=20.0)
     log = recorder.output()
@@ -485,35 +522,13 @@ def test_recorder_writes_tf_static_from_its_mounts_and_tf_from_odom(tmp_path, do
     assert [(p['reliability'], p['durability']) for p in offered['/tf_static']] == [
         ('reliable', 'transient_local')]
     assert [p['durability'] for p in offered['/tf']] == ['volatile']
-
-    expected_static = mount_transforms(0.3, mounts)
     for messages in (read_bag_rosbags(bag_path), read_bag_mcap(bag_path)):
-        [(static_time, static)] = messages['/tf_static']
-        assert static_time == T1_NS
-        assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == [
-            ('base_link', f'range_{name}') for name in mounts]
-        for got, want in zip(static.transforms, expected_static):
-            translation = got.transform.translation
-            rotation = got.transform.rotation
-            assert (translation.x, translation.y, translation.z) == pytest.approx(
-                want.translation, abs=1e-12)
-            assert (rotation.x, rotation.y, rotation.z, rotation.w) == pytest.approx(
-                want.rotation, abs=1e-12)
-        finite = [(t, m) for t, m in messages['/odom'] if math.isfinite(m.pose.pose.position.x)]
-        assert [t for t, _ in messages['/tf']] == [t for t, _ in finite]
-        assert [t for t, _ in finite][0] == T1_NS
-        for (_, tf), (_, odom) in zip(messages['/tf'], finite):
-            [transform] = tf.transforms
-            assert (transform.header.frame_id, transform.child_frame_id) == ('odom', 'base_link')
-            assert (transform.header.stamp.sec, transform.header.stamp.nanosec) == (
-                odom.header.stamp.sec, odom.header.stamp.nanosec)
-            p, q = odom.pose.pose.position, odom.pose.pose.orientation
-            t, r = transform.transform.translation, transform.transform.rotation
-            assert (t.x, t.y, t.z, r.x, r.y, r.z, r.w) == (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+        _check_tf_static(messages, mounts, 0.3)
+        _check_tf(messages)
 
 
 def test_tf_mode_choice():
-    """auto follows tf2_msgs; record without it is refused; a wrong word is refused."""
+    """The tf mode: auto follows tf2_msgs, record without it is refused, so is a wrong word."""
     assert resolve_tf_mode('auto', False) == 'synthesize'
     assert resolve_tf_mode('auto', True) == 'record'
     assert resolve_tf_mode('synthesize', True) == 'synthesize'

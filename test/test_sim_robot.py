@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from sim_world.dynamics import DiffDriveRobot, wrap_angle
+from fuzzy_apf_nav.basics.kinematics import wrap_angle
+from sim_world.dynamics import DiffDriveRobot, simulator_wrap_angle
 from fuzzy_apf_nav.robot.body import RobotParams
 
 P = RobotParams()
@@ -34,9 +35,20 @@ def test_params_refuse_non_positive_values():
 @pytest.mark.parametrize('angle, expected', [
     (0.0, 0.0), (math.pi, math.pi), (-math.pi, math.pi), (3 * math.pi / 2, -math.pi / 2),
     (7.0, 7.0 - 2 * math.pi), (-7.0, -7.0 + 2 * math.pi)])
-def test_wrap_angle(angle, expected):
+def test_simulator_wrap_angle(angle, expected):
     """Angles land in (-pi, pi]."""
-    assert wrap_angle(angle) == pytest.approx(expected)
+    assert simulator_wrap_angle(angle) == pytest.approx(expected)
+
+
+def test_the_simulator_s_wrap_is_its_own():
+    """It rounds through yaw + pi, unlike ``basics.kinematics.wrap_angle``.
+
+    An in-range yaw of a run comes back changed in its last bits, which the other returns as it
+    is: the two are not exchangeable.
+    """
+    yaw = 1.0001377761727537
+    assert wrap_angle(yaw) == yaw
+    assert simulator_wrap_angle(yaw) == 1.0001377761727532
 
 
 @pytest.mark.parametrize('dt', [0.005, 0.05, 0.3])
@@ -97,7 +109,7 @@ def test_steady_arc_matches_the_closed_form_circle(dt):
                                                            - math.sin(yaw0)), abs=1e-9)
     assert robot.y == pytest.approx(y0 - turning_radius * (math.cos(yaw0 + omega * t)
                                                            - math.cos(yaw0)), abs=1e-9)
-    assert robot.yaw == pytest.approx(wrap_angle(yaw0 + omega * t), abs=1e-9)
+    assert robot.yaw == pytest.approx(simulator_wrap_angle(yaw0 + omega * t), abs=1e-9)
     assert robot.distance_travelled == pytest.approx(v * t, rel=1e-12)
 
 
@@ -110,7 +122,7 @@ def test_straight_line_and_spin_in_place():
     assert robot.yaw == pytest.approx(math.pi / 6, abs=1e-15)
     spin = run(at_steady_state(-3.0, 3.0), -3.0, 3.0, 1.0, 0.005)
     assert (spin.x, spin.y) == pytest.approx((0.0, 0.0), abs=1e-12)
-    assert spin.yaw == pytest.approx(wrap_angle(R * K * 6.0 / L), abs=1e-12)
+    assert spin.yaw == pytest.approx(simulator_wrap_angle(R * K * 6.0 / L), abs=1e-12)
 
 
 def test_heading_is_exact_during_the_motor_transient():
