@@ -1,4 +1,5 @@
-# Simulator defaults (sim_world/simulator_node.py; table with ranges in docs/worlds.md). Units SI.
+# Simulator defaults (sim_world/simulator_node.py; table with ranges in docs/parameters.md).
+# Units SI.
 simulator:
   ros__parameters:
     lockstep: true             # advance only on the wheel command of the current tick

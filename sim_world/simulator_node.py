@@ -25,7 +25,8 @@ Services (std_srvs/Trigger): ``/sim/pause``, ``/sim/resume`` (the first resume o
 the simulated clock jumps back, so the navigation nodes must be restarted or accept it).
 
 Every robot, motor and sensor constant is a parameter (``robot.*``, ``motor.*``,
-``sensors.<name>.*``); the table with defaults and ranges is in docs/worlds.md.
+``sensors.<name>.*``). :data:`PARAMETERS` lists every parameter the node declares; the
+table with defaults and ranges is docs/parameters.md (generated from it).
 """
 
 from dataclasses import dataclass
