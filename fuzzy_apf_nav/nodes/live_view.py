@@ -44,7 +44,7 @@ records to its own log, each distinct text once.
 The SDK calls its listener on its own threads; the listener only queues the events and wakes
 the executor through a guard condition, so decoding and publishing run on the node's thread.
 
-SIGINT and SIGTERM stop the server and end the node with exit code 0 (``nodes.common.run``).
+SIGINT and SIGTERM stop the server and end the node with exit code 0 (``ros.node_tools.run``).
 """
 
 from dataclasses import dataclass

@@ -13,7 +13,7 @@ QoS: keep-last ``queue_depth`` everywhere; reliable and volatile, except best ef
 late the recorder starts; ``/goal_pose`` is volatile, as the planner reads it, so the goals of
 ``ros2 topic pub``, RViz and Foxglove meet no incompatible QoS). A steady-clock timer watches
 the publishers: a subscription whose reliability or durability no publisher can offer is
-re-created with the weaker policy (``nodes.common.weakened_qos``), so a topic is never silently
+re-created with the weaker policy (``ros.node_tools.weakened_qos``), so a topic is never silently
 lost to a QoS mismatch. The publishers' offered QoS goes into ``metadata.yaml``. Every change
 in the publishers matched on a topic is logged as ``<topic>: <n> publisher(s) matched``: the
 recorder's side of discovery is then done, which a launcher or a test can wait for before
