@@ -10,7 +10,8 @@ from fuzzy_apf_nav.basics.checks import (check_fields, require_count, require_no
                                          require_positive)
 from fuzzy_apf_nav.pipeline.dwa import DWAParams
 from fuzzy_apf_nav.additions.escape import EscapeParams
-from fuzzy_apf_nav.pipeline.navigation import CollisionAvoidanceStep, PlannerConfig
+from fuzzy_apf_nav.pipeline.avoidance_step import HandOverSettings
+from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 from fuzzy_apf_nav.additions.sensed_map import MapParams
 from fuzzy_apf_nav.method.pid import WheelVelocityController
 
@@ -49,19 +50,20 @@ def test_check_fields_names_the_class_and_field():
 
 
 @pytest.mark.parametrize('build, message', [
-    (lambda: APFParams(d0=math.nan), 'APFParams.d0 must be finite and > 0, got nan'),
-    (lambda: APFParams(eta=-1.0), 'APFParams.eta must be finite and >= 0, got -1.0'),
-    (lambda: EscapeParams(lookahead=0.0), 'EscapeParams.lookahead must be finite and > 0'),
+    (lambda: APFParams(d0=math.nan), 'APFParams.d0: expected a finite number, got nan'),
+    (lambda: APFParams(eta=-1.0), 'APFParams.eta: expected >= 0, got -1.0'),
+    (lambda: EscapeParams(lookahead=0.0), 'EscapeParams.lookahead: expected >= 0.1, got 0.0'),
     (lambda: EscapeParams(proximity_weight=-2.0),
-     'EscapeParams.proximity_weight must be finite and >= 0'),
-    (lambda: MapParams(ttl=math.inf), 'MapParams.ttl must be finite and > 0, got inf'),
-    (lambda: MapParams(clear_margin=-0.1), 'MapParams.clear_margin must be finite and >= 0'),
+     'EscapeParams.proximity_weight: expected >= 0, got -2.0'),
+    (lambda: MapParams(ttl=math.inf), 'MapParams.ttl: expected a finite number, got inf'),
+    (lambda: MapParams(clear_margin=-0.1), 'MapParams.clear_margin: expected >= 0'),
     (lambda: DWAParams(horizon=math.inf), 'DWAParams.horizon must be finite and > 0'),
-    (lambda: PlannerConfig(tangential=-1.0), 'tangential must be finite and >= 0'),
-    (lambda: PlannerConfig(sectors=2.5), 'sectors must be an integer >= 1, got 2.5'),
-    (lambda: MapParams(max_points=0), 'MapParams.max_points must be an integer >= 1, got 0'),
+    (lambda: PlannerConfig(tangential=-1.0), 'PlannerConfig.tangential: expected >= 0'),
+    (lambda: PlannerConfig(sectors=2.5), 'PlannerConfig.sectors: expected an integer, got 2.5'),
+    (lambda: MapParams(max_points=0), 'MapParams.max_points: expected >= 1, got 0'),
     (lambda: DWAParams(w_samples=True), 'DWAParams.w_samples must be an integer >= 2'),
-    (lambda: CollisionAvoidanceStep(turn_speed=0.0), 'turn_speed must be finite and > 0'),
+    (lambda: HandOverSettings(turn_speed=0.0),
+     'HandOverSettings.turn_speed: expected >= 0.001, got 0.0'),
     (lambda: WheelVelocityController((1, 0, 0), (1, 0, 0), dt=math.nan),
      'WheelVelocityController.dt must be finite and > 0'),
 ])
