@@ -1,7 +1,7 @@
 """What every node of the package shares: QoS profiles, parameters, stamps and the entry point.
 
-The safety pieces live here too, so that every node fails the same way (README, "Safety and
-failure behaviour"): :class:`InputWatchdog` (inputs older than a timeout on simulated time),
+The safety pieces live here too, so that every node fails the same way (docs/safety.md):
+:class:`InputWatchdog` (inputs older than a timeout on simulated time),
 :class:`EmergencyStop` (the latched ``emergency_stop`` topic), :class:`CommandGuard` (both, plus
 one stop command per tick while they hold), :func:`rep117_range`, :func:`finite`,
 :func:`odometry_is_finite` and :func:`goal_refusal`; :func:`run` refuses parameter overrides
@@ -166,7 +166,7 @@ class ParameterSet:
         try:
             return group.build(values)
         except ValueError as error:
-            raise ParameterException(f'{group.prefix or group.cls.__name__}: {error}',
+            raise ParameterException(f"{group.prefix.rstrip('._') or group.cls.__name__}: {error}",
                                      list(values)) from None
 
     def _reason(self, name, value):
