@@ -19,12 +19,13 @@ import math
 
 import numpy as np
 
+from fuzzy_apf_nav.robot.body import RobotParams
 from sim_world import geometry
 from sim_world.world import (bounds_walls, Circle, extent, Goal, obstacles_at, Polygon, Pose2D,
                              World)
 
-#: Default robot radius the free path is checked for (architecture table).
-ROBOT_RADIUS = 0.2
+#: Default robot radius the free path is checked for: the robot description's.
+ROBOT_RADIUS = RobotParams.radius
 #: Obstacle shapes of :func:`generate_world`.
 SHAPES = ('mixed', 'circles')
 

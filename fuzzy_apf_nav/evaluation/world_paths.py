@@ -11,17 +11,17 @@ import math
 import sys
 
 from fuzzy_apf_nav.additions.shortest_path import astar, Grid, path_length, smooth
-from sim_world.generator import occupancy
+from sim_world.generator import occupancy, ROBOT_RADIUS
 from sim_world.world import load_world
 
 
-def world_grid(world, robot_radius=0.2, margin=0.0, cell=0.05, t=0.0):
+def world_grid(world, robot_radius=ROBOT_RADIUS, margin=0.0, cell=0.05, t=0.0):
     """Return the :class:`Grid` of ``world`` at time ``t`` for a disc of ``robot_radius``."""
     free, xs, ys = occupancy(world, robot_radius=robot_radius, margin=margin, cell=cell, t=t)
     return Grid(free, xs[0], ys[0], xs[1] - xs[0])
 
 
-def shortest_path(world, robot_radius=0.2, margin=0.0, cell=0.05):
+def shortest_path(world, robot_radius=ROBOT_RADIUS, margin=0.0, cell=0.05):
     """Return the smoothed shortest start -> goal path of ``world`` (list of (x, y)) or None.
 
     The path ends at the goal's centre (the run may stop at the tolerance circle, which the
@@ -35,7 +35,7 @@ def shortest_path(world, robot_radius=0.2, margin=0.0, cell=0.05):
     return [start] + path[1:-1] + [goal]
 
 
-def shortest_path_length(world, robot_radius=0.2, margin=0.0, cell=0.05):
+def shortest_path_length(world, robot_radius=ROBOT_RADIUS, margin=0.0, cell=0.05):
     """Return the length (m) of :func:`shortest_path`, or ``inf`` when none exists."""
     path = shortest_path(world, robot_radius, margin, cell)
     return math.inf if path is None else path_length(path)
@@ -45,7 +45,7 @@ def main(argv=None):
     """Print the shortest collision-free path length of each world named on the command line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('worlds', nargs='+', help='world names or YAML files')
-    parser.add_argument('--radius', type=float, default=0.2, help='robot radius (m)')
+    parser.add_argument('--radius', type=float, default=ROBOT_RADIUS, help='robot radius (m)')
     parser.add_argument('--cell', type=float, default=0.05, help='grid cell (m)')
     args = parser.parse_args(argv)
     for name in args.worlds:
