@@ -16,7 +16,7 @@ Either leaves ``runs/<world>-<stamp>/`` with the bag, ``summary.json`` (``goals`
 outcome, time and path) and ``trajectory.png``. With ``--live`` (the default of a session) the
 ``live_view`` node serves the graph to Foxglove over its WebSocket protocol.
 
-Failures (README, "Safety and failure behaviour"): a node that exits is noticed within 0.05 s,
+Failures (docs/safety.md): a node that exits is noticed within 0.05 s,
 the others are stopped (SIGINT, then SIGTERM, then SIGKILL) and reaped, the recorder last so the
 bag is finalized, and the summary says ``failed`` with ``failed_node`` and ``exit_code``; exit 1.
 SIGINT or SIGTERM to the launcher ends the run the same way with outcome ``interrupted`` (exit

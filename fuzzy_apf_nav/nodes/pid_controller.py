@@ -11,7 +11,7 @@ its range is refused with the reason; an accepted one takes effect from the next
 (bumpless for the integral term, ``method.pid.PID.set_gains``). Parameter callbacks run on the
 node's executor between messages, so the one-command-per-tick lockstep is unchanged.
 
-Fail safe (README, "Safety and failure behaviour"): every tick is answered, so a lockstep
+Fail safe (docs/safety.md): every tick is answered, so a lockstep
 simulator never waits on this node for a reason other than a missing ``cmd_vel``.
 
 - ``cmd_vel`` older than ``input_timeout`` simulated seconds (a command takes the simulated time

@@ -15,7 +15,7 @@ stops. The goal pursued is published on ``apf/goal``
 (PoseStamped, reliable, latched; an empty frame when there is none), the simulator's session
 referee follows it.
 
-Fail safe: goals refused by ``nodes.common.goal_refusal`` (non-finite, another frame, within the
+Fail safe: goals refused by ``ros.node_tools.goal_refusal`` (non-finite, another frame, within the
 robot radius of a sensed obstacle) are logged and dropped, and the goal under way is kept; a
 tick with non-finite odometry or a non-finite result gives a zero setpoint; ranges are read per
 REP 117.
