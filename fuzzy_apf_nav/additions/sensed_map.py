@@ -45,6 +45,16 @@ keeps the last time each cell lay inside a cone closer than its reading less ``c
 (to ``max_range`` for ``+inf``), or under the robot: the free space the cones have seen. The
 escape prices a path through the cells outside it higher (``additions/escape.py``).
 
+**Scans** (:meth:`ObstacleMap.update_scan`): a laser scan's returns need no placement, each
+is where its ray hit. Per scan: a stored point inside a ray's own sector (half the angle
+increment either side of the ray, as seen from the scan's origin) and closer than the ray's
+return (``range_max`` for ``+inf``) less ``clear_margin`` is cleared, as a cone clears; the
+cells along each such ray short of that are seen empty (:attr:`ObstacleMap.seen`, and the
+free-space memory if on), and the robot's footprint; then each cell the returns fall in holds
+the return nearest the scan's origin and counts one hit per scan (however many rays hit it),
+with the cones' ``confirm_hits``, ``brief_ttl``, ``ttl`` and ``max_points``. ``-inf`` and NaN
+rays add and clear nothing (``robot/scan.py``).
+
 ``version`` increases each time the set of points changes (the planner re-plans on it).
 """
 
@@ -57,6 +67,7 @@ import numpy as np
 from fuzzy_apf_nav.additions.free_space import FreeSpace, within_reach
 from fuzzy_apf_nav.basics.schema import check_settings, setting
 from fuzzy_apf_nav.basics.kinematics import range_to_point
+from fuzzy_apf_nav.robot.scan import ray_layout
 
 #: Where across its cone a reading's point is put (see the module text).
 PLACEMENTS = ('edges', 'axis')
@@ -283,6 +294,87 @@ class ObstacleMap:
         if changed:
             self._changed()
         return changed
+
+    def update_scan(self, pose, scan, t, robot_radius):
+        """Fold one scan (``robot.scan.Scan``) into the map; return True when the points changed.
+
+        ``pose`` is the robot's (x, y, yaw) in odom, ``t`` the scan's time (s),
+        ``robot_radius`` the footprint's (m, marked seen); rules in the
+        module text ("Scans"). ValueError (``robot.scan.scan_refusal``) for an unreadable scan.
+        """
+        ranges, angles = ray_layout(scan)
+        x, y, yaw = (float(v) for v in pose)
+        c, s = math.cos(yaw), math.sin(yaw)
+        mx, my = float(scan.mount[0]), float(scan.mount[1])
+        origin = (x + c * mx - s * my, y + s * mx + c * my)
+        bearings = yaw + angles
+        valid = ~np.isnan(ranges) & (ranges != -math.inf)
+        reach = np.where(valid, np.minimum(ranges, float(scan.range_max)), 0.0)
+        clear = reach - self.params.clear_margin
+        changed = self._clear_rays(origin, bearings, clear, float(scan.angle_increment))
+        self._mark_rays(origin, bearings, clear, (x, y), robot_radius, t)
+        hit = np.isfinite(ranges)
+        xy = np.column_stack([origin[0] + ranges[hit] * np.cos(bearings[hit]),
+                              origin[1] + ranges[hit] * np.sin(bearings[hit])])
+        nearest = {}
+        for point, distance in zip(xy.tolist(), ranges[hit].tolist()):
+            if not within_reach(point[0], point[1]):
+                continue        # a pose so far out (or non-finite) that no cell can hold it
+            key = self._key(point)
+            if key not in nearest or distance < nearest[key][1]:
+                nearest[key] = (point, distance)
+        for key, (point, _) in nearest.items():
+            entry = self._cells.get(key)
+            self._cells[key] = [point[0], point[1], t, 1 if entry is None else entry[3] + 1]
+            changed = True
+        changed |= self._forget(t)
+        if changed:
+            self._changed()
+        return changed
+
+    def _clear_rays(self, origin, bearings, clear, increment):
+        """Drop the stored points in a ray's sector short of ``clear``; True if any went.
+
+        A point's ray is the one nearest its bearing from ``origin`` (``increment`` apart from
+        ``bearings[0]``); outside the scan's rays (past half an increment), none.
+        """
+        if not self._cells or not len(bearings) or increment <= 0.0:
+            return False
+        count = len(bearings)
+        offsets = self._array - origin
+        distances = np.hypot(offsets[:, 0], offsets[:, 1])
+        relative = np.arctan2(offsets[:, 1], offsets[:, 0]) - bearings[0]
+        relative = np.mod(relative + 0.5 * increment, 2.0 * math.pi) - 0.5 * increment
+        index = np.round(relative / increment).astype(int)
+        if count * increment >= 2.0 * math.pi - 1e-6:      # a full turn: the last ray wraps
+            index = np.mod(index, count)
+        inside = (index >= 0) & (index < count)
+        free = inside & (distances < clear[np.clip(index, 0, count - 1)])
+        if not np.any(free):
+            return False
+        for point in self._array[free]:
+            self._cells.pop(self._key(point), None)
+        self._changed()
+        return True
+
+    def _mark_rays(self, origin, bearings, clear, centre, robot_radius, t):
+        """Note the cells along each ray short of ``clear`` as seen empty, at time ``t``.
+
+        In :attr:`seen` also the robot's footprint; in the free-space memory (if on) within
+        ``free_reach`` of ``origin`` (and the cell under the centre, which places its window).
+        """
+        step = 0.5 * self.params.cell
+        radii = np.arange(step, max(float(np.max(clear, initial=0.0)), step), step)
+        along = radii[None, :] < clear[:, None]                 # (rays, samples)
+        xs = origin[0] + np.outer(np.cos(bearings), radii)[along]
+        ys = origin[1] + np.outer(np.sin(bearings), radii)[along]
+        for space, cap in ((self._free, self.params.free_reach), (self.seen, math.inf)):
+            if space is None:
+                continue
+            space.mark_disc(centre, 0.0 if space is self._free else robot_radius, t)
+            near = np.hypot(xs - origin[0], ys - origin[1]) < cap
+            index = space.indices(np.column_stack([xs[near], ys[near]]))
+            space.times.ravel()[index[index >= 0]] = t
 
     def _forget(self, t):
         """Drop expired points (unconfirmed ones after ``brief_ttl``) and surplus ones.

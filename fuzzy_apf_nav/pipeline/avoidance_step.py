@@ -16,6 +16,7 @@ from fuzzy_apf_nav.basics.kinematics import wrap_angle
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.method.fuzzy import FuzzyCollisionController, FuzzyParams
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.scan import cone_readings, nearer_readings, SENSOR_INPUTS
 
 MODES = ('follow', 'fuzzy')
 
@@ -101,10 +102,14 @@ class CollisionAvoidanceStep:
     (``speed_cap``). With the tick's time ``t``, the approach alarm
     (``additions/approach_alarm.py``) keeps ``v`` at least ``min(approach_speed, bound)``
     while it holds. docs/experiments.md has why each of these rules is there.
+
+    ``sensor_input`` (``robot/scan.py``): the three readings all of this reads are the cones'
+    ``ranges`` (the default), the scan's cone sectors (``scan``, ``robot.scan.cone_readings``)
+    or the nearer of the two per cone (``both``).
     """
 
     def __init__(self, fuzzy_params=None, geometry=None, mode='fuzzy', tracker=None,
-                 hand_over=None, speed_bound=None, approach=None):
+                 hand_over=None, speed_bound=None, approach=None, sensor_input='ranges'):
         """Set up with the membership parameters, the geometry, the mode and the settings.
 
         ``fuzzy_params`` a ``FuzzyParams``, ``tracker`` a :class:`TrackerSettings`,
@@ -114,6 +119,10 @@ class CollisionAvoidanceStep:
         """
         if mode not in MODES:
             raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
+        if sensor_input not in SENSOR_INPUTS:
+            raise ValueError(f'sensor_input must be one of {SENSOR_INPUTS}, got '
+                             f'{sensor_input!r}')
+        self.sensor_input = sensor_input
         self.geometry = geometry or RobotGeometry()
         self.mode = mode
         self.tracker = tracker or TrackerSettings()
@@ -127,12 +136,15 @@ class CollisionAvoidanceStep:
             wheel_separation=self.geometry.wheel_separation) if mode == 'fuzzy' else None
         self.info = None
 
-    def __call__(self, desired, yaw, ranges, t=None):
+    def __call__(self, desired, yaw, ranges, t=None, scan=None):
         """Return ``cmd_vel`` (v, omega) from the desired velocity vector and the robot's yaw.
 
         The setpoint's speed is capped at the robot's ``max_speed``. ``t`` is the tick's time
-        (s; None: no approach alarm).
+        (s; None: no approach alarm). ``ranges`` (the cones' ``{name: reading}``) and ``scan``
+        (a ``robot.scan.Scan``) are read as ``sensor_input`` says; ValueError when it needs a
+        scan and has none or one ``robot.scan.scan_refusal`` refuses.
         """
+        ranges = self.inputs(ranges, scan)
         v, omega = self._command(desired, yaw, ranges)
         if self.mode != 'fuzzy' or t is None or self.approach.approach_speed <= 0.0:
             return v, omega
@@ -141,6 +153,15 @@ class CollisionAvoidanceStep:
             v = max(v, min(self.approach.approach_speed, self._speed_cap(ranges)))
         self.alarm.commanded = v
         return v, omega
+
+    def inputs(self, ranges, scan):
+        """Return the three readings of this tick for ``sensor_input`` (class text)."""
+        if self.sensor_input == 'ranges':
+            return ranges
+        if scan is None:
+            raise ValueError(f'sensor_input {self.sensor_input!r} needs a scan, got none')
+        sectors = cone_readings(scan, self.geometry)
+        return sectors if self.sensor_input == 'scan' else nearer_readings(ranges, sectors)
 
     def _command(self, desired, yaw, ranges):
         """Return ``cmd_vel`` of the class text but the approach alarm."""

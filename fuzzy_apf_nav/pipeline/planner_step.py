@@ -20,6 +20,7 @@ from fuzzy_apf_nav.additions.sensed_map import MapParams, ObstacleMap
 from fuzzy_apf_nav.basics.schema import check_settings, setting
 from fuzzy_apf_nav.method.apf import APFParams, APFPlanner
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.scan import sensor_input_setting
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 
 #: Where the planner's obstacle points (and the escape's) come from.
@@ -48,6 +49,8 @@ class PlannerConfig:
     ``escape_source``: the points the escape searches its path through: ``sensed`` (the
     obstacle map, the default) or ``map`` (the surfaces of the world's true obstacles at the
     tick's time, ``sim_world.obstacle_truth``; for comparison only, it needs the world).
+    ``sensor_input``: what the map takes (``robot/scan.py``): ``ranges`` (the three cones,
+    the default), ``scan`` (the scan's returns, ``ObstacleMap.update_scan``) or ``both``.
     ``map`` and ``escape``: the settings of the obstacle map and of the escape.
     """
 
@@ -64,6 +67,7 @@ class PlannerConfig:
         '(negative: off)', 'm', low=-1.0, high=3.0)
     path_slide: bool = setting(True, 'while escaping, drop the force against the way to the '
                                'carrot')
+    sensor_input: str = sensor_input_setting()
     map: MapParams = field(default_factory=MapParams)
     escape: EscapeParams = field(default_factory=EscapeParams)
 
@@ -75,9 +79,10 @@ class PlannerConfig:
 class PlannerStep:
     """The APF planner of one tick: map update, escape target, then a desired velocity vector.
 
-    ``__call__(pose, ranges, goal, t)``: the sensed map takes this tick's ranges (``t`` the tick
-    time, s), the escape behaviour picks the point the attraction pulls to (the goal, or a
-    sub-goal while escaping a local minimum), and ``APFPlanner.plan`` (eq. 1-12) gives heading
+    ``__call__(pose, ranges, goal, t, scan)``: the sensed map takes this tick's ranges, its
+    scan or both (``config.sensor_input``; ``t`` the tick time, s), the escape behaviour picks
+    the point the attraction pulls to (the goal, or a sub-goal while escaping a local
+    minimum), and ``APFPlanner.plan`` (eq. 1-12) gives heading
     and speed. The speed law always uses the true goal, so the robot slows and stops there.
     """
 
@@ -101,14 +106,21 @@ class PlannerStep:
         self.obstacles = np.zeros((0, 2))
         self.target = None
 
-    def __call__(self, pose, ranges, goal, t=0.0):
+    def __call__(self, pose, ranges, goal, t=0.0, scan=None):
         """Return the desired velocity (vx, vy) in odom; zero without a goal.
 
-        ``pose`` is (x, y, yaw), ``goal`` (x, y, tolerance) or None, ``t`` the tick time (s).
+        ``pose`` is (x, y, yaw), ``ranges`` the cones' ``{name: reading}`` (unread with
+        ``sensor_input`` ``scan``), ``goal`` (x, y, tolerance) or None, ``t`` the tick time
+        (s), ``scan`` a ``robot.scan.Scan`` (read with ``sensor_input`` ``scan`` or ``both``;
+        None: the map takes no scan this tick). ValueError for a scan
+        ``robot.scan.scan_refusal`` refuses.
         """
         g = self.geometry
-        readings = [(g.mounts[name], ranges[name]) for name in SENSOR_NAMES]
-        self.map.update(pose, readings, t, g.radius, g.fov, g.max_range)
+        if self.config.sensor_input != 'scan':
+            readings = [(g.mounts[name], ranges[name]) for name in SENSOR_NAMES]
+            self.map.update(pose, readings, t, g.radius, g.fov, g.max_range)
+        if self.config.sensor_input != 'ranges' and scan is not None:
+            self.map.update_scan(pose, scan, t, g.radius)
         if goal is None:
             self.last = None
             self.escape.reset()

@@ -26,11 +26,15 @@ scan's mount ``(mx, my, myaw)`` in ``base_link`` at ``myaw + angle_min + k * ang
 
 Cones from a scan (``cone_readings``): each of the three cones of a ``RobotGeometry`` (origin
 on the rim at its mount, width ``fov``, range ``max_range``) reads the distance from its origin
-to the nearest return lying inside it (angle from the origin within ``fov / 2`` of its axis,
-distance at most ``max_range``): ``+inf`` when none, ``-inf`` when that distance is below
+to the nearest return lying inside it (its ray's beam, as far as the next ray either side,
+reaching within ``fov / 2`` of the cone's axis as seen from the cone's origin; distance at
+most ``max_range``): ``+inf`` when none, ``-inf`` when that distance is below
 ``CONE_MIN_RANGE`` (0.02 m, the cones' ``min_range`` of ``robot.sensors.default_sensors``).
 So the paper's rule base reads a LiDAR as it reads its three cones. With a dense scan the
-reading is the cones' own to within one ray's spacing (the arc between two rays at that range).
+reading is the cones' own to within one ray's spacing (the arc between two rays at that range):
+the surface a cone's edge meets lies between two rays, and where only the ray outside the edge
+is on it (the other passing an occluding edge to a farther surface), that ray keeps it, so the
+reading errs toward a nearer surface seen up to one ray past the edge, never a farther one.
 """
 
 from dataclasses import dataclass
@@ -94,19 +98,37 @@ _BLIND_SAMPLES = 9
 _NAN_STEP = 0.02
 
 
-@dataclass(frozen=True)
-class SensorInputSettings:
-    """Which input a navigation step reads (module text of ``robot/scan.py``)."""
-
-    sensor_input: str = setting(
+def sensor_input_setting():
+    """Return the ``sensor_input`` field (one schema wherever a settings class holds it)."""
+    return setting(
         'ranges', 'what the node reads: ranges (the three sensor_msgs/Range cones), scan (a '
         'sensor_msgs/LaserScan: the map takes its returns, the fuzzy inputs its cone sectors) '
         'or both (the map takes both, the fuzzy inputs the nearer per cone)',
         choices=SENSOR_INPUTS)
 
+
+@dataclass(frozen=True)
+class SensorInputSettings:
+    """Which input a navigation step reads (module text of ``robot/scan.py``)."""
+
+    sensor_input: str = sensor_input_setting()
+
     def __post_init__(self):
         """Refuse a value its schema refuses, naming the field."""
         check_settings(self)
+
+
+def scan_of(params, ranges):
+    """Return the :class:`Scan` of ``ranges`` taken with ``params`` (e.g. ``ScanParams``).
+
+    ``params`` has ``fov``, ``rays``, ``min_range``, ``max_range``, ``mount_x``, ``mount_y``
+    and ``mount_angle``; the angles are :func:`scan_angles`' (spacing 0.0 for one ray).
+    """
+    angles = scan_angles(params)
+    step = float(angles[1] - angles[0]) if len(angles) > 1 else 0.0
+    return Scan(float(angles[0]), step, np.asarray(ranges, dtype=float),
+                float(params.min_range), float(params.max_range),
+                (float(params.mount_x), float(params.mount_y), float(params.mount_angle)))
 
 
 def layout_refusal(angle_min, angle_max, angle_increment, count):
@@ -201,34 +223,44 @@ def scan_points(scan):
 
 
 def _candidates(scan):
-    """Return ``(points, nan_points)`` in base_link: the returns and the NaN rays' samples.
+    """Return ``(points, spans, nan_points, nan_spans)`` in base_link (module text).
 
-    The returns are the finite ones and the sampled stretches of the ``-inf`` rays (module
-    text); the NaN rays are sampled every ``_NAN_STEP`` out to ``range_max``.
+    ``points`` are the returns: the finite ones and the sampled stretches of the ``-inf``
+    rays; ``nan_points`` the NaN rays sampled every ``_NAN_STEP`` out to ``range_max``.
+    ``spans`` are the half-widths (m) of each point's beam there: the angle increment times
+    its distance from the scan's origin.
     """
     ranges, angles, mx, my = _checked(scan)
-    parts = [(ranges[np.isfinite(ranges)], angles[np.isfinite(ranges)])]
+    step = max(float(scan.angle_increment), 0.0)
+    finite = np.isfinite(ranges)
+    r, a = [ranges[finite]], [angles[finite]]
     blind = angles[ranges == -math.inf]
     if len(blind):
         steps = np.linspace(0.0, float(scan.range_min), _BLIND_SAMPLES)
-        parts.append((np.tile(steps, len(blind)), np.repeat(blind, len(steps))))
+        r.append(np.tile(steps, len(blind)))
+        a.append(np.repeat(blind, len(steps)))
     nan = angles[np.isnan(ranges)]
-    nan_points = np.zeros((0, 2))
-    if len(nan):
-        steps = np.arange(0.0, float(scan.range_max) + _NAN_STEP, _NAN_STEP)
-        r, a = np.tile(steps, len(nan)), np.repeat(nan, len(steps))
-        nan_points = np.column_stack([mx + r * np.cos(a), my + r * np.sin(a)])
-    r = np.concatenate([p[0] for p in parts])
-    a = np.concatenate([p[1] for p in parts])
-    return np.column_stack([mx + r * np.cos(a), my + r * np.sin(a)]), nan_points
+    steps = np.arange(0.0, float(scan.range_max) + _NAN_STEP, _NAN_STEP)
+    r.append(np.tile(steps, len(nan)))
+    a.append(np.repeat(nan, len(steps)))
+    r, a = np.concatenate(r), np.concatenate(a)
+    points = np.column_stack([mx + r * np.cos(a), my + r * np.sin(a)])
+    cut = len(r) - len(nan) * len(steps)
+    return points[:cut], step * r[:cut], points[cut:], step * r[cut:]
 
 
-def _in_cone(points, origin, axis, half, reach):
-    """Return the distances from ``origin`` of the ``points`` inside the cone (others inf)."""
+def _in_cone(points, spans, origin, axis, half, reach):
+    """Return the distances from ``origin`` of the ``points`` inside the cone (others inf).
+
+    A point is inside when its beam (``spans`` either side, across its ray) reaches within
+    ``half`` of the cone's ``axis`` and the point is within ``reach`` of ``origin``.
+    """
     dx, dy = points[:, 0] - origin[0], points[:, 1] - origin[1]
     distance = np.hypot(dx, dy)
     off = np.abs((np.arctan2(dy, dx) - axis + math.pi) % (2.0 * math.pi) - math.pi)
-    inside = ((off <= half + 1e-9) | (distance == 0.0)) & (distance <= reach)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        widen = np.minimum(np.arctan2(spans, distance), 0.25 * math.pi)
+    inside = ((off <= half + widen + 1e-9) | (distance == 0.0)) & (distance <= reach)
     return np.where(inside, distance, math.inf)
 
 
@@ -241,18 +273,19 @@ def cone_readings(scan, geometry, min_range=CONE_MIN_RANGE):
     within ``max_range``, ``-inf`` below ``min_range``, NaN when a NaN ray crosses the cone.
     ValueError (``scan_refusal``'s reason) for a scan that cannot be read.
     """
-    points, nan_points = _candidates(scan)
+    points, spans, nan_points, nan_spans = _candidates(scan)
     half = 0.5 * float(geometry.fov)
     reach = float(geometry.max_range)
     readings = {}
     for name in SENSOR_NAMES:
         axis = float(geometry.mounts[name])
         origin = (geometry.radius * math.cos(axis), geometry.radius * math.sin(axis))
-        if len(nan_points) and np.any(np.isfinite(_in_cone(nan_points, origin, axis, half,
-                                                           reach))):
+        crossed = _in_cone(nan_points, nan_spans, origin, axis, half, reach)
+        if np.any(np.isfinite(crossed)):
             readings[name] = math.nan
             continue
-        nearest = float(np.min(_in_cone(points, origin, axis, half, reach), initial=math.inf))
+        nearest = float(np.min(_in_cone(points, spans, origin, axis, half, reach),
+                               initial=math.inf))
         readings[name] = -math.inf if nearest < min_range else nearest
     return readings
 
