@@ -193,3 +193,29 @@ def test_fuzzy_apf_gets_through_the_one_gap_of_a_fence_of_posts(gap):
     metrics = run_world(fence_world(gap), controller='fuzzy_apf').metrics
     assert metrics['outcome'] == 'reached' and metrics['collisions'] == 0, metrics
     assert metrics['min_clearance_m'] < 0.5 * (gap - 0.4) + 0.05      # through the gap itself
+
+
+def test_paper_static_on_a_360_degree_scan_reaches_the_goal():
+    """The map on the scan's returns and the fuzzy inputs on its cone sectors (sensor_input
+    scan, robot/scan.py): paper_static reached without contact, in 18.84 s over 16.20 m with
+    the tuned gains (docs/experiments.md, "Reading a laser scan")."""
+    from fuzzy_apf_nav.robot.sensors import ScanParams
+    world = load_world('paper_static')
+    record = run_world(world, wheel_gains=wheel_gains(), scan=ScanParams(enabled=True),
+                       sensor_input='scan')
+    m = record.metrics
+    assert m['outcome'] == 'reached' and m['collisions'] == 0, m
+    x, y = record.poses[-1][1:3]
+    assert math.hypot(x - world.goal.x, y - world.goal.y) <= world.goal.tolerance
+    with pytest.raises(ValueError, match='needs an enabled scan'):
+        run_world(world, sensor_input='scan', max_ticks=1)
+
+
+def test_a_scan_the_steps_do_not_read_leaves_the_run_as_it_was():
+    """sensor_input ranges (the default) with a scan simulated: the same run tick for tick."""
+    from fuzzy_apf_nav.robot.sensors import ScanParams
+    world = load_world('trap_gnron')
+    plain = run_world(world)
+    scanned = run_world(world, scan=ScanParams(enabled=True))
+    assert scanned.poses == plain.poses and scanned.commands == plain.commands
+    assert scanned.metrics == plain.metrics

@@ -335,3 +335,20 @@ def test_the_steps_read_the_scan_as_sensor_input_says():
     both = PlannerStep(config=PlannerConfig(sensor_input='both'))
     both((0.0, 0.0, 0.0), cones, goal, 0.0, scan=scan)
     assert len(both.map) > len(planner.map)
+
+
+def test_a_sparse_scan_sees_empty_only_the_cells_along_its_rays():
+    obstacle_map = ObstacleMap()
+    pose = (0.0, 0.0, 0.0)      # the rays run along the cells' edges: both rows are crossed
+    four = full_scan(np.full(4, np.inf))        # rays at -pi, -pi/2, 0, pi/2
+    obstacle_map.update_scan(pose, four, 1.0, R)
+    seen = obstacle_map.seen
+    crossed = [(2.0, 0.05), (2.0, -0.05), (0.05, 2.0), (-2.0, 0.05), (0.05, -2.0)]
+    assert seen.last_seen(crossed).tolist() == [1.0] * 5
+    assert seen.last_seen([(1.5, 1.5), (2.0, 0.15), (3.6, 0.05)]).tolist() == [-math.inf] * 3
+    one = Scan(0.0, 0.0, np.array([2.0]), 0.05, 3.5, (0.0, 0.0, 0.0))
+    single = ObstacleMap()
+    single.update_scan(pose, one, 2.0, R)
+    assert single.seen.last_seen([(1.0, 0.05), (-1.0, 0.05)]).tolist() == [2.0, -math.inf]
+    assert single.seen.last_seen([(2.1, 0.05)])[0] == -math.inf   # behind the return
+    assert len(single) == 1

@@ -49,11 +49,12 @@ escape prices a path through the cells outside it higher (``additions/escape.py`
 is where its ray hit. Per scan: a stored point inside a ray's own sector (half the angle
 increment either side of the ray, as seen from the scan's origin) and closer than the ray's
 return (``range_max`` for ``+inf``) less ``clear_margin`` is cleared, as a cone clears; the
-cells along each such ray short of that are seen empty (:attr:`ObstacleMap.seen`, and the
-free-space memory if on), and the robot's footprint; then each cell the returns fall in holds
-the return nearest the scan's origin and counts one hit per scan (however many rays hit it),
-with the cones' ``confirm_hits``, ``brief_ttl``, ``ttl`` and ``max_points``. ``-inf`` and NaN
-rays add and clear nothing (``robot/scan.py``).
+cells each such ray crosses short of that (their centre's distance along it) are seen
+empty (:attr:`ObstacleMap.seen`, and the free-space memory if on), and the robot's
+footprint; then each cell the returns fall in holds the return nearest the scan's origin and
+counts one hit per scan (however many rays hit it), with the cones' ``confirm_hits``,
+``brief_ttl``, ``ttl`` and ``max_points``. ``-inf`` and NaN rays add and clear nothing
+(``robot/scan.py``).
 
 ``version`` increases each time the set of points changes (the planner re-plans on it).
 """
@@ -64,7 +65,7 @@ import math
 
 import numpy as np
 
-from fuzzy_apf_nav.additions.free_space import FreeSpace, within_reach
+from fuzzy_apf_nav.additions.free_space import FreeSpace, MAP_REACH, within_reach
 from fuzzy_apf_nav.basics.schema import check_settings, setting
 from fuzzy_apf_nav.basics.kinematics import range_to_point
 from fuzzy_apf_nav.robot.scan import ray_layout
@@ -314,67 +315,93 @@ class ObstacleMap:
         changed = self._clear_rays(origin, bearings, clear, float(scan.angle_increment))
         self._mark_rays(origin, bearings, clear, (x, y), robot_radius, t)
         hit = np.isfinite(ranges)
-        xy = np.column_stack([origin[0] + ranges[hit] * np.cos(bearings[hit]),
-                              origin[1] + ranges[hit] * np.sin(bearings[hit])])
-        nearest = {}
-        for point, distance in zip(xy.tolist(), ranges[hit].tolist()):
-            if not within_reach(point[0], point[1]):
-                continue        # a pose so far out (or non-finite) that no cell can hold it
-            key = self._key(point)
-            if key not in nearest or distance < nearest[key][1]:
-                nearest[key] = (point, distance)
-        for key, (point, _) in nearest.items():
-            entry = self._cells.get(key)
-            self._cells[key] = [point[0], point[1], t, 1 if entry is None else entry[3] + 1]
+        distance = ranges[hit]
+        xy = np.column_stack([origin[0] + distance * np.cos(bearings[hit]),
+                              origin[1] + distance * np.sin(bearings[hit])])
+        keep = np.all(np.abs(xy) < MAP_REACH, axis=1)   # a pose so far out no cell holds it
+        xy, distance = xy[keep], distance[keep]
+        cells = np.floor(xy / self.params.cell).astype(np.int64)
+        order = np.lexsort((distance, cells[:, 1], cells[:, 0]))   # nearest first per cell
+        cells, xy = cells[order], xy[order]
+        first = np.ones(len(cells), dtype=bool)
+        first[1:] = np.any(cells[1:] != cells[:-1], axis=1)
+        for (i, j), (px, py) in zip(cells[first].tolist(), xy[first].tolist()):
+            entry = self._cells.get((i, j))
+            self._cells[(i, j)] = [px, py, t, 1 if entry is None else entry[3] + 1]
             changed = True
         changed |= self._forget(t)
         if changed:
             self._changed()
         return changed
 
+    @staticmethod
+    def _rays_of(points, origin, bearings, increment):
+        """Return, per point, ``(ray index, distance from origin, angle off that ray)``.
+
+        A point's ray is the one nearest its bearing from ``origin`` (rays ``increment`` apart
+        from ``bearings[0]``; a full turn wraps); index -1 past half an increment outside.
+        """
+        count = len(bearings)
+        offsets = points - origin
+        distances = np.hypot(offsets[:, 0], offsets[:, 1])
+        relative = np.arctan2(offsets[:, 1], offsets[:, 0]) - bearings[0]
+        if increment <= 0.0:        # one ray
+            off = (relative + math.pi) % (2.0 * math.pi) - math.pi
+            return np.zeros(len(points), dtype=int), distances, off
+        relative = np.mod(relative + 0.5 * increment, 2.0 * math.pi) - 0.5 * increment
+        index = np.round(relative / increment).astype(int)
+        off = relative - index * increment
+        if count * increment >= 2.0 * math.pi - 1e-6:      # a full turn: the last ray wraps
+            index = np.mod(index, count)
+        return np.where((index >= 0) & (index < count), index, -1), distances, off
+
     def _clear_rays(self, origin, bearings, clear, increment):
         """Drop the stored points in a ray's sector short of ``clear``; True if any went.
 
-        A point's ray is the one nearest its bearing from ``origin`` (``increment`` apart from
-        ``bearings[0]``); outside the scan's rays (past half an increment), none.
+        The sector is half an ``increment`` either side of the ray (none for one ray). The
+        points' array is rebuilt by the caller.
         """
         if not self._cells or not len(bearings) or increment <= 0.0:
             return False
-        count = len(bearings)
-        offsets = self._array - origin
-        distances = np.hypot(offsets[:, 0], offsets[:, 1])
-        relative = np.arctan2(offsets[:, 1], offsets[:, 0]) - bearings[0]
-        relative = np.mod(relative + 0.5 * increment, 2.0 * math.pi) - 0.5 * increment
-        index = np.round(relative / increment).astype(int)
-        if count * increment >= 2.0 * math.pi - 1e-6:      # a full turn: the last ray wraps
-            index = np.mod(index, count)
-        inside = (index >= 0) & (index < count)
-        free = inside & (distances < clear[np.clip(index, 0, count - 1)])
+        index, distances, _ = self._rays_of(self._array, origin, bearings, increment)
+        free = (index >= 0) & (distances < clear[np.maximum(index, 0)])
         if not np.any(free):
             return False
         for point in self._array[free]:
             self._cells.pop(self._key(point), None)
-        self._changed()
         return True
 
     def _mark_rays(self, origin, bearings, clear, centre, robot_radius, t):
         """Note the cells along each ray short of ``clear`` as seen empty, at time ``t``.
 
-        In :attr:`seen` also the robot's footprint; in the free-space memory (if on) within
-        ``free_reach`` of ``origin`` (and the cell under the centre, which places its window).
+        A cell is along a ray when the ray's line crosses it (touching counts), its centre is
+        nearer to that ray than to any other and short of ``clear`` along it. In :attr:`seen`
+        also the robot's footprint; in the free-space memory (if on) within ``free_reach`` of
+        ``origin`` (and the cell under the centre, which places its window).
         """
-        step = 0.5 * self.params.cell
-        radii = np.arange(step, max(float(np.max(clear, initial=0.0)), step), step)
-        along = radii[None, :] < clear[:, None]                 # (rays, samples)
-        xs = origin[0] + np.outer(np.cos(bearings), radii)[along]
-        ys = origin[1] + np.outer(np.sin(bearings), radii)[along]
+        increment = float(bearings[1] - bearings[0]) if len(bearings) > 1 else 0.0
         for space, cap in ((self._free, self.params.free_reach), (self.seen, math.inf)):
             if space is None:
                 continue
             space.mark_disc(centre, 0.0 if space is self._free else robot_radius, t)
-            near = np.hypot(xs - origin[0], ys - origin[1]) < cap
-            index = space.indices(np.column_stack([xs[near], ys[near]]))
-            space.times.ravel()[index[index >= 0]] = t
+            reach = min(float(np.max(clear, initial=0.0)), cap)
+            if space.origin is None or reach <= 0.0:
+                continue
+            cell, n = space.cell, space.count
+            low = np.floor((np.asarray(origin) - reach - space.origin) / cell).astype(int)
+            high = np.ceil((np.asarray(origin) + reach - space.origin) / cell).astype(int)
+            low, high = np.clip(low, 0, n), np.clip(high, 0, n)
+            ii, jj = np.meshgrid(np.arange(low[0], high[0]), np.arange(low[1], high[1]))
+            ii, jj = ii.ravel(), jj.ravel()
+            centres = space.origin + (np.column_stack([ii, jj]) + 0.5) * cell
+            index, distances, off = self._rays_of(centres, origin, bearings, increment)
+            ray = np.maximum(index, 0)
+            along = distances * np.cos(off)
+            crosses = 0.5 * cell * (np.abs(np.cos(bearings[ray]))
+                                    + np.abs(np.sin(bearings[ray]))) + 1e-9
+            seen = ((index >= 0) & (np.abs(distances * np.sin(off)) <= crosses)
+                    & (along > 0.0) & (along < np.minimum(clear[ray], cap)))
+            space.times[jj[seen], ii[seen]] = t
 
     def _forget(self, t):
         """Drop expired points (unconfirmed ones after ``brief_ttl``) and surplus ones.

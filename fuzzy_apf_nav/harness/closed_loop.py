@@ -21,6 +21,7 @@ from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
 from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
 from fuzzy_apf_nav.robot.body import RobotParams
+from fuzzy_apf_nav.robot.scan import scan_of
 from fuzzy_apf_nav.pipeline.dwa import DWA
 from sim_world.obstacle_truth import TrueObstacles
 from sim_world.simulation import Simulation
@@ -47,7 +48,7 @@ def tick_time(sim):
 
 
 def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
-             wheel_gains=None, sensors=None):
+             wheel_gains=None, sensors=None, scan=None):
     """Run ``world`` to its outcome with ``command`` as the ``cmd_vel`` source; a LoopRecord.
 
     Tick k: the simulator's odometry and ranges at ``t_k`` -> ``command(pose, ranges, t)``
@@ -55,11 +56,17 @@ def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
     ``core.pid`` defaults) -> wheel voltages -> the simulator advances to ``t_{k+1}``.
     ``pose`` is ``(x, y, yaw)`` with the yaw as the odometry quaternion gives it back.
     ``sensors`` are the simulator's range cones (None:
-    ``sim_world.range_sensing.default_sensors``).
+    ``sim_world.range_sensing.default_sensors``). ``scan`` (a ``robot.sensors.ScanParams``
+    with ``enabled``; None: no scan) makes the simulator cast a laser scan, and ``command``
+    is then called ``command(pose, ranges, t, scan=...)`` with this tick's
+    ``robot.scan.Scan``.
     """
     robot = robot or RobotParams()
     geometry = RobotGeometry.of_robot(robot, sensors)
-    sim = Simulation(world, robot=robot, sensors=sensors, control_period=control_period)
+    scan = scan if scan is not None and scan.enabled else None
+    extra = {} if scan is None else {'scan': scan}
+    sim = Simulation(world, robot=robot, sensors=sensors, control_period=control_period,
+                     **extra)
     gains = tuple(wheel_gains) if wheel_gains is not None else (
         DEFAULT_VELOCITY_GAINS + DEFAULT_ANGLE_GAINS)
     wheels = WheelControlStep(control_period, gains[:3], gains[3:], geometry=geometry,
@@ -69,7 +76,11 @@ def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
     while sim.outcome == 'running' and (max_ticks is None or ticks < max_ticks):
         x, y, yaw, _, _ = sim.odometry()
         pose = (x, y, wire_yaw(yaw))
-        cmd, mode = command(pose, sim.ranges(), tick_time(sim))
+        if scan is None:
+            cmd, mode = command(pose, sim.ranges(), tick_time(sim))
+        else:
+            cmd, mode = command(pose, sim.ranges(), tick_time(sim),
+                                scan=scan_of(scan, sim.scan()))
         voltages = wheels(cmd, sim.wheel_speeds())
         record.poses.append((sim.time, x, y, yaw))
         record.commands.append(cmd)
@@ -83,7 +94,8 @@ def run_loop(world, command, robot=None, control_period=0.05, max_ticks=None,
 
 def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
               robot=None, max_ticks=None, controller='fuzzy_apf', planner_config=None,
-              wheel_gains=None, avoidance_options=None, sensors=None):
+              wheel_gains=None, avoidance_options=None, sensors=None, scan=None,
+              sensor_input='ranges'):
     """Run ``world`` to its outcome in-process; return a :class:`LoopRecord`.
 
     ``controller`` is one of ``CONTROLLERS`` (``apf``, ``modified_apf``, ``fuzzy_apf``): it
@@ -101,23 +113,32 @@ def run_world(world, apf_params=None, fuzzy_params=None, control_period=0.05,
     ``sim_world.range_sensing.RangeSensorParams``; None: the defaults) describe the simulated
     robot,
     and every step is given the same description, as the launcher gives the simulator's to
-    the nodes.
+    the nodes. ``scan`` (a ``robot.sensors.ScanParams``, used when ``enabled``) adds the
+    simulator's laser scan, handed to both steps each tick; ``sensor_input`` (``ranges``,
+    ``scan``, ``both``: ``robot.scan.SENSOR_INPUTS``) is what the planner's map and the
+    avoidance's three inputs read, as the nodes' ``sensor_input`` (``scan`` and ``both`` need
+    an enabled ``scan``).
     """
     variant, mode, escape = CONTROLLERS[controller]
     apf_params = replace(apf_params or APFParams(), variant=variant)
     config = planner_config or PlannerConfig()
-    config = replace(config, escape=replace(config.escape, enabled=escape))
+    config = replace(config, escape=replace(config.escape, enabled=escape),
+                     sensor_input=sensor_input)
+    if sensor_input != 'ranges' and (scan is None or not scan.enabled):
+        raise ValueError(f'sensor_input {sensor_input!r} needs an enabled scan, got {scan!r}')
     geometry = RobotGeometry.of_robot(robot or RobotParams(), sensors)
     planner = PlannerStep(apf_params, geometry, config, truth=TrueObstacles(world))
     avoidance = CollisionAvoidanceStep(fuzzy_params, geometry, mode,
-                                       **avoidance_settings(avoidance_options))
+                                       **avoidance_settings(avoidance_options),
+                                       sensor_input=sensor_input)
     goal = (world.goal.x, world.goal.y, world.goal.tolerance)
 
-    def command(pose, ranges, t):
-        desired = planner(pose, ranges, goal, t)
-        return avoidance(desired, pose[2], ranges, t), planner.escape.state
+    def command(pose, ranges, t, scan=None):
+        desired = planner(pose, ranges, goal, t, scan=scan)
+        return avoidance(desired, pose[2], ranges, t, scan=scan), planner.escape.state
 
-    return run_loop(world, command, robot, control_period, max_ticks, wheel_gains, sensors)
+    return run_loop(world, command, robot, control_period, max_ticks, wheel_gains, sensors,
+                    scan)
 
 
 def run_dwa_world(world, params=None, control_period=0.05, robot=None, max_ticks=None,
