@@ -15,3 +15,9 @@ recorder:
     sensors.front.mount_angle: 0.0
     sensors.left.mount_angle: 1.0471975511965976    # +pi/3
     sensors.right.mount_angle: -1.0471975511965976  # -pi/3
+    # The laser scan's frame, added to /tf_static when the scan is enabled.
+    sensors.scan.enabled: false
+    sensors.scan.mount_x: 0.0
+    sensors.scan.mount_y: 0.0
+    sensors.scan.mount_angle: 0.0
+    sensors.scan.frame_id: scan

@@ -22,3 +22,16 @@ simulator:
     sensors.front.mount_angle: 0.0
     sensors.left.mount_angle: 1.0471975511965976    # +pi/3
     sensors.right.mount_angle: -1.0471975511965976  # -pi/3
+    # Laser scan (sensor_msgs/LaserScan on /scan), off by default; rays at -pi + k 2pi/rays
+    # for a full circle, else evenly over fov, both ends included (fuzzy_apf_nav/robot/scan.py).
+    sensors.scan.enabled: false
+    sensors.scan.mount_x: 0.0        # m, scan frame in base_link
+    sensors.scan.mount_y: 0.0
+    sensors.scan.mount_angle: 0.0    # rad
+    sensors.scan.fov: 6.283185307179586   # rad, 2 pi: a full circle
+    sensors.scan.rays: 360
+    sensors.scan.min_range: 0.05     # m, closer reads -inf
+    sensors.scan.max_range: 3.5      # m, nothing within reads +inf
+    sensors.scan.noise: 0.0          # m std on a finite return
+    sensors.scan.publish_every: 1    # publish on every k-th tick
+    sensors.scan.frame_id: scan

@@ -5,7 +5,8 @@ hands it each tick's odometry); the transform math is ``fuzzy_apf_nav.ros.tf_fra
 
 - Where ``tf2_msgs`` is importable (a full ROS install): ``/tf_static`` (reliable, transient
   local, depth 1, so a late subscriber still gets it) is published once at construction with
-  ``base_link`` -> ``range_<name>`` at each cone's mount, stamped 0 (static); ``/tf``
+  ``base_link`` -> ``range_<name>`` at each cone's mount (and, with a laser scan,
+  ``base_link`` -> its ``frame_id`` at its mount), stamped 0 (static); ``/tf``
   (reliable, depth 100, tf2's profiles) gets one ``tf2_msgs/TFMessage`` per
   :meth:`LiveTF.publish`: the odometry's header frame -> its ``child_frame_id`` at its pose
   and stamp. An odometry that gives no transform
@@ -19,7 +20,8 @@ from geometry_msgs.msg import TransformStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from fuzzy_apf_nav.ros.node_tools import import_tf_message
-from fuzzy_apf_nav.ros.tf_frames import BASE_FRAME, mount_transforms, pose_transform
+from fuzzy_apf_nav.ros.tf_frames import (BASE_FRAME, mount_transforms, pose_transform,
+                                         scan_transform)
 
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 TF_STATIC_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -41,10 +43,12 @@ def transform_msg(transform, stamp):
 class LiveTF:
     """Publish the robot's transforms on ``node`` (see the module docstring)."""
 
-    def __init__(self, node, radius, sensors, base_frame=BASE_FRAME, tf_message=None):
+    def __init__(self, node, radius, sensors, base_frame=BASE_FRAME, tf_message=None,
+                 scan=None):
         """Publish ``/tf_static`` for ``sensors`` on a disc of ``radius``, or say why not.
 
-        ``tf_message`` is the TFMessage class (default: :func:`import_tf_message`).
+        ``tf_message`` is the TFMessage class (default: :func:`import_tf_message`); ``scan``
+        a ``ScanParams`` whose mount is added when it is enabled (None: no scan).
         """
         self.logger = node.get_logger()
         self.tf_message = tf_message if tf_message is not None else import_tf_message()
@@ -57,6 +61,8 @@ class LiveTF:
         self.pub_tf = node.create_publisher(self.tf_message, '/tf', TF_QOS)
         self.pub_static = node.create_publisher(self.tf_message, '/tf_static', TF_STATIC_QOS)
         mounts = mount_transforms(radius, {s.name: s.mount_angle for s in sensors}, base_frame)
+        if scan is not None and scan.enabled:
+            mounts.append(scan_transform(scan, base_frame))
         self.pub_static.publish(self.tf_message(
             transforms=[transform_msg(t, Time()) for t in mounts]))
 

@@ -30,6 +30,11 @@ and sets the outcome back to ``running``; ``clear_goal()`` leaves the robot with
 ``step`` advances while the outcome is ``running`` or ``idle``. ``Simulation(..., goal=None)``
 starts idle; by default the run starts with the world's goal and its time limit from 0.
 
+Laser scan: ``Simulation(..., scan=ScanParams(enabled=True, ...))`` adds one; ``scan()`` returns
+its REP 117 ranges at the current tick (``sim_world.range_sensing``: the cones' ray code).
+Without one (``scan=None``, the default, or a scan not enabled) nothing is cast for it and
+``scan()`` returns None.
+
 Broad phase: each obstacle's bounding circle (moved with the obstacle) gives a lower bound of its
 distance (for segments the exact capsule distance, vectorised); a static obstacle measured exactly
 at clearance ``c`` when the robot's odometer read ``s0`` is also at least ``c - (s - s0)`` away
@@ -47,7 +52,9 @@ from sim_world import geometry
 from sim_world.dynamics import DiffDriveRobot
 from fuzzy_apf_nav.robot.body import RobotParams
 from fuzzy_apf_nav.robot.sensors import default_sensors
-from sim_world.range_sensing import noisy, ray_angles, RayScene, sensor_origin, to_rep117
+from sim_world.range_sensing import (noisy, noisy_scan, ray_angles, RayScene,
+                                     SCAN_NOISE_STREAM, scan_origin, scan_ray_angles,
+                                     scan_rep117, sensor_origin, to_rep117)
 from sim_world.run_metrics import run_metrics
 from sim_world.world import motion_offset, translated
 
@@ -73,16 +80,18 @@ class Simulation:
     """A world, a robot and its range sensors advanced in lockstep with the controller."""
 
     def __init__(self, world, robot=RobotParams(), sensors=None, control_period=0.05,
-                 stop_on_collision=None, goal='world'):
+                 stop_on_collision=None, goal='world', scan=None):
         """Place the robot at the world's start; check the events of time 0.
 
         ``stop_on_collision`` None takes the world's ``stop_on_collision``. ``goal`` is the
         first goal (x, y, tolerance attributes): ``'world'`` the world's, None none (idle).
+        ``scan`` a ``ScanParams`` (used when ``enabled``) or None: the laser scan.
         """
         self.substeps = check_control_period(control_period, robot.physics_dt)
         self.world = world
         self.params = robot
         self.sensors = tuple(default_sensors() if sensors is None else sensors)
+        self.scan_params = scan if scan is not None and scan.enabled else None
         self.control_period = float(control_period)
         self.stop_on_collision = (world.stop_on_collision if stop_on_collision is None
                                   else stop_on_collision)
@@ -125,6 +134,7 @@ class Simulation:
         self._offset_y = np.zeros(len(world.obstacles))
         self._snapshot = None
         self._ranges = None
+        self._scan = None
         # exact clearance + odometer at the last exact check (static obstacles), -inf unknown
         self._measured = np.full(len(world.obstacles), -np.inf)
         # odometer reading below which no obstacle can need an exact check (static worlds)
@@ -173,6 +183,7 @@ class Simulation:
             return
         self._snapshot = None
         self._ranges = None
+        self._scan = None
         for _ in range(self.substeps):
             self.robot.step(u_left, u_right, self.params.physics_dt)
             self.physics_steps += 1
@@ -289,6 +300,8 @@ class Simulation:
 
     def obstacles_now(self):
         """Return the obstacles as they stand at the current time (snapshots)."""
+        if not self._moving:
+            return tuple(self.world.obstacles)
         if self._snapshot is None:
             self._snapshot = tuple(
                 translated(o, float(dx), float(dy)) if o.motion is not None else o
@@ -329,6 +342,27 @@ class Simulation:
                 distance = noisy(distance, sensor, (seed, self.physics_steps, index))
                 self._ranges[sensor.name] = to_rep117(distance, sensor)
         return dict(self._ranges)
+
+    def scan(self):
+        """Return the laser scan's REP 117 ranges now (float32 array, ray order), or None.
+
+        None without a scan. Computed once per tick (a copy is returned): ray ``k`` leaves the
+        mount point at ``yaw + mount_angle + scan_angles(scan)[k]``; a noisy scan's draws are
+        seeded with ``(noise_seed, physics step, SCAN_NOISE_STREAM)``.
+        """
+        scan = self.scan_params
+        if scan is None:
+            return None
+        if self._scan is None:
+            pose = self.robot.pose()
+            distances = self._scene.fan_distances(
+                scan_origin(scan, pose), scan_ray_angles(scan, pose[2]), scan.max_range,
+                (self._offset_x, self._offset_y) if self._moving else None,
+                self.bounding_circles_now(), self.obstacles_now())
+            distances = noisy_scan(distances, scan, (self.params.noise_seed,
+                                                     self.physics_steps, SCAN_NOISE_STREAM))
+            self._scan = scan_rep117(distances, scan)
+        return self._scan.copy()
 
     @property
     def contact_point(self):

@@ -24,11 +24,19 @@ Services (std_srvs/Trigger): ``/sim/pause``, ``/sim/resume`` (the first resume o
 ``start_paused`` node publishes tick 0) and ``/sim/reset`` (back to the world's start at time 0;
 the simulated clock jumps back, so the navigation nodes must be restarted or accept it).
 
+Laser scan (``sensors.scan.enabled``, off by default): ``sensor_msgs/LaserScan`` on ``scan``
+(sensor-data QoS) on every ``sensors.scan.publish_every``-th tick, stamped with the tick, in
+frame ``sensors.scan.frame_id`` (its static TF at the mount, ``sim_world.live_tf``): the ranges
+of ``Simulation.scan()``, ``angle_min``/``angle_max``/``angle_increment`` of
+``robot.scan.scan_angles``, ``scan_time`` = ``control_period * publish_every``,
+``time_increment`` 0 (all rays at the tick).
+
 Every robot, motor and sensor constant is a parameter (``robot.*``, ``motor.*``,
-``sensors.<name>.*``). :data:`PARAMETERS` lists every parameter the node declares; the
-table with defaults and ranges is docs/parameters.md (generated from it).
+``sensors.<name>.*``, ``sensors.scan.*``). :data:`PARAMETERS` lists every parameter the node
+declares; the table with defaults and ranges is docs/parameters.md (generated from it).
 """
 
+from array import array
 from dataclasses import dataclass
 import math
 
@@ -38,7 +46,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState, Range
+from sensor_msgs.msg import JointState, LaserScan, Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
@@ -47,6 +55,8 @@ from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.ros import markers
 from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, INPUT_TIMEOUT, LATCHED_QOS, ParameterSet,
                                           RELIABLE_QOS, run, SENSOR_QOS, stamp_ns)
+from fuzzy_apf_nav.robot.scan import scan_angles
+from fuzzy_apf_nav.robot.sensors import ScanParams
 from fuzzy_apf_nav.ros.robot_parameters import cone_groups, robot_group
 from sim_world.goal_session import GoalSession, SessionGoal
 from sim_world.live_tf import LiveTF
@@ -94,8 +104,10 @@ class SimulatorSettings:
 
 
 #: The simulator's parameters: its own, the robot's (``robot.*``, ``motor.*``, ``physics_dt``,
-#: ``noise_seed``) and the three cones' (``sensors.<name>.*``).
-PARAMETERS = (Group(SimulatorSettings), robot_group(), *cone_groups())
+#: ``noise_seed``), the three cones' (``sensors.<name>.*``) and the laser scan's
+#: (``sensors.scan.*``).
+PARAMETERS = (Group(SimulatorSettings), robot_group(), *cone_groups(),
+              Group(ScanParams, 'sensors.scan.'))
 
 
 def time_msg(t_ns):
@@ -112,8 +124,9 @@ class Simulator(Node):
         """Load the world and set up topics, services and the stepping timer."""
         super().__init__('simulator')
         params = ParameterSet(self)
-        settings, robot, *cones = [params.declare_group(group) for group in PARAMETERS]
+        settings, robot, *cones, scan = [params.declare_group(group) for group in PARAMETERS]
         self.sensors = tuple(cones)
+        self.scan = scan if scan.enabled else None
         self.lockstep = settings.lockstep
         self.real_time_factor = settings.real_time_factor
         self.step_timeout = settings.step_timeout
@@ -125,7 +138,7 @@ class Simulator(Node):
         self.world = load_world(settings.world)
         self.sim = Simulation(self.world, robot=robot, sensors=self.sensors,
                               control_period=settings.control_period,
-                              goal=None if self.session else 'world')
+                              goal=None if self.session else 'world', scan=self.scan)
         self.goals = GoalSession(self.sim, keep_going=self.session)
         self.paused = settings.start_paused
         self.command = (0.0, 0.0)
@@ -161,7 +174,10 @@ class Simulator(Node):
         self.pub_ranges = {
             s.name: self.create_publisher(Range, f'range/{s.name}', SENSOR_QOS)
             for s in self.sensors}
-        self.live_tf = LiveTF(self, self.sim.params.radius, self.sensors, self.frame_base)
+        self.pub_scan = (self.create_publisher(LaserScan, 'scan', SENSOR_QOS)
+                         if self.scan is not None else None)
+        self.live_tf = LiveTF(self, self.sim.params.radius, self.sensors, self.frame_base,
+                              scan=self.scan)
         self.create_subscription(JointState, 'wheel_command', self.on_wheel_command,
                                  RELIABLE_QOS)
         if self.session:
@@ -328,6 +344,8 @@ class Simulator(Node):
         for sensor in self.sensors:
             if self.tick % sensor.publish_every == 0:
                 self.pub_ranges[sensor.name].publish(self.range_msg(sensor, stamp, ranges))
+        if self.scan is not None and self.tick % self.scan.publish_every == 0:
+            self.pub_scan.publish(self.scan_msg(stamp))
         odometry = self.odometry(stamp)
         self.pub_odom.publish(odometry)
         self.live_tf.publish(odometry)
@@ -376,6 +394,23 @@ class Simulator(Node):
         msg.min_range = float(sensor.min_range)
         msg.max_range = float(sensor.max_range)
         msg.range = float(ranges[sensor.name])
+        return msg
+
+    def scan_msg(self, stamp):
+        """Return the current tick's laser scan as sensor_msgs/LaserScan (REP 117, float32)."""
+        scan = self.scan
+        angles = scan_angles(scan)
+        msg = LaserScan()
+        msg.header.stamp = stamp
+        msg.header.frame_id = scan.frame_id
+        msg.angle_min = float(angles[0])
+        msg.angle_max = float(angles[-1])
+        msg.angle_increment = float(angles[1] - angles[0]) if len(angles) > 1 else 0.0
+        msg.time_increment = 0.0
+        msg.scan_time = float(self.sim.control_period * scan.publish_every)
+        msg.range_min = float(scan.min_range)
+        msg.range_max = float(scan.max_range)
+        msg.ranges = array('f', self.sim.scan().tobytes())
         return msg
 
     def odometry(self, stamp):

@@ -8,7 +8,7 @@ Messages that arrive before any ``/clock`` (ROS time still 0) are held back and 
 time of the first ``/clock``, so no sample is stamped 0 unless no clock ever came.
 
 QoS: keep-last ``queue_depth`` everywhere; reliable and volatile, except best effort for
-``best_effort_topics`` (the sensor-data range topics) and transient local for
+``best_effort_topics`` (the sensor-data range and scan topics) and transient local for
 ``transient_local_topics`` (``/apf/goal``, so the goal the planner pursues is recorded however
 late the recorder starts; ``/goal_pose`` is volatile, as the planner reads it, so the goals of
 ``ros2 topic pub``, RViz and Foxglove meet no incompatible QoS). A steady-clock timer watches
@@ -37,7 +37,9 @@ TF (``tf``: ``auto``, ``synthesize`` or ``record``): every bag holds ``/tf_stati
 setting changed. ``synthesize`` (``auto`` where ``tf2_msgs`` is not importable): the recorder
 writes them itself, never subscribing to them: ``/tf_static`` once at start (``base_link`` ->
 ``range_<name>`` at each cone's mount, from the parameters ``robot.radius`` and
-``sensors.<name>.mount_angle``, the simulator's names; ``fuzzy_apf_nav.ros.tf_frames``), logged at
+``sensors.<name>.mount_angle``, the simulator's names, and with ``sensors.scan.enabled``
+``base_link`` -> ``sensors.scan.frame_id`` at ``sensors.scan.mount_x``, ``.mount_y``,
+``.mount_angle``; ``fuzzy_apf_nav.ros.tf_frames``), logged at
 the first clock with the held-back messages and kept with a transient-local offered QoS, as
 rosbag2 keeps a latched topic; ``/tf`` one message per recorded ``/odom`` message (its header
 frame -> its ``child_frame_id`` at its pose, same stamp, same log time; an odometry no
@@ -79,8 +81,9 @@ from fuzzy_apf_nav.ros.bag import (BagError, BagWriter, COMPRESSIONS, normalize_
                                    qos_profile_dict)
 from fuzzy_apf_nav.ros.node_tools import (import_tf_message, ParameterSet, undeclared_overrides,
                                           weakened_qos)
+from fuzzy_apf_nav.robot.sensors import ScanParams
 from fuzzy_apf_nav.ros.robot_parameters import cone_groups, robot_group
-from fuzzy_apf_nav.ros.tf_frames import mount_transforms, pose_transform
+from fuzzy_apf_nav.ros.tf_frames import mount_transforms, pose_transform, scan_transform
 
 #: The graph's topics and their types (design card and architecture page).
 DEFAULT_TOPIC_TYPES = {
@@ -89,6 +92,7 @@ DEFAULT_TOPIC_TYPES = {
     '/range/front': 'sensor_msgs/msg/Range',
     '/range/left': 'sensor_msgs/msg/Range',
     '/range/right': 'sensor_msgs/msg/Range',
+    '/scan': 'sensor_msgs/msg/LaserScan',
     '/goal_pose': 'geometry_msgs/msg/PoseStamped',
     '/apf/goal': 'geometry_msgs/msg/PoseStamped',
     '/apf/desired_velocity': 'geometry_msgs/msg/Vector3Stamped',
@@ -100,7 +104,7 @@ DEFAULT_TOPIC_TYPES = {
     '/ground_truth/pose': 'geometry_msgs/msg/PoseStamped',
     '/emergency_stop': 'std_msgs/msg/Bool',
 }
-DEFAULT_BEST_EFFORT_TOPICS = ['/range/front', '/range/left', '/range/right']
+DEFAULT_BEST_EFFORT_TOPICS = ['/range/front', '/range/left', '/range/right', '/scan']
 DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/apf/goal', '/emergency_stop']
 DEFAULT_QUEUE_DEPTH = 1000
 #: The TF topics every bag holds (recorded live or written by the recorder, see ``tf``).
@@ -171,9 +175,12 @@ class RecorderSettings:
 
 
 #: The recorder's parameters: its own and the mounts of the synthesized ``/tf_static``
-#: (``robot.radius``, ``sensors.<name>.mount_angle``, the simulator's names).
+#: (``robot.radius``, ``sensors.<name>.mount_angle``, the scan's ``sensors.scan.*`` mount, the
+#: simulator's names).
+SCAN_MOUNT = tuple(f'sensors.scan.{key}' for key in
+                   ('enabled', 'mount_x', 'mount_y', 'mount_angle', 'frame_id'))
 PARAMETERS = (Group(RecorderSettings), robot_group(('robot.radius',)),
-              *cone_groups(('mount_angle',)))
+              *cone_groups(('mount_angle',)), Group(ScanParams, 'sensors.scan.', only=SCAN_MOUNT))
 
 
 def import_message_class(msgtype: str):
@@ -378,16 +385,20 @@ class Recorder(Node):
     def _declare(self):
         """Declare :data:`PARAMETERS`; return the settings and the mounts' static transforms.
 
-        The transforms are ``base_link`` -> ``range_<name>``; a refused value raises
-        RecorderConfigError naming its parameter.
+        The transforms are ``base_link`` -> ``range_<name>`` (and ``base_link`` -> the scan's
+        frame when it is enabled); a refused value raises RecorderConfigError naming its
+        parameter.
         """
         params = ParameterSet(self)
         try:
-            settings, robot, *cones = [params.declare_group(group) for group in PARAMETERS]
+            settings, robot, *cones, scan = [params.declare_group(group)
+                                             for group in PARAMETERS]
         except ParameterException as exc:
             raise RecorderConfigError(str(exc)) from None
-        return settings, mount_transforms(robot.radius,
-                                          {cone.name: cone.mount_angle for cone in cones})
+        mounts = mount_transforms(robot.radius, {cone.name: cone.mount_angle for cone in cones})
+        if scan.enabled:
+            mounts.append(scan_transform(scan))
+        return settings, mounts
 
     def _log_start(self, output, compression) -> None:
         """Log where the bag goes, what is recorded and who makes its TF."""

@@ -8,6 +8,10 @@ readings follow REP 117 (``+inf`` nothing within ``max_range``, ``-inf`` closer 
 
 Each field's schema (``basics/schema.py``) is also its node parameter, declared per cone as
 ``sensors.<name>.<field>`` (``ros/robot_parameters.py``), the cone's own values the defaults.
+
+A robot may also carry a planar laser scanner (:class:`ScanParams`, off by default): ``rays``
+rays over ``fov`` from a mount in ``base_link``, laid out by ``robot.scan.scan_angles``, its
+node parameters ``sensors.scan.<field>``.
 """
 
 from dataclasses import dataclass
@@ -44,6 +48,48 @@ class RangeSensorParams:
         if not self.min_range < self.max_range:
             raise ValueError('RangeSensorParams: expected min_range < max_range, got '
                              f'{self.min_range!r}, {self.max_range!r}')
+
+
+@dataclass(frozen=True)
+class ScanParams:
+    """A planar laser scanner (``sensor_msgs/LaserScan``): mount, field of view, rays, limits.
+
+    ``enabled`` False (the default): the robot has none. The scan frame ``frame_id`` sits at
+    ``(mount_x, mount_y)`` in ``base_link``, its x axis at ``mount_angle``; ranges are measured
+    from that point. The rays' angles relative to the mount are ``robot.scan.scan_angles``
+    (a full circle for ``fov`` >= 2 pi). REP 117 as the cones'; ``noise`` and
+    ``publish_every`` are the simulator's.
+    """
+
+    enabled: bool = setting(False, 'simulate and publish a LaserScan on scan', read_only=True)
+    mount_x: float = setting(0.0, 'x of the scan frame in base_link', 'm', low=-10.0,
+                             high=10.0, read_only=True)
+    mount_y: float = setting(0.0, 'y of the scan frame in base_link', 'm', low=-10.0,
+                             high=10.0, read_only=True)
+    mount_angle: float = setting(0.0, 'direction of the scan frame\'s x axis in base_link',
+                                 'rad', low=-math.pi, high=math.pi, read_only=True)
+    fov: float = setting(2.0 * math.pi, 'field of view (2 pi: a full circle)', 'rad',
+                         low=0.0, high=2.0 * math.pi, read_only=True)
+    rays: int = setting(360, 'rays per scan', low=1, high=10000, read_only=True)
+    min_range: float = setting(0.05, 'below this the reading is -inf', 'm', low=0.0,
+                               high=100.0, read_only=True)
+    max_range: float = setting(3.5, 'beyond this the reading is +inf', 'm', low=0.001,
+                               high=100.0, read_only=True)
+    noise: float = setting(0.0, 'std of Gaussian noise on a finite return, 0 = none', 'm',
+                           low=0.0, high=10.0, read_only=True)
+    publish_every: int = setting(1, 'publish on every k-th tick', low=1, high=1000,
+                                 read_only=True)
+    frame_id: str = setting('scan', 'frame of the LaserScan (at the mount)', read_only=True)
+
+    def __post_init__(self):
+        """Refuse a value outside its schema, ``min_range`` not below ``max_range``, no frame."""
+        check_settings(self)
+        if not self.min_range < self.max_range:
+            raise ValueError('ScanParams: expected min_range < max_range, got '
+                             f'{self.min_range!r}, {self.max_range!r}')
+        if not self.frame_id.strip():
+            raise ValueError('ScanParams.frame_id: expected a frame name, got '
+                             f'{self.frame_id!r}')
 
 
 def default_sensors():

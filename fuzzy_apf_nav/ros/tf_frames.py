@@ -1,13 +1,17 @@
 """The robot's TF tree as plain numbers: sensor mounts and odometry poses to transforms.
 
 Frames (REP 105): ``odom`` (world-fixed) -> ``base_link`` (the robot body, x forward, y left)
--> ``range_<name>`` (one per range cone, the frame its ``sensor_msgs/Range`` is stamped in).
+-> ``range_<name>`` (one per range cone, the frame its ``sensor_msgs/Range`` is stamped in)
+and, with a laser scan, ``base_link`` -> its ``frame_id`` (the frame of its
+``sensor_msgs/LaserScan``).
 
 - :func:`mount_transforms`: the static transforms ``base_link`` -> ``range_<name>``. A cone
   mounted at angle ``a`` on a disc of radius ``R`` has its origin on the rim,
   ``(R cos a, R sin a)`` in ``base_link`` (``sim_world.range_sensing.sensor_origin`` for the robot
   at
   the origin), and its x axis along the cone's axis: yaw ``a``.
+- :func:`scan_transform`: the static ``base_link`` -> ``frame_id`` of a scan (``ScanParams``):
+  origin ``(mount_x, mount_y)``, yaw ``mount_angle``.
 - :func:`pose_transform`: the transform of a pose (position, unit quaternion), e.g. the
   ``odom`` -> ``base_link`` of a ``nav_msgs/Odometry``, with the pose's numbers unchanged
   (the quaternion is normalized only when its norm is off by more than 1e-9).
@@ -97,3 +101,13 @@ def mount_transforms(radius, mounts, base_frame=BASE_FRAME):
     return [planar_transform(base_frame, sensor_frame(name), radius * math.cos(angle),
                              radius * math.sin(angle), angle)
             for name, angle in ((name, float(angle)) for name, angle in mounts.items())]
+
+
+def scan_transform(scan, base_frame=BASE_FRAME):
+    """Return ``base_frame`` -> ``scan.frame_id`` at the scan's mount.
+
+    ``scan`` has ``frame_id``, ``mount_x``, ``mount_y`` (m) and ``mount_angle`` (rad), as
+    ``robot.sensors.ScanParams``: origin ``(mount_x, mount_y)``, yaw ``mount_angle``.
+    """
+    return planar_transform(base_frame, scan.frame_id, float(scan.mount_x),
+                            float(scan.mount_y), float(scan.mount_angle))

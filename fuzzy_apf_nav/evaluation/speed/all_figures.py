@@ -18,6 +18,8 @@ BENCHMARKS = [
     ('fuzzy evaluator vs scikit-fuzzy', SPEED + 'fuzzy_speed', 'benchmark'),
     ('simulator: bare physics and the full graph in lockstep', SPEED + 'simulator_speed',
      'benchmark'),
+    ('simulated laser scan: ticks per second without and with 360 and 720 rays',
+     SPEED + 'scan_speed', 'benchmark'),
     ('in-process closed loop', SPEED + 'all_figures', 'closed_loop_benchmark'),
     ('node callbacks: control-step cost', SPEED + 'callback_speed', 'benchmark'),
     ('PSO tuning (Table 1)', SPEED + 'pso_speed', 'benchmark'),
