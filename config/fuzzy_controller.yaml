@@ -6,6 +6,8 @@ fuzzy_controller:
     mode: fuzzy
     cmd_vel_stamped: false       # true: cmd_vel as TwistStamped (set pid_controller alike)
     input_timeout: 0.5          # an input older than this (simulated s) gives zero cmd_vel
+    sensor_input: ranges        # ranges (the three /range/*), scan (/scan: the cones' sectors)
+                                # or both (the nearer per cone); start only
     heading_gain: 3.0           # tracker: omega = heading_gain x angle error (1/s)
     max_omega: 4.0              # tracker's turn-rate limit (rad/s)
     turn_speed: 0.2             # fuzzy speed (m/s) from which the fuzzy turn has its full share
@@ -41,3 +43,9 @@ fuzzy_controller:
     sensors.front.fov: 1.0471975511965976           # pi/3
     sensors.left.fov: 1.0471975511965976
     sensors.right.fov: 1.0471975511965976
+    # Where the LaserScan's frame is in base_link (read with sensor_input scan or both); a
+    # scan in another frame than frame_id is refused.
+    sensors.scan.frame_id: scan
+    sensors.scan.mount_x: 0.0      # m
+    sensors.scan.mount_y: 0.0      # m
+    sensors.scan.mount_angle: 0.0  # rad

@@ -18,6 +18,7 @@ planner:
     escape_source: sensed       # 'map': the escape plans through the true obstacles (needs 'world')
     sectors: 16
     passage_margin: 0.1         # points beside the robot's straight run push sideways only
+    sensor_input: ranges        # ranges (the three /range/*), scan (/scan) or both; start only
     map_cell: 0.1
     map_ttl: 60.0
     map_confirm_hits: 3         # a point of fewer returns in its cell is unconfirmed
@@ -47,3 +48,9 @@ planner:
     sensors.front.max_range: 3.0
     sensors.left.max_range: 3.0
     sensors.right.max_range: 3.0
+    # Where the LaserScan's frame is in base_link (read with sensor_input scan or both); a
+    # scan in another frame than frame_id is refused.
+    sensors.scan.frame_id: scan
+    sensors.scan.mount_x: 0.0      # m
+    sensors.scan.mount_y: 0.0      # m
+    sensors.scan.mount_angle: 0.0  # rad

@@ -27,13 +27,16 @@ from fuzzy_apf_nav.robot.sensors import default_sensors
 #: Node parameters with no in-process counterpart (the loop has no topics, frames or clock),
 #: or whose counterpart is the simulator's (the robot's description: the loop has one robot).
 CONES = ('front', 'left', 'right')
+#: Where the scan frame is (the simulator's description); the fuzzy controller's
+#: ``sensor_input`` is not mapped onto ``run_world(sensor_input=...)`` by ``--set`` yet.
+SCAN_MOUNT = {f'sensors.scan.{k}' for k in ('frame_id', 'mount_x', 'mount_y', 'mount_angle')}
 GRAPH_ONLY = {
     'planner': {'goal_tolerance', 'odom_frame', 'marker_every', 'world', 'variant', 'escape',
                 'robot.radius'} | {f'sensors.{c}.{k}' for c in CONES
-                                   for k in ('mount_angle', 'fov', 'max_range')},
+                                   for k in ('mount_angle', 'fov', 'max_range')} | SCAN_MOUNT,
     'fuzzy_controller': {'mode', 'cmd_vel_stamped', 'input_timeout', 'robot.radius',
-                         'robot.max_speed', 'robot.wheel_separation'} | {
-        f'sensors.{c}.{k}' for c in CONES for k in ('mount_angle', 'fov')},
+                         'robot.max_speed', 'robot.wheel_separation', 'sensor_input'} | {
+        f'sensors.{c}.{k}' for c in CONES for k in ('mount_angle', 'fov')} | SCAN_MOUNT,
 }
 
 

@@ -1,15 +1,22 @@
 """The fuzzy collision controller node: follows the APF setpoint, overrides it near obstacles.
 
-Subscribes ``apf/desired_velocity``, ``odom`` and ``range/{front,left,right}``; publishes
-``cmd_vel`` (geometry_msgs/Twist) once per tick, from inputs all stamped with that tick.
+Subscribes ``apf/desired_velocity``, ``odom`` and ``range/{front,left,right}`` and/or ``scan``
+(``sensor_input``: ``ranges``, ``scan`` or ``both``); publishes ``cmd_vel``
+(geometry_msgs/Twist) once per tick, from inputs all stamped with that tick. The scan
+(sensor_msgs/LaserScan, sensor-data QoS) is read by ``ros.node_tools.ScanReader``; the three
+inputs of the rule base then come from its sectors of the cones' geometry.
 
 Fail safe (``ros.node_tools.CommandGuard``): zero ``cmd_vel`` for a tick when an input is older
 than ``input_timeout`` simulated seconds, a setpoint or odometry is not finite, or
 ``emergency_stop`` is engaged; ranges are read per REP 117 (``ros.node_tools.rep117_range``).
+A scan refused (another frame than ``sensors.scan.frame_id``, malformed:
+``ros.node_tools.laser_scan_refusal``) is logged once per episode and gives a zero ``cmd_vel``
+for its tick.
 
 The robot's description it uses (``robot.radius``, ``robot.max_speed``,
-``robot.wheel_separation``, ``sensors.<name>.mount_angle``, ``.fov``) are parameters of the
-simulator's names (``ros/robot_parameters.py``).
+``robot.wheel_separation``, ``sensors.<name>.mount_angle``, ``.fov``, and where the scan frame
+is: ``sensors.scan.frame_id``, ``.mount_x``, ``.mount_y``, ``.mount_angle``) are parameters of
+the simulator's names (``ros/robot_parameters.py``).
 """
 
 from dataclasses import dataclass, replace
@@ -17,20 +24,22 @@ from dataclasses import dataclass, replace
 from geometry_msgs.msg import Twist, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import Range
+from sensor_msgs.msg import LaserScan, Range
 
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.method.fuzzy import FuzzyParams
 from fuzzy_apf_nav.pipeline.avoidance_step import (AVOIDANCE_GROUPS, CollisionAvoidanceStep,
                                                    MODES)
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.scan import SensorInputSettings
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from fuzzy_apf_nav.ros.node_tools import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
 from fuzzy_apf_nav.ros.node_tools import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
                                           RepeatablePublisher, StampedInputs)
-from fuzzy_apf_nav.ros.node_tools import pose_from_odometry
+from fuzzy_apf_nav.ros.node_tools import keep_at_start, pose_from_odometry, sensor_topics
 from fuzzy_apf_nav.ros.robot_parameters import (ConeCheck, cone_groups, declare_cones,
-                                                declare_robot, robot_group)
+                                                declare_robot, declare_scan_mount, robot_group,
+                                                SCAN_MOUNT_KEYS, scan_group)
 
 
 @dataclass(frozen=True)
@@ -53,12 +62,13 @@ class FuzzyControllerSettings:
 #: The robot's parameters the node declares (``ros/robot_parameters.py``).
 ROBOT_NAMES = ('robot.radius', 'robot.max_speed', 'robot.wheel_separation')
 CONE_KEYS = ('mount_angle', 'fov')
-#: The node's parameters: its own, the membership functions (read-only: the fuzzy system is
-#: compiled once at start), the collision avoidance's (``pipeline/avoidance_step.py``; taken
-#: live) and the robot's description.
-PARAMETERS = ((Group(FuzzyControllerSettings), Group(FuzzyParams))
+#: The node's parameters: its own, its range input, the membership functions (read-only: the
+#: fuzzy system is compiled once at start), the collision avoidance's
+#: (``pipeline/avoidance_step.py``; taken live) and the robot's description.
+PARAMETERS = ((Group(FuzzyControllerSettings), Group(SensorInputSettings), Group(FuzzyParams))
               + tuple(AVOIDANCE_GROUPS.values())
-              + (robot_group(ROBOT_NAMES),) + cone_groups(CONE_KEYS))
+              + (robot_group(ROBOT_NAMES),) + cone_groups(CONE_KEYS)
+              + (scan_group(SCAN_MOUNT_KEYS),))
 
 
 class FuzzyController(Node):
@@ -69,28 +79,35 @@ class FuzzyController(Node):
         super().__init__('fuzzy_controller')
         params = ParameterSet(self)
         own = params.declare_group(PARAMETERS[0])
-        fuzzy = params.declare_group(PARAMETERS[1])
+        sensor_input = params.declare_group(PARAMETERS[1]).sensor_input
+        fuzzy = params.declare_group(PARAMETERS[2])
         settings = {key: params.declare_group(group) for key, group in AVOIDANCE_GROUPS.items()}
         geometry = RobotGeometry(**declare_robot(params, ROBOT_NAMES),
                                  **declare_cones(params, CONE_KEYS))
-        self.step = CollisionAvoidanceStep(fuzzy, geometry, own.mode, **settings)
+        self.step = CollisionAvoidanceStep(fuzzy, geometry, own.mode, **settings,
+                                           sensor_input=sensor_input)
         self.check_cone = ConeCheck(self.get_logger(), geometry, ('fov',))
+        self.read_scan = declare_scan_mount(params)
+        keep_at_start(params, 'sensor_input', sensor_input)
         self.add_post_set_parameters_callback(self.on_parameters_set)
-        self.inputs = StampedInputs(('desired', 'odom') + SENSOR_NAMES,
-                                    on_repeat=lambda stamp: self.pub.repeat())
+        names = ('desired', 'odom') + sensor_topics(sensor_input)
+        self.inputs = StampedInputs(names, on_repeat=lambda stamp: self.pub.repeat())
         self.stamped = own.cmd_vel_stamped
         self.pub = RepeatablePublisher(self.create_publisher(
             TwistStamped if self.stamped else Twist, 'cmd_vel', RELIABLE_QOS))
-        self.guard = CommandGuard(self, ('desired', 'odom') + SENSOR_NAMES,
+        self.guard = CommandGuard(self, names,
                                   lambda: self.pub.publish(self.command(0.0, 0.0)),
                                   own.input_timeout, timer_period=0.1)
         self.create_subscription(Vector3Stamped, 'apf/desired_velocity',
                                  lambda msg: self.on_input('desired', msg), RELIABLE_QOS)
         self.create_subscription(Odometry, 'odom',
                                  lambda msg: self.on_input('odom', msg), RELIABLE_QOS)
-        for name in SENSOR_NAMES:
-            self.create_subscription(Range, f'range/{name}',
-                                     lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
+        for name in names[2:]:
+            if name == 'scan':
+                self.create_subscription(LaserScan, 'scan', self.on_scan, SENSOR_QOS)
+            else:
+                self.create_subscription(Range, f'range/{name}',
+                                         lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
 
     def on_parameters_set(self, parameters):
         """Apply accepted changes of the collision avoidance's settings from the next tick."""
@@ -104,20 +121,30 @@ class FuzzyController(Node):
                                                     **{field_name: value}))
                     self.get_logger().info(f'{parameter.name} now {parameter.value}')
 
-    def on_input(self, name, msg):
-        """Store one input; command when setpoint, odometry and ranges of one tick are in."""
+    def on_scan(self, msg):
+        """Take the scan of a tick as its ``Scan``; a refused one stops the robot (logged once)."""
+        scan, reason = self.read_scan(msg)
+        self.on_input('scan', msg, scan, reason)
+
+    def on_input(self, name, msg, value=None, fault=None):
+        """Store one input; command when all inputs of one tick are in.
+
+        ``value`` is what is kept of ``msg`` (None: ``msg``), ``fault`` why it was refused
+        (None: ``CommandGuard`` checks ``msg``).
+        """
         if name in SENSOR_NAMES:
             self.check_cone(name, msg)
-        if self.guard.hold(name, msg, stamp_ns(msg.header), self.inputs):
+        if self.guard.hold(name, msg if value is None else value, stamp_ns(msg.header),
+                           self.inputs, fault):
             return
         ready = self.inputs.take()
         if ready is None:
             return
         stamp, latest = ready
-        ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES}
+        ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES if n in latest}
         desired = (latest['desired'].vector.x, latest['desired'].vector.y)
         yaw = pose_from_odometry(latest['odom'])[2]
-        v, omega = self.step(desired, yaw, ranges, stamp * 1e-9)
+        v, omega = self.step(desired, yaw, ranges, stamp * 1e-9, scan=latest.get('scan'))
         if not finite(v, omega):
             self.guard.log.report('output', f'non-finite command ({v}, {omega})')
             v, omega = 0.0, 0.0

@@ -1,8 +1,9 @@
 """The planner node: the APF setpoint (desired heading and speed) toward ``/goal_pose``.
 
-Subscribes ``odom``, ``range/{front,left,right}`` and ``goal_pose``; publishes
-``apf/desired_velocity`` (geometry_msgs/Vector3Stamped in ``odom``: its direction is the desired
-heading, its norm the desired speed) once per tick, stamped with the tick it was computed from.
+Subscribes ``odom``, ``range/{front,left,right}`` and/or ``scan`` (``sensor_input``) and
+``goal_pose``; publishes ``apf/desired_velocity`` (geometry_msgs/Vector3Stamped in ``odom``: its
+direction is the desired heading, its norm the desired speed) once per tick, stamped with the
+tick it was computed from.
 The algorithm (obstacle map, escape, APF) is
 ``fuzzy_apf_nav.pipeline.planner_step.PlannerStep``; its parameters are ``PARAMETERS``.
 
@@ -18,11 +19,17 @@ referee follows it.
 Fail safe: goals refused by ``ros.node_tools.goal_refusal`` (non-finite, another frame, within the
 robot radius of a sensed obstacle) are logged and dropped, and the goal under way is kept; a
 tick with non-finite odometry or a non-finite result gives a zero setpoint; ranges are read per
-REP 117.
+REP 117. With ``sensor_input`` ``scan`` or ``both`` the planner reads ``scan``
+(sensor_msgs/LaserScan, sensor-data QoS) as ``ros.node_tools.ScanReader`` does, a tick then
+waiting for the scan instead of (``scan``) or beside (``both``) the three ranges; a scan it
+refuses (another frame than ``sensors.scan.frame_id``, malformed: ``laser_scan_refusal``) is
+logged once per episode and its tick gets a zero setpoint.
 
 The robot's radius and its cones (``robot.radius``, ``sensors.<name>.mount_angle``, ``.fov``,
-``.max_range``) are parameters of the simulator's names (``ros/robot_parameters.py``); a
-range message that describes another cone is warned of once per sensor.
+``.max_range``) and where its scan frame is (``sensors.scan.frame_id``, ``.mount_x``,
+``.mount_y``, ``.mount_angle``) are parameters of the simulator's names
+(``ros/robot_parameters.py``); a range message that describes another cone is warned of once
+per sensor.
 """
 
 from dataclasses import dataclass, replace
@@ -31,7 +38,7 @@ import math
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import Range
+from sensor_msgs.msg import LaserScan, Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
@@ -44,11 +51,13 @@ from fuzzy_apf_nav.robot.geometry import RobotGeometry
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from fuzzy_apf_nav.ros import markers
 from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, pose_from_odometry, finite, goal_refusal,
-                                          LATCHED_QOS, odometry_fault, ParameterSet, RELIABLE_QOS,
-                                          rep117_range, RepeatablePublisher, run, SENSOR_QOS,
+                                          keep_at_start, LATCHED_QOS, odometry_fault,
+                                          ParameterSet, RELIABLE_QOS, rep117_range,
+                                          RepeatablePublisher, run, SENSOR_QOS, sensor_topics,
                                           stamp_ns, StampedInputs)
 from fuzzy_apf_nav.ros.robot_parameters import (ConeCheck, cone_groups, declare_cones,
-                                                declare_robot, robot_group)
+                                                declare_robot, declare_scan_mount, robot_group,
+                                                SCAN_MOUNT_KEYS, scan_group)
 
 
 @dataclass(frozen=True)
@@ -70,15 +79,17 @@ class PlannerNodeSettings:
 
 #: The robot's parameters the planner declares (``ros/robot_parameters.py``).
 ROBOT_NAMES, CONE_KEYS = ('robot.radius',), ('mount_angle', 'fov', 'max_range')
-#: The planner's parameters: its five settings groups, then the robot's description (declared
-#: by ``declare_robot``/``declare_cones``, which check the cones together). ``d_att``
+#: The planner's parameters: its five settings groups (its range input ``sensor_input`` is
+#: ``PlannerConfig``'s), then the robot's description (declared by ``declare_robot`` and
+#: ``declare_cones``, which check the cones together, and ``declare_scan_mount``). ``d_att``
 #: (APFParams), ``tangential`` and ``path_slide`` (PlannerConfig) and the map's and escape's
 #: inner constants are not node parameters.
 PARAMETERS = (
     Group(APFParams, only=('variant', 'zeta', 'eta', 'd0', 'n', 'max_speed', 'min_speed',
                            'slow_radius', 'obstacle_slow_radius')),
     Group(PlannerNodeSettings),
-    Group(PlannerConfig, only=('obstacle_source', 'escape_source', 'sectors', 'passage_margin')),
+    Group(PlannerConfig, only=('obstacle_source', 'escape_source', 'sectors', 'passage_margin',
+                               'sensor_input')),
     Group(MapParams, 'map_', only=('map_cell', 'map_ttl', 'map_confirm_hits', 'map_brief_ttl',
                                    'map_max_points', 'map_clear_margin', 'map_placement',
                                    'map_edge_tolerance', 'map_free_memory')),
@@ -88,6 +99,7 @@ PARAMETERS = (
                                          'escape_unknown_cost')),
     robot_group(ROBOT_NAMES),
     *cone_groups(CONE_KEYS),
+    scan_group(SCAN_MOUNT_KEYS),
 )
 
 
@@ -109,6 +121,8 @@ class Planner(Node):
                                  **declare_cones(params, CONE_KEYS))
         self.step = PlannerStep(apf, geometry, config, truth=self._truth(config, settings.world))
         self.check_cone = ConeCheck(self.get_logger(), geometry, ('fov', 'max_range'))
+        self.read_scan = declare_scan_mount(params)
+        keep_at_start(params, 'sensor_input', config.sensor_input)
         self.goal = None
         self.odometry = None
         self.faults = EpisodeLog(self.get_logger())
@@ -130,14 +144,18 @@ class Planner(Node):
     def _wire(self):
         """Create the publishers, subscriptions and the cancel_goal service."""
         self.pub_markers = self.create_publisher(MarkerArray, 'markers', RELIABLE_QOS)
-        self.inputs = StampedInputs(('odom',) + SENSOR_NAMES,
+        sensors = sensor_topics(self.step.config.sensor_input)
+        self.inputs = StampedInputs(('odom',) + sensors,
                                     on_repeat=lambda stamp: self.pub.repeat())
         self.pub = RepeatablePublisher(self.create_publisher(
             Vector3Stamped, 'apf/desired_velocity', RELIABLE_QOS))
         self.create_subscription(Odometry, 'odom', self.on_odom, RELIABLE_QOS)
-        for name in SENSOR_NAMES:
-            self.create_subscription(Range, f'range/{name}',
-                                     lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
+        for name in sensors:
+            if name == 'scan':
+                self.create_subscription(LaserScan, 'scan', self.on_scan, SENSOR_QOS)
+            else:
+                self.create_subscription(Range, f'range/{name}',
+                                         lambda msg, n=name: self.on_input(n, msg), SENSOR_QOS)
         self.pub_goal = self.create_publisher(PoseStamped, 'apf/goal', LATCHED_QOS)
         self.create_subscription(PoseStamped, 'goal_pose', self.on_goal, RELIABLE_QOS)
         self.create_service(Trigger, 'cancel_goal', self.on_cancel)
@@ -197,25 +215,26 @@ class Planner(Node):
         """Store odometry of a tick."""
         self.on_input('odom', msg)
 
-    def on_input(self, name, msg):
-        """Store one input; plan when odometry and all ranges of one tick are in."""
-        if name != 'odom':
+    def on_scan(self, msg):
+        """Store the scan of a tick: its ``Scan``, or why it was refused (logged once)."""
+        scan, reason = self.read_scan(msg)
+        if reason:
+            self.faults.report('scan', f'scan refused: {reason}')
+        else:
+            self.faults.clear('scan')
+        self.on_input('scan', msg, scan if scan is not None else reason)
+
+    def on_input(self, name, msg, value=None):
+        """Store one input (``value``, else ``msg``); plan when one tick's inputs are all in."""
+        if name in SENSOR_NAMES:
             self.check_cone(name, msg)
-        self.inputs.put(name, msg, stamp_ns(msg.header))
+        self.inputs.put(name, msg if value is None else value, stamp_ns(msg.header))
         ready = self.inputs.take()
         if ready is None:
             return
         stamp, latest = ready
         self.odometry = latest['odom']
-        ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES}
-        fault = odometry_fault(latest['odom'])
-        vx, vy = (math.nan, math.nan) if fault else self.step(
-            pose_from_odometry(latest['odom']), ranges, self.goal, stamp * 1e-9)
-        if fault or not finite(vx, vy):
-            self.faults.report('setpoint', f"zero setpoint: {fault or 'non-finite result'}")
-            vx, vy = 0.0, 0.0
-        else:
-            self.faults.clear('setpoint')
+        vx, vy = self.tick_setpoint(latest, stamp)
         out = Vector3Stamped()
         out.header.stamp = latest['odom'].header.stamp
         out.header.frame_id = self.frame
@@ -224,6 +243,25 @@ class Planner(Node):
         self.ticks += 1
         if self.marker_every and self.ticks % self.marker_every == 0:
             self.publish_force(latest['odom'], stamp)
+
+    def tick_setpoint(self, latest, stamp):
+        """Return the setpoint ``(vx, vy)`` of one tick's inputs, zero on a fault.
+
+        A refused scan (its reason in place of the ``Scan``, logged when it came) counts as
+        a missing input: zero. Non-finite odometry or result: zero, logged once per episode.
+        """
+        scan = latest.get('scan')
+        if isinstance(scan, str):
+            return 0.0, 0.0
+        ranges = {n: rep117_range(latest[n]) for n in SENSOR_NAMES if n in latest}
+        fault = odometry_fault(latest['odom'])
+        vx, vy = (math.nan, math.nan) if fault else self.step(
+            pose_from_odometry(latest['odom']), ranges, self.goal, stamp * 1e-9, scan=scan)
+        if fault or not finite(vx, vy):
+            self.faults.report('setpoint', f"zero setpoint: {fault or 'non-finite result'}")
+            return 0.0, 0.0
+        self.faults.clear('setpoint')
+        return vx, vy
 
     def publish_force(self, odometry, stamp):
         """Publish the total APF force of this tick (eq. 8) as an arrow at the robot."""

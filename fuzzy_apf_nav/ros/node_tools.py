@@ -5,13 +5,16 @@ The safety pieces live here too, so that every node fails the same way (docs/saf
 :class:`EmergencyStop` (the latched ``emergency_stop`` topic), :class:`CommandGuard` (both, plus
 one stop command per tick while they hold), :func:`rep117_range`, :func:`finite`,
 :func:`odometry_is_finite` and :func:`goal_refusal`; :func:`run` refuses parameter overrides
-that the node does not declare.
+that the node does not declare. The inputs of a node's ``sensor_input`` (:func:`sensor_topics`)
+and the reading of a sensor_msgs/LaserScan (:class:`ScanReader`, which refuses what
+:func:`laser_scan_refusal` names) are here as well.
 """
 
 from collections import deque
 import math
 import sys
 
+import numpy as np
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
@@ -22,6 +25,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from std_msgs.msg import Bool
 
 from fuzzy_apf_nav.basics.kinematics import yaw_from_quaternion
+from fuzzy_apf_nav.robot.scan import layout_refusal, Scan, scan_refusal, SENSOR_INPUTS
+from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 
 #: Range sensors: best effort, keep last 5 (the sensor-data profile of rclpy).
 SENSOR_QOS = qos_profile_sensor_data
@@ -327,6 +332,79 @@ def message_fault(msg):
     return ''
 
 
+def sensor_topics(sensor_input):
+    """Return the input names of ``sensor_input``: the three cones', ``'scan'``, or all four.
+
+    ``sensor_input`` is one of ``robot.scan.SENSOR_INPUTS`` (``ranges``, ``scan``, ``both``).
+    """
+    if sensor_input not in SENSOR_INPUTS:
+        raise ValueError(f'sensor_input: expected one of {list(SENSOR_INPUTS)}, got '
+                         f'{sensor_input!r}')
+    cones = SENSOR_NAMES if sensor_input in ('ranges', 'both') else ()
+    return cones + (('scan',) if sensor_input in ('scan', 'both') else ())
+
+
+def keep_at_start(params, name, value):
+    """Refuse every change of the declared parameter ``name`` (now ``value``) on the running node.
+
+    For a choice the node wires itself by at start (its subscriptions: ``sensor_input``), which
+    a change could not reach: the change is refused with that reason instead of being taken
+    and ignored. ``params`` is the node's :class:`ParameterSet`.
+    """
+    params.relate((name,), lambda proposed: proposed == value,
+                  f'{name} to stay {value!r} (it is read at start only)')
+
+
+def laser_scan(msg, mount):
+    """Return the ``robot.scan.Scan`` of a sensor_msgs/LaserScan mounted at ``mount``.
+
+    ``mount`` is ``(x, y, yaw)`` of the scan frame in ``base_link``; the ranges become float64
+    with their REP 117 values (+inf, -inf, NaN) kept. Nothing is checked here.
+    """
+    return Scan(angle_min=float(msg.angle_min), angle_increment=float(msg.angle_increment),
+                ranges=np.array(msg.ranges, dtype=float), range_min=float(msg.range_min),
+                range_max=float(msg.range_max), mount=tuple(mount))
+
+
+def laser_scan_refusal(msg, frame_id, scan=None):
+    """Return why a sensor_msgs/LaserScan cannot be read ('' when it can).
+
+    Refused: a frame other than ``frame_id`` (the scan frame whose mount in ``base_link`` the
+    node's ``sensors.scan.*`` parameters give), angles that do not fit the number of ranges
+    (``robot.scan.layout_refusal``: non-finite, ``angle_max < angle_min``, a count off by more
+    than one ray), and what ``robot.scan.scan_refusal`` refuses of its ``Scan`` (``scan``, made
+    by :func:`laser_scan` when None): no ranges, ``angle_increment <= 0`` with several rays,
+    more than a full turn, range limits not ``0 <= range_min < range_max``. The ranges
+    themselves are never refused: every value has its REP 117 meaning.
+    """
+    if msg.header.frame_id != frame_id:
+        return f"frame '{msg.header.frame_id}', expected '{frame_id}' (sensors.scan.frame_id)"
+    if scan is None:
+        scan = laser_scan(msg, (0.0, 0.0, 0.0))
+    return (layout_refusal(float(msg.angle_min), float(msg.angle_max),
+                           float(msg.angle_increment), len(msg.ranges))
+            or scan_refusal(scan))
+
+
+class ScanReader:
+    """Read one scanner's sensor_msgs/LaserScan messages as ``robot.scan.Scan``.
+
+    ``frame_id`` is the scan frame the node is configured for, ``mount`` its pose ``(x, y,
+    yaw)`` in ``base_link`` (the ``sensors.scan.*`` parameters).
+    """
+
+    def __init__(self, frame_id, mount):
+        """Read scans of frame ``frame_id`` mounted at ``mount`` (m, m, rad) in base_link."""
+        self.frame_id = frame_id
+        self.mount = tuple(float(value) for value in mount)
+
+    def __call__(self, msg):
+        """Return ``(Scan, '')``, or ``(None, why)`` when :func:`laser_scan_refusal` refuses it."""
+        scan = laser_scan(msg, self.mount)
+        reason = laser_scan_refusal(msg, self.frame_id, scan)
+        return (None, reason) if reason else (scan, '')
+
+
 def goal_refusal(x, y, frame, expected_frame, obstacle_points=(), clearance=0.0):
     """Return why a goal is refused ('' when it is accepted).
 
@@ -485,13 +563,15 @@ class CommandGuard:
             if self._check_stale(now) or self.estop.engaged:
                 self.publish_stop()
 
-    def hold(self, name, msg, stamp, inputs):
+    def hold(self, name, msg, stamp, inputs, fault=None):
         """Check input ``name`` (``msg`` stamped ``stamp`` ns); return True to not compute.
 
         A usable message is put into ``inputs`` (a :class:`StampedInputs`) even while the
         guard holds, so that computing resumes with the first complete tick after the fault.
+        ``fault``: why the caller refused ``msg`` ('' none: a scan read by :class:`ScanReader`,
+        ``msg`` then the ``Scan``); None: :func:`message_fault` checks it.
         """
-        fault = message_fault(msg)
+        fault = message_fault(msg) if fault is None else fault
         if fault:
             self.log.report(name, f'{name} refused: {fault}')
             self._stop_once(stamp)

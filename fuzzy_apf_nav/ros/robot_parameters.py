@@ -7,6 +7,8 @@ declares, under the same names and with the same defaults, the ones it uses:
 - planner: ``robot.radius``; ``sensors.<name>.mount_angle``, ``.fov`` and ``.max_range``;
 - fuzzy_controller: ``robot.radius``, ``robot.max_speed``, ``robot.wheel_separation``;
   ``sensors.<name>.mount_angle`` and ``.fov``;
+- planner and fuzzy_controller: ``sensors.scan.frame_id``, ``.mount_x``, ``.mount_y`` and
+  ``.mount_angle``, where the scan frame is in ``base_link`` (:func:`declare_scan_mount`);
 - pid_controller: ``robot.wheel_radius``, ``robot.wheel_separation``, ``motor.gain``,
   ``motor.max_voltage``.
 
@@ -16,10 +18,10 @@ So the nodes run on another robot with their params files changed, and the launc
 navigation takes one width and one range for the three cones (the map's placement rules pair
 cones of one width): values that differ are refused at start, naming the three parameters.
 
-Names, defaults, ranges and descriptions are the schemas of ``RobotParams`` and
-``RangeSensorParams`` (``robot/body.py``, ``robot/sensors.py``); this module only groups them
-(:func:`robot_group`, :func:`cone_group`) for ``ParameterSet.declare_group`` and for the
-nodes' ``PARAMETERS`` tuples.
+Names, defaults, ranges and descriptions are the schemas of ``RobotParams``,
+``RangeSensorParams`` and ``ScanParams`` (``robot/body.py``, ``robot/sensors.py``); this module
+only groups them (:func:`robot_group`, :func:`cone_group`, :func:`scan_group`) for
+``ParameterSet.declare_group`` and for the nodes' ``PARAMETERS`` tuples.
 """
 
 from rclpy.exceptions import ParameterException
@@ -27,7 +29,8 @@ from rclpy.exceptions import ParameterException
 from fuzzy_apf_nav.basics.schema import Group, schemas
 from fuzzy_apf_nav.robot.body import RobotParams
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
-from fuzzy_apf_nav.robot.sensors import default_sensors, RangeSensorParams
+from fuzzy_apf_nav.robot.sensors import default_sensors, RangeSensorParams, ScanParams
+from fuzzy_apf_nav.ros.node_tools import ScanReader
 
 #: Name prefixes of the description the nodes share (``physics_dt`` and ``noise_seed`` are the
 #: simulator's own).
@@ -57,6 +60,29 @@ def cone_group(cone, keys=None):
 def cone_groups(keys=None):
     """Return the groups of ``keys`` (None: all) of the three default cones, in their order."""
     return tuple(cone_group(cone, keys) for cone in default_sensors())
+
+
+#: The scan's parameters the navigation nodes declare: its frame and where that frame is.
+SCAN_MOUNT_KEYS = ('frame_id', 'mount_x', 'mount_y', 'mount_angle')
+#: The prefix of the scan's parameters (the simulator's ``sensors.scan.*``).
+SCAN_PREFIX = 'sensors.scan.'
+
+
+def scan_group(keys=None):
+    """Return the ``Group`` of ``sensors.scan.<key>`` for ``keys`` (None: all of them)."""
+    only = None if keys is None else tuple(SCAN_PREFIX + key for key in keys)
+    return Group(ScanParams, SCAN_PREFIX, only=only)
+
+
+def declare_scan_mount(params):
+    """Declare ``sensors.scan.<key>`` of :data:`SCAN_MOUNT_KEYS` (read-only); their reader.
+
+    Returns the ``ros.node_tools.ScanReader`` of scans in ``frame_id`` mounted at
+    ``(mount_x, mount_y, mount_angle)`` in ``base_link``. A value ``ScanParams`` refuses (an
+    empty frame) raises ParameterException naming the parameters.
+    """
+    scan = params.declare_group(scan_group(SCAN_MOUNT_KEYS))
+    return ScanReader(scan.frame_id, (scan.mount_x, scan.mount_y, scan.mount_angle))
 
 
 def declare_robot(params, names):
