@@ -158,6 +158,22 @@ def test_minus_inf_and_nan_rays_follow_the_documented_rules():
     assert scan_points(full_scan(invalid)).shape == (0, 2)
 
 
+def test_nan_rays_of_a_scan_with_a_huge_range_max_are_read_within_the_cones_reach():
+    """A NaN ray is sampled only as far as a cone can see, whatever the scan's range_max.
+
+    A fuzzed LaserScan with range_max 1e30 once made the samples of its NaN rays an array of
+    exabytes; the reading must be the same as with a range_max just beyond the cones' reach.
+    """
+    angles = scan_angles(layout(2.0 * math.pi, 360))
+    ranges = np.full(360, np.inf)
+    ranges[int(np.argmin(np.abs(angles)))] = np.nan
+    huge = cone_readings(full_scan(ranges, range_max=1e30), GEOMETRY)
+    assert math.isnan(huge['front'])
+    assert huge['left'] == math.inf and huge['right'] == math.inf
+    near = cone_readings(full_scan(ranges, range_max=GEOMETRY.max_range + 2 * R), GEOMETRY)
+    assert math.isnan(near['front']) and near['left'] == huge['left']
+
+
 def test_nearer_readings_take_the_nearer_and_nan_wins():
     a = {'front': 1.0, 'left': math.inf, 'right': math.nan}
     b = {'front': -math.inf, 'left': 2.0, 'right': 0.5}

@@ -222,11 +222,12 @@ def scan_points(scan):
     return np.column_stack([mx + r * np.cos(a), my + r * np.sin(a)]).reshape(-1, 2)
 
 
-def _candidates(scan):
+def _candidates(scan, nan_reach):
     """Return ``(points, spans, nan_points, nan_spans)`` in base_link (module text).
 
     ``points`` are the returns: the finite ones and the sampled stretches of the ``-inf``
-    rays; ``nan_points`` the NaN rays sampled every ``_NAN_STEP`` out to ``range_max``.
+    rays; ``nan_points`` the NaN rays sampled every ``_NAN_STEP`` out to ``range_max`` or
+    ``nan_reach`` (m from the scan's origin: farther, no cone can see), the nearer.
     ``spans`` are the half-widths (m) of each point's beam there: the angle increment times
     its distance from the scan's origin.
     """
@@ -240,7 +241,7 @@ def _candidates(scan):
         r.append(np.tile(steps, len(blind)))
         a.append(np.repeat(blind, len(steps)))
     nan = angles[np.isnan(ranges)]
-    steps = np.arange(0.0, float(scan.range_max) + _NAN_STEP, _NAN_STEP)
+    steps = np.arange(0.0, min(float(scan.range_max), nan_reach) + _NAN_STEP, _NAN_STEP)
     r.append(np.tile(steps, len(nan)))
     a.append(np.repeat(nan, len(steps)))
     r, a = np.concatenate(r), np.concatenate(a)
@@ -273,9 +274,11 @@ def cone_readings(scan, geometry, min_range=CONE_MIN_RANGE):
     within ``max_range``, ``-inf`` below ``min_range``, NaN when a NaN ray crosses the cone.
     ValueError (``scan_refusal``'s reason) for a scan that cannot be read.
     """
-    points, spans, nan_points, nan_spans = _candidates(scan)
     half = 0.5 * float(geometry.fov)
     reach = float(geometry.max_range)
+    origin_offset = math.hypot(float(scan.mount[0]), float(scan.mount[1]))
+    points, spans, nan_points, nan_spans = _candidates(
+        scan, origin_offset + float(geometry.radius) + reach)
     readings = {}
     for name in SENSOR_NAMES:
         axis = float(geometry.mounts[name])
