@@ -18,7 +18,7 @@ import pytest
 
 from dataclasses import replace
 
-from fuzzy_apf_nav.ros.bag import read_metadata
+from fuzzy_apf_nav.ros.bag import read_bag_rosbags, read_metadata
 from fuzzy_apf_nav.harness.closed_loop import run_world
 from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 from fuzzy_apf_nav.basics.resources import config_file
@@ -115,3 +115,41 @@ def test_cones_of_two_widths_fail_the_run_at_start_naming_the_key(tmp_path):
     assert summary['failed_node'] in ('planner', 'fuzzy_controller')
     log = (run_dir / 'logs' / f"{summary['failed_node']}.log").read_text()
     assert 'sensors.left.fov=0.9' in log
+
+
+SCAN_ONLY = ('simulator.sensors.scan.enabled=true', 'planner.sensor_input=scan',
+             'fuzzy_controller.sensor_input=scan')
+
+
+def test_a_graph_on_the_scan_alone_drives_the_in_process_loop_of_the_same_set(tmp_path):
+    """sensor_input scan through the graph: it comes up on /scan, and the path is the loop's.
+
+    The launcher waits for the planner and the fuzzy controller on ``/scan`` instead of the
+    three ranges (``launcher.ready_subscribers``), and ``loop_settings`` maps the same
+    ``--set`` onto ``run_world(scan=..., sensor_input='scan')``.
+    """
+    from fuzzy_apf_nav.harness.parameter_overrides import loop_settings
+    options = [item for text in SCAN_ONLY for item in ('--set', text)]
+    result, run_dir = launch(tmp_path, 'scan', *options)
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    scans = read_bag_rosbags(run_dir / 'bag')['/scan']       # read back with rosbags
+    assert len(scans) > 100 and len(scans[0][1].ranges) == 360
+    overrides = [tuple(text.split('=', 1)[0].split('.', 1)) + (text.split('=', 1)[1],)
+                 for text in SCAN_ONLY]
+    in_process = run_world(load_world('paper_static'),
+                           wheel_gains=load_gains(config_file('pid_gains')),
+                           **loop_settings(overrides)).metrics
+    assert in_process['outcome'] == 'reached'
+    assert summary['path_length_m'] == pytest.approx(in_process['path_length_m'], abs=1e-3)
+
+
+def test_the_launcher_waits_for_the_readers_each_sensor_input_has():
+    """Ranges: three readers of each /range topic; scan: /scan instead; both: both."""
+    from fuzzy_apf_nav.harness.launcher import READY_SUBSCRIBERS, ready_subscribers
+    assert ready_subscribers([]) == READY_SUBSCRIBERS
+    scan = ready_subscribers([('planner', 'sensor_input', 'scan'),
+                              ('fuzzy_controller', 'sensor_input', 'scan')])
+    assert scan['/scan'] == 2 and scan['/range/front'] == READY_SUBSCRIBERS['/range/front'] - 2
+    both = ready_subscribers([('planner', 'sensor_input', 'both')])
+    assert both['/scan'] == 1 and both['/range/left'] == READY_SUBSCRIBERS['/range/left']

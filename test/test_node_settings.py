@@ -27,13 +27,14 @@ from fuzzy_apf_nav.robot.sensors import default_sensors
 #: Node parameters with no in-process counterpart (the loop has no topics, frames or clock),
 #: or whose counterpart is the simulator's (the robot's description: the loop has one robot).
 CONES = ('front', 'left', 'right')
-#: Where the scan frame is (the simulator's description); the fuzzy controller's
-#: ``sensor_input`` is not mapped onto ``run_world(sensor_input=...)`` by ``--set`` yet.
+#: Where the scan frame is (the simulator's description). ``sensor_input`` set on one node
+#: alone is refused: in-process both steps read one input (test below).
 SCAN_MOUNT = {f'sensors.scan.{k}' for k in ('frame_id', 'mount_x', 'mount_y', 'mount_angle')}
 GRAPH_ONLY = {
     'planner': {'goal_tolerance', 'odom_frame', 'marker_every', 'world', 'variant', 'escape',
-                'robot.radius'} | {f'sensors.{c}.{k}' for c in CONES
-                                   for k in ('mount_angle', 'fov', 'max_range')} | SCAN_MOUNT,
+                'robot.radius', 'sensor_input'} | {
+        f'sensors.{c}.{k}' for c in CONES for k in ('mount_angle', 'fov', 'max_range')}
+    | SCAN_MOUNT,
     'fuzzy_controller': {'mode', 'cmd_vel_stamped', 'input_timeout', 'robot.radius',
                          'robot.max_speed', 'robot.wheel_separation', 'sensor_input'} | {
         f'sensors.{c}.{k}' for c in CONES for k in ('mount_angle', 'fov')} | SCAN_MOUNT,
@@ -140,3 +141,18 @@ def test_what_the_controller_sets_is_refused_by_both_backends():
                 loop_settings([(node, name, 'x')])
             with pytest.raises(argparse.ArgumentTypeError, match='is set by the launcher'):
                 node_parameter(f'{node}.{name}=x')
+
+
+def test_the_scan_and_one_sensor_input_for_both_steps_map_onto_the_loop():
+    """simulator.sensors.scan.* give run_world's scan; both nodes' sensor_input its input."""
+    settings = loop_settings([('simulator', 'sensors.scan.enabled', 'true'),
+                              ('simulator', 'sensors.scan.rays', '720'),
+                              ('planner', 'sensor_input', 'both'),
+                              ('fuzzy_controller', 'sensor_input', 'both')])
+    assert settings['scan'].enabled and settings['scan'].rays == 720
+    assert settings['sensor_input'] == 'both'
+    with pytest.raises(ValueError, match='fuzzy_controller.sensor_input alike'):
+        loop_settings([('planner', 'sensor_input', 'scan'),
+                       ('fuzzy_controller', 'sensor_input', 'both')])
+    with pytest.raises(ValueError, match='set simulator.sensors.scan.mount_x'):
+        loop_settings([('planner', 'sensors.scan.mount_x', '0.1')])

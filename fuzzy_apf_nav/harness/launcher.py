@@ -43,12 +43,16 @@ import subprocess
 import sys
 import time
 
+import yaml
+
+from fuzzy_apf_nav.basics.resources import config_file
 from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
 from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_id
 from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
                                          parameter_text, params_files)
 from fuzzy_apf_nav.harness.parameter_overrides import (CONTROLLER_OWNED, declared_names,
                                                        shared_with_nodes)
+from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from sim_world.world import load_world, WorldError
 
 #: Parameters the launcher sets from the world, the mode and the run folder (``drive``).
@@ -126,6 +130,40 @@ def die_with_parent():
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+
+
+def sensor_input(node, overrides):
+    """Return what ``node`` reads (``sensor_input``): its ``--set``, else its params file's.
+
+    ``overrides`` is the launcher's ``[(node, name, text), ...]``; a node without the
+    parameter reads the three ranges.
+    """
+    value = None
+    for node_name, name, text in overrides:
+        if (node_name, name) == (node, 'sensor_input'):
+            value = yaml.safe_load(text) if isinstance(text, str) else text
+    if value is None:
+        document = yaml.safe_load(config_file(node).read_text()) or {}
+        value = ((document.get(node) or {}).get('ros__parameters') or {}).get('sensor_input')
+    return value or 'ranges'
+
+
+def ready_subscribers(overrides):
+    """Return the subscriptions to match before the first tick: topic -> subscribers.
+
+    ``READY_SUBSCRIBERS`` counts the planner and the fuzzy controller on the three Range
+    topics; one whose ``sensor_input`` is ``scan`` reads ``/scan`` instead, ``both`` reads
+    ``/scan`` beside them (:func:`sensor_input`).
+    """
+    ready = dict(READY_SUBSCRIBERS)
+    for node in ('planner', 'fuzzy_controller'):
+        source = sensor_input(node, overrides)
+        if source == 'scan':
+            for name in SENSOR_NAMES:
+                ready[f'/range/{name}'] -= 1
+        if source in ('scan', 'both'):
+            ready['/scan'] = ready.get('/scan', 0) + 1
+    return ready
 
 
 def with_shared_description(overrides):
@@ -413,10 +451,11 @@ class RunSession:
                 executor.spin_once(timeout_sec=0.05)
             return False
 
+        ready = ready_subscribers(self.args.overrides)
+
         def missing():
             lacking = [f'{t} ({node.count_subscribers(t)}/{n} subscribers)'
-                       for t, n in READY_SUBSCRIBERS.items()
-                       if node.count_subscribers(t) < n]
+                       for t, n in ready.items() if node.count_subscribers(t) < n]
             if not resume.service_is_ready():
                 lacking.append('/sim/resume service')
             if self.args.live and not self.live_url(run_dir):

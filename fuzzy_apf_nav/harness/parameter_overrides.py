@@ -18,6 +18,9 @@ both backends. Nothing here names a parameter, a default or a range. The rules:
   ``sensors``. The loop gives it to every step, as the launcher gives it to every node that
   declares it; set on a navigation node it is refused here, since the loop has one robot.
   ``simulator.control_period`` likewise: the loop's tick, the simulator's and the PID's.
+  ``simulator.sensors.scan.X``: the simulator's laser scan (``ScanParams``): ``scan``.
+- ``planner.sensor_input`` and ``fuzzy_controller.sensor_input``: ``sensor_input``, one for
+  both steps, so both must be set alike.
 - Names ``--controller`` sets (``variant``, ``escape``, ``mode``: ``graph.preset_parameters``)
   are refused, and so is every other parameter (frames, topics, timeouts, the PID's gains,
   ...): the loop has no counterpart (``--backend ros`` passes any node parameter).
@@ -44,7 +47,8 @@ from fuzzy_apf_nav.pipeline.avoidance_step import AVOIDANCE_GROUPS, avoidance_se
 from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig
 from fuzzy_apf_nav.robot.body import RobotParams
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
-from fuzzy_apf_nav.robot.sensors import RangeSensorParams, default_sensors
+from fuzzy_apf_nav.robot.scan import SensorInputSettings
+from fuzzy_apf_nav.robot.sensors import RangeSensorParams, default_sensors, ScanParams
 from sim_world.simulation import check_control_period
 
 #: Name prefixes of the robot's description: the simulator's is every step's in-process, and
@@ -67,6 +71,8 @@ LOOP_KEYWORDS = {
     **{group.cls: 'avoidance_options' for group in AVOIDANCE_GROUPS.values()},
     RobotParams: 'robot',
     RangeSensorParams: 'sensors',
+    ScanParams: 'scan',
+    SensorInputSettings: 'sensor_input',
 }
 
 
@@ -152,6 +158,23 @@ def _sensors(chosen):
     return sensors
 
 
+def _sensor_input(chosen):
+    """Return the one ``sensor_input`` both steps read in-process, or None if none is set.
+
+    The loop has one input for both steps, so ``planner.sensor_input`` and
+    ``fuzzy_controller.sensor_input`` must be set alike (ValueError otherwise).
+    """
+    asked = {node: values['sensor_input'] for node, values in
+             (('planner' if group.cls is PlannerConfig else 'fuzzy_controller', values)
+              for group, values in chosen.items()) if 'sensor_input' in values}
+    if not asked:
+        return None
+    if len(asked) < 2 or len(set(asked.values())) > 1:
+        raise ValueError('in-process both steps read one input: set planner.sensor_input and '
+                         f'fuzzy_controller.sensor_input alike, got {asked}')
+    return asked['planner']
+
+
 def _settings(chosen, period):
     """Return the run_world keywords of ``chosen`` ({group: {name: value}}) and ``period``."""
     touched = {LOOP_KEYWORDS[group.cls].split('.')[0] for group in chosen}
@@ -175,6 +198,10 @@ def _settings(chosen, period):
         settings['robot'] = _fold(chosen, RobotParams, RobotParams())
     if 'sensors' in touched:
         settings['sensors'] = _sensors(chosen)
+    if 'scan' in touched:
+        settings['scan'] = _fold(chosen, ScanParams, ScanParams())
+    if _sensor_input(chosen) is not None:
+        settings['sensor_input'] = _sensor_input(chosen)
     return settings
 
 
