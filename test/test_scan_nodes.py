@@ -24,8 +24,9 @@ import rclpy
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import LaserScan, Range
 
+from fuzzy_apf_nav.robot.scan import sensor_topics
 from fuzzy_apf_nav.ros.node_tools import (laser_scan_refusal, LATCHED_QOS, RELIABLE_QOS,
-                                          SENSOR_QOS, ScanReader, sensor_topics)
+                                          SENSOR_QOS, ScanReader)
 from ros_helpers import (ManagedProcess, release_domain_id, reserve_domain_id, ros_env,
                          RosTestNode)
 from tick_messages import desired, odom, range_msg, set_stamp, TICK

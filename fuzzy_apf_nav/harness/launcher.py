@@ -45,13 +45,13 @@ import time
 
 import yaml
 
-from fuzzy_apf_nav.basics.resources import config_file
 from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
 from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_id
 from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
                                          parameter_text, params_files)
 from fuzzy_apf_nav.harness.parameter_overrides import (CONTROLLER_OWNED, declared_names,
-                                                       shared_with_nodes)
+                                                       params_file_values, shared_with_nodes)
+from fuzzy_apf_nav.robot.scan import sensor_topics
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from sim_world.world import load_world, WorldError
 
@@ -63,7 +63,7 @@ WORLD_AND_RUN_OWNED = {
     LIVE_NODE: ('address', 'port'),
 }
 #: Parameters the launcher sets itself, from the world, the run folder and ``--controller``
-#: (``node_settings.CONTROLLER_OWNED``, shared with the in-process loop): not for ``--set``.
+#: (``parameter_overrides.CONTROLLER_OWNED``, shared with the in-process loop): not for ``--set``.
 LAUNCHER_OWNED = {node: WORLD_AND_RUN_OWNED.get(node, ()) + CONTROLLER_OWNED.get(node, ())
                   for node in NODES}
 #: Wall seconds for every node to start and discover the others (slow on a loaded machine).
@@ -138,13 +138,10 @@ def sensor_input(node, overrides):
     ``overrides`` is the launcher's ``[(node, name, text), ...]``; a node without the
     parameter reads the three ranges.
     """
-    value = None
+    value = params_file_values(node).get('sensor_input')
     for node_name, name, text in overrides:
         if (node_name, name) == (node, 'sensor_input'):
             value = yaml.safe_load(text) if isinstance(text, str) else text
-    if value is None:
-        document = yaml.safe_load(config_file(node).read_text()) or {}
-        value = ((document.get(node) or {}).get('ros__parameters') or {}).get('sensor_input')
     return value or 'ranges'
 
 
@@ -152,16 +149,16 @@ def ready_subscribers(overrides):
     """Return the subscriptions to match before the first tick: topic -> subscribers.
 
     ``READY_SUBSCRIBERS`` counts the planner and the fuzzy controller on the three Range
-    topics; one whose ``sensor_input`` is ``scan`` reads ``/scan`` instead, ``both`` reads
-    ``/scan`` beside them (:func:`sensor_input`).
+    topics; each reads the topics of its ``sensor_input`` (:func:`sensor_input`,
+    ``robot.scan.sensor_topics``): ``/scan`` instead of them, or beside them.
     """
     ready = dict(READY_SUBSCRIBERS)
     for node in ('planner', 'fuzzy_controller'):
-        source = sensor_input(node, overrides)
-        if source == 'scan':
-            for name in SENSOR_NAMES:
+        reads = sensor_topics(sensor_input(node, overrides))
+        for name in SENSOR_NAMES:
+            if name not in reads:
                 ready[f'/range/{name}'] -= 1
-        if source in ('scan', 'both'):
+        if 'scan' in reads:
             ready['/scan'] = ready.get('/scan', 0) + 1
     return ready
 
@@ -170,8 +167,9 @@ def with_shared_description(overrides):
     """Return ``overrides`` (``{node: {name: value}}``) with the simulator's description shared.
 
     Each simulator override of the robot's description or the tick period
-    (``node_settings.shared_with_nodes``) is added to every other node whose params file holds
-    that name (``node_settings.declared_names``), unless the node has its own override of it.
+    (``parameter_overrides.shared_with_nodes``) is added to every other node whose params file
+    holds that name (``parameter_overrides.declared_names``), unless the node has its own
+    override of it.
     """
     shared = {name: value for name, value in overrides.get('simulator', {}).items()
               if shared_with_nodes(name)}

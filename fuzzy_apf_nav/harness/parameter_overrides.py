@@ -33,6 +33,7 @@ refusal is a ValueError naming the key.
 
 from dataclasses import replace
 from functools import lru_cache
+from types import MappingProxyType
 
 import yaml
 
@@ -82,10 +83,18 @@ def shared_with_nodes(name):
 
 
 @lru_cache(maxsize=None)
-def declared_names(node):
-    """Return the parameter names of ``node``'s params file (``config/NODE.yaml``), read once."""
+def params_file_values(node):
+    """Return ``{name: value}`` of ``node``'s params file (``config/NODE.yaml``), read once.
+
+    A read-only mapping: the one read is shared by every caller.
+    """
     document = yaml.safe_load(config_file(node).read_text()) or {}
-    return frozenset((document.get(node) or {}).get('ros__parameters') or {})
+    return MappingProxyType(dict((document.get(node) or {}).get('ros__parameters') or {}))
+
+
+def declared_names(node):
+    """Return the parameter names of ``node``'s params file (:func:`params_file_values`)."""
+    return frozenset(params_file_values(node))
 
 
 def parse_value(key, text, schema):
@@ -175,16 +184,18 @@ def _sensor_input(chosen):
     return asked['planner']
 
 
+#: run_world keywords made by folding the chosen values over the class's defaults.
+FOLDED = {'apf_params': APFParams, 'fuzzy_params': FuzzyParams, 'robot': RobotParams,
+          'scan': ScanParams}
+
+
 def _settings(chosen, period):
     """Return the run_world keywords of ``chosen`` ({group: {name: value}}) and ``period``."""
     touched = {LOOP_KEYWORDS[group.cls].split('.')[0] for group in chosen}
-    settings = {}
-    if 'apf_params' in touched:
-        settings['apf_params'] = _fold(chosen, APFParams, APFParams())
+    settings = {keyword: _fold(chosen, cls, cls()) for keyword, cls in FOLDED.items()
+                if keyword in touched}
     if 'planner_config' in touched:
         settings['planner_config'] = _planner_config(chosen)
-    if 'fuzzy_params' in touched:
-        settings['fuzzy_params'] = _fold(chosen, FuzzyParams, FuzzyParams())
     if 'avoidance_options' in touched:
         options = {name: value for group, values in chosen.items()
                    if LOOP_KEYWORDS[group.cls] == 'avoidance_options'
@@ -194,14 +205,11 @@ def _settings(chosen, period):
     if period is not None:
         check_control_period(period, RobotParams.physics_dt)    # not settable here
         settings['control_period'] = period
-    if 'robot' in touched:
-        settings['robot'] = _fold(chosen, RobotParams, RobotParams())
     if 'sensors' in touched:
         settings['sensors'] = _sensors(chosen)
-    if 'scan' in touched:
-        settings['scan'] = _fold(chosen, ScanParams, ScanParams())
-    if _sensor_input(chosen) is not None:
-        settings['sensor_input'] = _sensor_input(chosen)
+    sensor_input = _sensor_input(chosen)
+    if sensor_input is not None:
+        settings['sensor_input'] = sensor_input
     return settings
 
 

@@ -31,12 +31,12 @@ from fuzzy_apf_nav.method.fuzzy import FuzzyParams
 from fuzzy_apf_nav.pipeline.avoidance_step import (AVOIDANCE_GROUPS, CollisionAvoidanceStep,
                                                    MODES)
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
-from fuzzy_apf_nav.robot.scan import SensorInputSettings
+from fuzzy_apf_nav.robot.scan import sensor_topics, SensorInputSettings
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from fuzzy_apf_nav.ros.node_tools import ParameterSet, RELIABLE_QOS, run, SENSOR_QOS, stamp_ns
 from fuzzy_apf_nav.ros.node_tools import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
                                           RepeatablePublisher, StampedInputs)
-from fuzzy_apf_nav.ros.node_tools import keep_at_start, pose_from_odometry, sensor_topics
+from fuzzy_apf_nav.ros.node_tools import keep_at_start, pose_from_odometry
 from fuzzy_apf_nav.ros.robot_parameters import (ConeCheck, cone_groups, declare_cones,
                                                 declare_robot, declare_scan_mount, robot_group,
                                                 SCAN_MOUNT_KEYS, scan_group)

@@ -48,12 +48,13 @@ from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.method.apf import APFParams
 from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig, PlannerStep
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.robot.scan import sensor_topics
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from fuzzy_apf_nav.ros import markers
 from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, pose_from_odometry, finite, goal_refusal,
                                           keep_at_start, LATCHED_QOS, odometry_fault,
                                           ParameterSet, RELIABLE_QOS, rep117_range,
-                                          RepeatablePublisher, run, SENSOR_QOS, sensor_topics,
+                                          RepeatablePublisher, run, SENSOR_QOS,
                                           stamp_ns, StampedInputs)
 from fuzzy_apf_nav.ros.robot_parameters import (ConeCheck, cone_groups, declare_cones,
                                                 declare_robot, declare_scan_mount, robot_group,

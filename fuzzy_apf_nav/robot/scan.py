@@ -98,6 +98,18 @@ _BLIND_SAMPLES = 9
 _NAN_STEP = 0.02
 
 
+def sensor_topics(sensor_input):
+    """Return the input names of ``sensor_input``: the three cones', ``'scan'``, or all four.
+
+    ``sensor_input`` is one of :data:`SENSOR_INPUTS` (``ranges``, ``scan``, ``both``).
+    """
+    if sensor_input not in SENSOR_INPUTS:
+        raise ValueError(f'sensor_input: expected one of {list(SENSOR_INPUTS)}, got '
+                         f'{sensor_input!r}')
+    cones = SENSOR_NAMES if sensor_input in ('ranges', 'both') else ()
+    return cones + (('scan',) if sensor_input in ('scan', 'both') else ())
+
+
 def sensor_input_setting():
     """Return the ``sensor_input`` field (one schema wherever a settings class holds it)."""
     return setting(

@@ -5,9 +5,8 @@ The safety pieces live here too, so that every node fails the same way (docs/saf
 :class:`EmergencyStop` (the latched ``emergency_stop`` topic), :class:`CommandGuard` (both, plus
 one stop command per tick while they hold), :func:`rep117_range`, :func:`finite`,
 :func:`odometry_is_finite` and :func:`goal_refusal`; :func:`run` refuses parameter overrides
-that the node does not declare. The inputs of a node's ``sensor_input`` (:func:`sensor_topics`)
-and the reading of a sensor_msgs/LaserScan (:class:`ScanReader`, which refuses what
-:func:`laser_scan_refusal` names) are here as well.
+that the node does not declare. The reading of a sensor_msgs/LaserScan (:class:`ScanReader`,
+which refuses what :func:`laser_scan_refusal` names) is here as well.
 """
 
 from collections import deque
@@ -25,8 +24,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from std_msgs.msg import Bool
 
 from fuzzy_apf_nav.basics.kinematics import yaw_from_quaternion
-from fuzzy_apf_nav.robot.scan import layout_refusal, Scan, scan_refusal, SENSOR_INPUTS
-from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
+from fuzzy_apf_nav.basics.schema import Schema
+from fuzzy_apf_nav.robot.scan import layout_refusal, Scan, scan_refusal
 
 #: Range sensors: best effort, keep last 5 (the sensor-data profile of rclpy).
 SENSOR_QOS = qos_profile_sensor_data
@@ -147,7 +146,8 @@ class ParameterSet:
             descriptor.additional_constraints = f'in [{lo}, {hi}]'
         if choices is not None:
             descriptor.additional_constraints = 'one of: ' + ', '.join(choices)
-        self._checks[name] = (low, high, choices)
+        self._checks[name] = Schema(default, description, low=low, high=high,
+                                    choices=None if choices is None else tuple(choices))
         self._node.declare_parameter(name, default, descriptor)
         value = self._node.get_parameter(name).value
         reason = self._reason(name, value)
@@ -175,16 +175,9 @@ class ParameterSet:
                                      list(values)) from None
 
     def _reason(self, name, value):
-        low, high, choices = self._checks[name]
-        if isinstance(value, float) and not math.isfinite(value):
-            return f'parameter {name}: expected a finite number, got {value}'
-        if low is not None and value < low:
-            return f'parameter {name}: expected >= {low}, got {value}'
-        if high is not None and value > high:
-            return f'parameter {name}: expected <= {high}, got {value}'
-        if choices is not None and value not in choices:
-            return f'parameter {name}: expected one of {list(choices)}, got {value!r}'
-        return ''
+        """Return why ``value`` of ``name`` is refused, by its schema (``Schema.reason``)."""
+        reason = self._checks[name].reason(value)
+        return f'parameter {name}: {reason}' if reason else ''
 
     def _validate(self, parameters):
         for parameter in parameters:
@@ -330,18 +323,6 @@ def message_fault(msg):
         v = msg.vector
         return '' if finite(v.x, v.y, v.z) else 'setpoint not finite'
     return ''
-
-
-def sensor_topics(sensor_input):
-    """Return the input names of ``sensor_input``: the three cones', ``'scan'``, or all four.
-
-    ``sensor_input`` is one of ``robot.scan.SENSOR_INPUTS`` (``ranges``, ``scan``, ``both``).
-    """
-    if sensor_input not in SENSOR_INPUTS:
-        raise ValueError(f'sensor_input: expected one of {list(SENSOR_INPUTS)}, got '
-                         f'{sensor_input!r}')
-    cones = SENSOR_NAMES if sensor_input in ('ranges', 'both') else ()
-    return cones + (('scan',) if sensor_input in ('scan', 'both') else ())
 
 
 def keep_at_start(params, name, value):

@@ -14,9 +14,10 @@ declares, under the same names and with the same defaults, the ones it uses:
 
 So the nodes run on another robot with their params files changed, and the launcher passes a
 ``--set simulator.KEY=VALUE`` of the description (``KEY`` starting ``robot.``, ``motor.`` or
-``sensors.``: ``node_settings.DESCRIPTION_PREFIXES``) on to every node that declares ``KEY``. The
-navigation takes one width and one range for the three cones (the map's placement rules pair
-cones of one width): values that differ are refused at start, naming the three parameters.
+``sensors.``: ``harness.parameter_overrides.DESCRIPTION_PREFIXES``) on to every node that
+declares ``KEY``. The navigation takes one width and one range for the three cones (the map's
+placement rules pair cones of one width): values that differ are refused at start, naming the
+three parameters.
 
 Names, defaults, ranges and descriptions are the schemas of ``RobotParams``,
 ``RangeSensorParams`` and ``ScanParams`` (``robot/body.py``, ``robot/sensors.py``); this module
