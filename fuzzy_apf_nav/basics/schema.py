@@ -15,6 +15,11 @@ from dataclasses import dataclass, field, fields, replace
 import math
 
 
+def _number(value):
+    """Return a bound as text: an integer in full, a float in its shortest ``g`` form."""
+    return str(value) if isinstance(value, int) else f'{value:g}'
+
+
 @dataclass(frozen=True)
 class Schema:
     """What one parameter is: default, range or choices, unit, description, read-only."""
@@ -48,9 +53,9 @@ class Schema:
         if kind is str and not isinstance(value, str):
             return f'expected a string, got {value!r}'
         if self.low is not None and value < self.low:
-            return f'expected >= {self.low:g}, got {value!r}'
+            return f'expected >= {_number(self.low)}, got {value!r}'
         if self.high is not None and value > self.high:
-            return f'expected <= {self.high:g}, got {value!r}'
+            return f'expected <= {_number(self.high)}, got {value!r}'
         if self.choices is not None and value not in self.choices:
             return f'expected one of {list(self.choices)}, got {value!r}'
         return ''
@@ -66,11 +71,11 @@ class Schema:
         if self.choices is not None:
             return ' | '.join(str(choice) for choice in self.choices)
         if self.low is not None and self.high is not None:
-            return f'[{self.low:g}, {self.high:g}]'
+            return f'[{_number(self.low)}, {_number(self.high)}]'
         if self.low is not None:
-            return f'>= {self.low:g}'
+            return f'>= {_number(self.low)}'
         if self.high is not None:
-            return f'<= {self.high:g}'
+            return f'<= {_number(self.high)}'
         return ''
 
 
