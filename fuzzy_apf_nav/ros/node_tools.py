@@ -503,10 +503,11 @@ class CommandGuard:
 
     Call :meth:`hold` on every input arrival before using the input. It returns True when the
     node must not compute from it; ``publish_stop()`` has then been called, once per tick
-    (input stamp), so that a lockstep simulator still gets its answer. Each fault is logged
-    once when it starts and once when it ends (:class:`EpisodeLog`). With ``timer_period``
-    a timer on the node's clock (simulated time under ``use_sim_time``) also checks the
-    inputs, for real-time mode, where the clock goes on while inputs may stop.
+    (input stamp), so that a lockstep simulator still gets its answer, and that tick is not
+    computed afterwards (one answer per tick, also when a late input completes it). Each
+    fault is logged once when it starts and once when it ends (:class:`EpisodeLog`). With
+    ``timer_period`` a timer on the node's clock (simulated time under ``use_sim_time``) also
+    checks the inputs, for real-time mode, where the clock goes on while inputs may stop.
     """
 
     def __init__(self, node, names, publish_stop, timeout=INPUT_TIMEOUT, timer_period=None):
@@ -563,7 +564,7 @@ class CommandGuard:
         if self._check_stale() or self.estop.engaged:
             self._stop_once(self.watchdog.newest)
             return True
-        return False
+        return self.stopped is not None and stamp <= self.stopped
 
 
 def run(node_class, args=None):
