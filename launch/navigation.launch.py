@@ -36,6 +36,8 @@ ARGUMENTS = {
                    + ', '.join(sorted(graph.CONTROLLERS)) + " (fuzzy_apf: the paper's)"),
     'robot': (robot_profiles.DEFAULT_PROFILE, 'robot profile: '
               + ', '.join(robot_profiles.profile_names()) + " (paper: the paper's robot)"),
+    'params_file': ('', 'a ROS params file over the nodes\' own and the robot profile (e.g. '
+                    'tune-nav\'s best.yaml; empty: none)'),
     'session': ('true', 'true: real time, goal after goal; false: one goal in lockstep'),
     'real_time_factor': ('1.0', 'simulated seconds per wall second (a session)'),
     'record': ('true', 'start the recorder (rosbag2, MCAP storage)'),
@@ -65,7 +67,8 @@ def node_specs(values):
 
     The parameters are ``graph.graph_parameters`` of the controller, the world (its goal
     tolerance read from the world file) and the mode, with the robot profile's
-    (``robot_profiles.node_overrides``), the recorder's ``bag`` and the live view's port;
+    (``robot_profiles.node_overrides``) with the ``params_file``'s over it, the recorder's
+    ``bag`` and the live view's port;
     ValueError (naming the argument) for a value that is not one of the choices.
     """
     from sim_world.world import load_world
@@ -83,7 +86,10 @@ def node_specs(values):
         values['controller'], values['world'], load_world(values['world']).goal.tolerance,
         'session' if session else 'run',
         float(values['real_time_factor']) if session else None, nodes=tuple(nodes))
-    profile = robot_profiles.node_overrides(robot_profiles.profile_overrides(values['robot']))
+    given = robot_profiles.params_file_triples(values['params_file']) \
+        if values['params_file'] else []
+    profile = robot_profiles.node_overrides(
+        robot_profiles.with_profile(values['robot'], given))
     for name in nodes:
         params[name].update(profile.get(name, {}))
     if 'recorder' in params:

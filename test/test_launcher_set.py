@@ -1,13 +1,13 @@
 """``fuzzy-apf-nav run --set NODE.NAME=VALUE`` through the whole graph.
 
-Two launcher runs of ``paper_static``: one with ``--set planner.escape_source=map`` (the graph
-must then drive exactly the in-process loop with ``PlannerConfig(escape_source='map')``, whose
-path differs from the default one), one with a value the planner refuses (the run must end
-``failed`` with the planner as ``failed_node``, the planner's log naming the key). A key the
-launcher owns is refused before any node starts (exit 2). Two on the robot's description: a
-simulator ``--set`` of ``robot.*``, ``motor.*`` or ``sensors.*`` reaches the navigation nodes
-(the graph drives the in-process loop of that robot), and a cone width the navigation cannot
-take fails the run at start.
+Two launcher runs of ``paper_static``: one with ``escape_source: map`` from a ``--params`` file
+under a ``--set`` (the graph must then drive exactly the in-process loop with
+``PlannerConfig(escape_source='map')``, whose path differs from the default one), one with a value
+the planner refuses (the run must end ``failed`` with the planner as ``failed_node``, the planner's
+log naming the key). A key the launcher owns is refused before any node starts (exit 2). Two on the
+robot's description: a simulator ``--set`` of ``robot.*``, ``motor.*`` or ``sensors.*`` reaches the
+navigation nodes (the graph drives the in-process loop of that robot), and a cone width the
+navigation cannot take fails the run at start.
 """
 
 import json
@@ -46,11 +46,18 @@ def launch(tmp_path, name, *options):
 
 
 def test_a_set_parameter_drives_the_graph_as_the_same_setting_drives_the_loop(tmp_path):
-    """escape_source map: same path as in-process to 1 mm, not the default path."""
-    result, run_dir = launch(tmp_path, 'map', '--set', 'planner.escape_source=map')
+    """escape_source map: same path as in-process to 1 mm, not the default path.
+
+    It comes from a ``--params`` file that also sets zeta 4.0, which ``--set planner.zeta=1.0``
+    (the default) overrides: the file reaches the graph and ``--set`` wins over it.
+    """
+    params = tmp_path / 'map.yaml'
+    params.write_text('planner:\n  ros__parameters:\n    escape_source: map\n    zeta: 4.0\n')
+    result, run_dir = launch(tmp_path, 'map', '--params', str(params), '--set', 'planner.zeta=1.0')
     assert result.returncode == 0, result.stdout + result.stderr
     summary = json.loads((run_dir / 'summary.json').read_text())
-    assert summary['parameters'] == {'planner.escape_source': 'map'}
+    assert summary['parameters'] == {'planner.escape_source': 'map', 'planner.zeta': '1.0'}
+    assert summary['params_files'] == [str(params)]
     world, gains = load_world('paper_static'), load_gains(config_file('pid_gains'))
     with_map = run_world(world, wheel_gains=gains,
                          planner_config=PlannerConfig(escape_source='map')).metrics
@@ -58,7 +65,8 @@ def test_a_set_parameter_drives_the_graph_as_the_same_setting_drives_the_loop(tm
     assert summary['path_length_m'] == pytest.approx(with_map['path_length_m'], abs=1e-3)
     assert abs(with_map['path_length_m'] - default['path_length_m']) > 0.1
     custom = read_metadata(run_dir / 'bag')['custom_data']
-    assert custom['planner.escape_source'] == 'map' and custom['controller'] == 'fuzzy_apf'
+    assert custom['planner.zeta'] == '1.0' and custom['controller'] == 'fuzzy_apf'
+    assert custom['params'] == str(params)
 
 
 def test_a_value_the_node_refuses_fails_the_run_naming_the_key(tmp_path):

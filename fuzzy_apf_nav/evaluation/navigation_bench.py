@@ -2,7 +2,8 @@
 
     fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB [--family NAME]] [--seeds S]
                         [--controllers a,b] [--robot NAME[,NAME]]
-                        [--jobs N] [--backend inprocess|ros] [--set NODE.NAME=VALUE]...
+                        [--jobs N] [--backend inprocess|ros] [--params FILE]...
+                        [--set NODE.NAME=VALUE]...
                         [--time-limit SECONDS] [--json FILE] [--docs FILE]
 
 Worlds come from suites (``fuzzy_apf_nav.evaluation.suites``: paper, traps, clutter, dynamic,
@@ -20,6 +21,8 @@ each launcher run with ``ros``, mapped onto the loop's dataclasses in-process
 (``fuzzy_apf_nav.harness.parameter_overrides``; e.g. ``--set planner.escape_source=map``, the
 comparison with a perfect map of docs/navigation.md); ``dwa`` takes of it only the robot, its
 sensing and ``sensor_input``.
+``--params FILE`` (repeatable) puts a ROS params file's parameters (e.g. ``tune-nav``'s
+``best.yaml``) under ``--set``, for every run, as ``--set`` would (the same refusals).
 ``--robot NAME[,NAME]`` runs every world once per robot profile (``config/robots/``,
 ``harness.robot_profiles``: its parameters under ``--set``, its PID gains), the generated worlds
 made for its disc and the limits for its speed (``suites.WorldSpec.robot``); the table then has a
@@ -53,7 +56,8 @@ import time
 from fuzzy_apf_nav.evaluation import suites
 from fuzzy_apf_nav.evaluation.bench_table import aggregate, format_table
 from fuzzy_apf_nav.basics.checks import require_positive
-from fuzzy_apf_nav.harness.launcher import node_parameter
+from fuzzy_apf_nav.harness.graph import parameter_text
+from fuzzy_apf_nav.harness.launcher import add_params_option, given_parameters, node_parameter
 from fuzzy_apf_nav.harness.parameter_overrides import loop_settings
 from fuzzy_apf_nav.harness.robot_profiles import (DEFAULT_PROFILE, loop_triples, profile_names,
                                                   profile_robot, profile_wheel_gains,
@@ -259,7 +263,7 @@ def ros_run(spec, world, controller, overrides=()):
                    '--controller', controller, '--runs-dir', str(runs_dir),
                    '--robot', spec.robot or DEFAULT_PROFILE]
         for node, name, value in overrides:
-            command += ['--set', f'{node}.{name}={value}']
+            command += ['--set', f'{node}.{name}={parameter_text(value)}']
         subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                        check=False)
         found = sorted(runs_dir.glob('*/summary.json'))
@@ -428,6 +432,7 @@ def parse_args(argv):
                         type=node_parameter, metavar='NODE.NAME=VALUE',
                         help='a node parameter for every run (repeatable), e.g. '
                              'planner.escape_source=map')
+    add_params_option(parser)
     parser.add_argument('--time-limit', type=time_limit_seconds, metavar='SECONDS',
                         help='every world ends in a timeout after SECONDS (simulated), with no '
                              'stall rule, instead of its own limit')
@@ -435,6 +440,7 @@ def parse_args(argv):
     parser.add_argument('--docs', metavar='FILE',
                         help='write the benchmark page here (figures beside it, figures/)')
     args = parser.parse_args(argv)
+    args.overrides = given_parameters(args)     # --params files' triples, then --set's
     check_controllers(parser, args)
     if args.seeds and (args.suite is None or len(args.suite) != 1
                        or args.suite[0] not in suites.GENERATED):

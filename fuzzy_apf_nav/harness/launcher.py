@@ -25,7 +25,8 @@ run folder holds ``pids.json`` (every process id) and a lock: a second launcher 
 folder is refused, and a folder that holds a run is never written again.
 
 ``--robot NAME`` puts the robot profile ``config/robots/NAME.yaml`` (``robot_profiles``) over
-the params files; ``--set`` wins over it. ``--set simulator.KEY=VALUE`` of the robot's
+the params files, ``--params FILE`` (a ROS params file, e.g. ``tune-nav``'s result) goes over the
+profile, and ``--set`` wins over both. ``--set simulator.KEY=VALUE`` of the robot's
 description (``KEY`` starting ``robot.``, ``motor.`` or ``sensors.``) or of ``control_period``,
 and a profile's, is given to every node that declares ``KEY`` too
 (``robot_profiles.with_shared_description``), so the navigation nodes drive the robot that is
@@ -53,7 +54,8 @@ from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NOD
                                          parameter_text, params_files)
 from fuzzy_apf_nav.harness.parameter_overrides import CONTROLLER_OWNED, params_file_values
 from fuzzy_apf_nav.harness.robot_profiles import (DEFAULT_PROFILE, node_overrides,
-                                                  profile_names, with_profile)
+                                                  params_file_triples, profile_names,
+                                                  with_profile)
 from fuzzy_apf_nav.robot.scan import sensor_topics
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from sim_world.world import load_world, WorldError
@@ -255,8 +257,9 @@ class RunSession:
         """Prepare a run of ``world`` with the command-line options ``args`` (``args.mode``)."""
         self.world = world
         self.args = args
-        #: the robot profile's parameters, then --set's: [(node, name, value), ...]
-        self.overrides = with_profile(args.robot, args.overrides)
+        #: the robot profile's parameters, then --params files', then --set's:
+        #: [(node, name, value), ...]
+        self.overrides = with_profile(args.robot, given_parameters(args))
         self.session = args.mode == 'session'
         self.status = {}
         self.goals = {}
@@ -348,6 +351,7 @@ class RunSession:
             self.args.realtime, nodes=nodes)
         notes = [f'world={world_file}', f'controller={self.args.controller}',
                  f'robot={self.args.robot}', f'mode={self.args.mode}'] + [
+                     f'params={path}' for path, _ in self.args.params] + [
                      f'{n}.{k}={v}' for n, k, v in self.args.overrides]
         params['recorder'].update(output=str(run_dir / 'bag'), custom_data=json.dumps(notes))
         if not self.session:
@@ -509,7 +513,8 @@ class RunSession:
         if self.dead_node and not self.interrupted:
             extra = {'failed_node': self.dead_node[0], 'exit_code': self.dead_node[1]}
         extra['parameters'] = {f'{node}.{name}': value
-                               for node, name, value in self.args.overrides}
+                               for node, name, value in given_parameters(self.args)}
+        extra['params_files'] = [path for path, _ in self.args.params]
         extra['mode'] = self.args.mode
         extra['robot'] = self.args.robot
         extra['goals'] = [self.goals[n] for n in sorted(self.goals)]
@@ -520,13 +525,23 @@ class RunSession:
                            controller=self.args.controller, domain_id=domain, extra=extra)
 
 
+def check_settable(node, name):
+    """Refuse (ArgumentTypeError) ``use_sim_time`` and what the launcher sets itself.
+
+    Those are the world's and ``--controller``'s (``LAUNCHER_OWNED``).
+    """
+    if name == 'use_sim_time' or name in LAUNCHER_OWNED.get(node, ()):
+        raise argparse.ArgumentTypeError(
+            f'{node}.{name} is set by the launcher (from the world and --controller)')
+
+
 def node_parameter(text):
     """Parse a ``--set`` value ``NODE.NAME=VALUE``; return ``(node, name, value)``.
 
     Refused (argparse reports the message): no ``=`` or no ``.`` before it, a node the graph
     does not run, an empty name or value, ``use_sim_time`` or a parameter the launcher sets
-    from the world and ``--controller`` (``LAUNCHER_OWNED``). The node itself checks the value
-    and refuses it at start with a message naming the parameter (the run then ends
+    from the world and ``--controller`` (:func:`check_settable`). The node itself checks the
+    value and refuses it at start with a message naming the parameter (the run then ends
     ``failed``, with that node as ``failed_node``).
     """
     target, sep, value = text.partition('=')
@@ -537,10 +552,37 @@ def node_parameter(text):
         raise argparse.ArgumentTypeError(f'node {node!r} is not one of {", ".join(NODES)}')
     if not name or not value.strip():
         raise argparse.ArgumentTypeError(f'expected a parameter name and a value, got {text!r}')
-    if name == 'use_sim_time' or name in LAUNCHER_OWNED.get(node, ()):
-        raise argparse.ArgumentTypeError(
-            f'{node}.{name} is set by the launcher (from the world and --controller)')
+    check_settable(node, name)
     return node, name, value
+
+
+def params_file(text):
+    """Parse ``--params FILE``, a ROS params file of the graph's nodes; return ``(FILE, triples)``.
+
+    ``triples`` are ``robot_profiles.params_file_triples`` of the file. Refused (argparse
+    reports the message, naming the file): what that function refuses, and a parameter
+    ``--set`` may not set (:func:`check_settable`).
+    """
+    try:
+        triples = params_file_triples(text)
+        for node, name, _ in triples:
+            check_settable(node, name)
+    except (ValueError, argparse.ArgumentTypeError) as error:
+        raise argparse.ArgumentTypeError(f'{text}: {error}') from error
+    return text, triples
+
+
+def given_parameters(args):
+    """Return the ``--params`` files' triples in turn, then ``--set``'s (the last one wins)."""
+    return [triple for _, triples in args.params for triple in triples] + list(args.overrides)
+
+
+def add_params_option(parser):
+    """Add ``--params FILE`` (repeatable) to ``parser``: files of parameters, under ``--set``."""
+    parser.add_argument('--params', action='append', default=[], type=params_file,
+                        metavar='FILE', help='a ROS params file (node: ros__parameters: ...) '
+                        'over the nodes\' own and the robot profile, under --set; e.g. the '
+                        'best.yaml of tune-nav (repeatable, a later file wins)')
 
 
 def live_address(text):
@@ -591,6 +633,7 @@ def parse_args(argv=None, mode='run'):
                         type=node_parameter, metavar='NODE.NAME=VALUE',
                         help='set one node parameter over its params file, e.g. '
                              'planner.escape_source=map (repeatable)')
+    add_params_option(parser)
     args = parser.parse_args(argv)
     args.mode = mode
     return args

@@ -13,6 +13,9 @@ Contract:
 - :func:`profile_overrides`: a profile as ``[(node, name, value), ...]``, the triples ``--set``
   gives; ValueError naming ``robot`` and the choices for an unknown name, or naming the file
   and the node for a file that is not a params file of the graph's nodes.
+- :func:`params_file_triples`: any ROS params file of the graph's nodes as such triples
+  (``--params FILE`` of ``run``, ``session`` and ``bench``, layered over the profile, under
+  ``--set``; a ``tune-nav`` result is one).
 - :func:`profile_wheel_gains`: the profile's PID gains (the six ``pid_controller`` gains) over
   the given ones, for the in-process loop.
 - :func:`profile_robot`: the ``RobotParams`` the profile describes (the bench's worlds are
@@ -59,28 +62,63 @@ def profile_file(name):
 def profile_overrides(name):
     """Return profile ``name`` as ``[(node, parameter, value), ...]``, in the file's order.
 
-    ValueError for an unknown profile (:func:`profile_file`), and naming the file for a
-    document that is not ``{node: {ros__parameters: {name: value}}}`` of the graph's nodes.
+    ValueError for an unknown profile (:func:`profile_file`), and as
+    :func:`params_file_triples` for a file that is not a params file of the graph's nodes.
     """
-    path = profile_file(name)
+    return params_file_triples(profile_file(name))
+
+
+def _flat(prefix, value):
+    """Yield ``(name, value)`` of a ``ros__parameters`` mapping, nested names joined by dots."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from _flat(f'{prefix}.{key}' if prefix else str(key), item)
+    else:
+        yield prefix, value
+
+
+def params_file_triples(path):
+    """Return the ROS params file ``path`` as ``[(node, parameter, value), ...]``, in its order.
+
+    The file is ``{node: {ros__parameters: {name: value}}}`` of the graph's nodes (a leading
+    ``/`` allowed, as rclpy allows it); nested names are joined with dots, as rclpy reads them.
+    A ``/**`` section (every node) gives each of its names to every node whose params file
+    declares it. ValueError naming the file: not readable, not YAML, not such a mapping, a node
+    the graph does not run, or a section without ``ros__parameters``.
+    """
+    path = Path(path)
     try:
         document = yaml.safe_load(path.read_text()) or {}
+    except OSError as error:
+        raise ValueError(f'{path}: cannot read it ({error.strerror})') from error
     except yaml.YAMLError as error:
         raise ValueError(f'{path.name}: not YAML ({error})') from error
     if not isinstance(document, dict):
         raise ValueError(f'{path.name}: expected a params file (node: ros__parameters: ...)')
     triples = []
-    for node, section in document.items():
+    for key, section in document.items():
+        node = str(key).lstrip('/') if str(key) != '/**' else '/**'
         values = (section or {}).get('ros__parameters') if isinstance(section, dict) else None
-        if node not in NODES or not isinstance(values, dict):
-            raise ValueError(f'{path.name}: {node!r}: expected a node of the graph '
-                             f'({", ".join(NODES)}) with ros__parameters')
-        triples += [(node, key, value) for key, value in values.items()]
+        if (node not in NODES and node != '/**') or not isinstance(values, dict):
+            raise ValueError(f'{path.name}: {key!r}: expected a node of the graph '
+                             f'({", ".join(NODES)}) or /** with ros__parameters')
+        for name, value in _flat('', values):
+            targets = [n for n in NODES if name in declared_names(n)] if node == '/**' \
+                else [node]
+            triples += [(target, name, value) for target in targets]
     return triples
 
 
+def params_files_triples(paths):
+    """Return the triples of the params files ``paths`` in turn (a later file wins)."""
+    return [triple for path in paths for triple in params_file_triples(path)]
+
+
 def with_profile(name, overrides=()):
-    """Return profile ``name``'s triples followed by ``overrides`` (``--set``, which wins)."""
+    """Return profile ``name``'s triples followed by ``overrides``, which win.
+
+    ``overrides``: ``--params`` files' triples (:func:`params_files_triples`), then ``--set``'s.
+    """
     return profile_overrides(name or DEFAULT_PROFILE) + list(overrides)
 
 
