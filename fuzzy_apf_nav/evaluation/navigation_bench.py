@@ -2,7 +2,8 @@
 
     fuzzy-apf-nav bench [--suite NAME[,NAME] | --worlds GLOB [--family NAME]] [--seeds S]
                         [--controllers a,b] [--robot NAME[,NAME]]
-                        [--jobs N] [--backend inprocess|ros] [--set NODE.NAME=VALUE]...
+                        [--jobs N | --scheduler tcp://HOST:PORT] [--backend inprocess|ros]
+                        [--set NODE.NAME=VALUE]...
                         [--time-limit SECONDS] [--json FILE] [--docs FILE]
 
 Worlds come from suites (``fuzzy_apf_nav.evaluation.suites``: paper, traps, clutter, dynamic,
@@ -11,10 +12,15 @@ discs, all; comma-separated for several, ``--suite all,discs``), a glob of world
 ``--seeds`` (``--suite clutter --seeds 0-9``).
 Controllers (``pipeline.presets.COMPARED``): ``apf``, ``modified_apf``, ``fuzzy_apf``
 (``harness.closed_loop.run_world``) and the reference baseline ``dwa``
-(``harness.closed_loop.run_dwa_world``). Backend ``inprocess`` (default) runs the closed loop
-in worker processes, one task per (world, controller) over ``--jobs`` processes (all cores by
-default); ``ros`` runs each world through the launcher (``fuzzy-apf-nav run``, a full ROS graph
-per run, each reserving its own domain), ``dwa`` excepted (it has no node).
+(``harness.closed_loop.run_dwa_world``). Backend ``inprocess`` (default) runs the closed loop,
+one task per (world, controller); ``ros`` runs each world through the launcher
+(``fuzzy-apf-nav run``, a full ROS graph per run, each reserving its own domain), ``dwa``
+excepted (it has no node). The tasks run on a ``dask.distributed`` cluster
+(``evaluation.cluster``): an embedded one of ``--jobs`` worker processes (all cores by default;
+``--jobs 1`` runs them in this process, the reference), or the running cluster of
+``--scheduler tcp://HOST:PORT``. The records are the same whichever way and however many
+workers; a task that still fails after its retries (or the deaths of its workers) is a record
+of outcome ``failed`` with its ``failure``, never a missing one.
 ``--set NODE.NAME=VALUE`` sets a node parameter over its params file for every run: passed to
 each launcher run with ``ros``, mapped onto the loop's dataclasses in-process
 (``fuzzy_apf_nav.harness.parameter_overrides``; e.g. ``--set planner.escape_source=map``, the
@@ -38,10 +44,9 @@ run and the aggregates, ``--docs`` the benchmark page with its figures (``bench_
 
 import argparse
 from dataclasses import replace
-from functools import lru_cache, partial
+from functools import lru_cache
 import json
 import math
-import multiprocessing
 import os
 from pathlib import Path
 import platform
@@ -51,6 +56,7 @@ import tempfile
 import time
 
 from fuzzy_apf_nav.evaluation import suites
+from fuzzy_apf_nav.evaluation.cluster import add_cluster_options, cluster_text
 from fuzzy_apf_nav.evaluation.bench_table import aggregate, format_table
 from fuzzy_apf_nav.basics.checks import require_positive
 from fuzzy_apf_nav.harness.launcher import node_parameter
@@ -297,24 +303,41 @@ def run_task(task, backend='inprocess', overrides=()):
     return kind, spec, controller, {'record': record, 'trace': trace}
 
 
-def run_tasks(tasks, jobs, backend='inprocess', progress=None, overrides=()):
-    """Run ``tasks`` over ``jobs`` processes (in this process when 1); yield their results."""
-    entry = partial(run_task, backend=backend, overrides=tuple(overrides))
-    if jobs <= 1:
-        results = map(entry, tasks)
-        pool = None
-    else:
-        pool = multiprocessing.get_context('spawn').Pool(jobs)
-        results = pool.imap_unordered(entry, tasks)
-    try:
-        for result in results:
+def failed_result(task, reason, backend='inprocess'):
+    """Return the result of a task that failed on the cluster: ``outcome: failed``, ``reason``.
+
+    A run's record names its world, controller, family, seed, backend and robot like any
+    other, its metrics None and ``failure`` the reason; a reference gets no length (its runs
+    then have no path ratio). So a lost run is counted, never silently missing.
+    """
+    kind, spec, controller = task
+    if kind == 'reference':
+        return kind, spec, controller, {'length': math.inf, 'path': None, 'failure': reason}
+    record = dict.fromkeys(SUMMARY_KEYS)
+    record.update(world=spec.name, controller=controller, family=spec.family, seed=spec.seed,
+                  backend=backend, robot=spec.robot or DEFAULT_PROFILE, outcome='failed',
+                  failure=reason)
+    return kind, spec, controller, {'record': record, 'trace': None}
+
+
+def run_tasks(tasks, jobs=1, backend='inprocess', progress=None, overrides=(), scheduler=None,
+              client=None):
+    """Run ``tasks`` on the cluster of ``evaluation.cluster.fanout``; yield their results.
+
+    ``jobs`` workers of an embedded LocalCluster (in this process when 1), or the running
+    cluster of ``scheduler`` (``tcp://HOST:PORT``) or of an open ``client``; results come as
+    the tasks complete, each task's once, a failed one as :func:`failed_result`.
+    """
+    from fuzzy_apf_nav.evaluation.cluster import fanout
+    tasks = list(tasks)
+    with fanout(run_task, jobs, scheduler, client, backend=backend,
+                overrides=tuple(overrides)) as spread:
+        spread.submit('bench', tasks)
+        for done in spread.completed():
             if progress:
                 progress.update()
-            yield result
-    finally:
-        if pool is not None:
-            pool.terminate()
-            pool.join()
+            yield done.value if not done.reason else \
+                failed_result(tasks[done.index], done.reason, backend)
 
 
 def path_ratio(record, shortest, tolerance):
@@ -334,7 +357,8 @@ def collect(results):
     runs, references, traces = [], {}, {}
     for kind, spec, controller, result in results:
         if kind == 'reference':
-            references[spec.name] = dict(result, tolerance=_world(spec).goal.tolerance)
+            tolerance = 0.0 if 'failure' in result else _world(spec).goal.tolerance
+            references[spec.name] = dict(result, tolerance=tolerance)
         else:
             runs.append(result['record'])
             if result['trace'] is not None:
@@ -421,8 +445,7 @@ def parse_args(argv):
                         metavar='NAME[,NAME]', help='robot profiles, of '
                         f'{",".join(profile_names())}: each world once per robot, made for it '
                         '(default paper)')
-    parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
-                        help='worker processes (default: all cores)')
+    add_cluster_options(parser)
     parser.add_argument('--backend', choices=BACKENDS, default='inprocess')
     parser.add_argument('--set', dest='overrides', action='append', default=[],
                         type=node_parameter, metavar='NODE.NAME=VALUE',
@@ -462,13 +485,13 @@ def main(argv=None):
     tasks = make_tasks(specs, args.controllers)
     started = time.monotonic()
     progress = Progress(len(tasks), label=f'bench {len(specs)} worlds')
-    records, traces, references = collect(run_tasks(tasks, max(1, args.jobs), args.backend,
-                                                    progress, args.overrides))
+    records, traces, references = collect(run_tasks(tasks, args.jobs, args.backend, progress,
+                                                    args.overrides, args.scheduler))
     aggregates = aggregate(records)
     wall = time.monotonic() - started
     print(format_table(aggregates))
     print(f'{len(records)} runs of {len(specs)} worlds in {wall:.0f} s wall '
-          f'({args.jobs} jobs, {args.backend})')
+          f'({cluster_text(args.jobs, args.scheduler)}, {args.backend})')
     result = benchmark_result(records, aggregates, argv, wall, args.jobs, args.backend,
                               traces, references, args.time_limit)
     if args.json:
