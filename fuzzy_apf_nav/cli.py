@@ -3,7 +3,8 @@
 Verbs: ``run WORLD`` (one world through the whole ROS graph), ``session WORLD`` (the graph
 waiting for goal after goal, with a live view), ``world check|show`` (validate or
 draw a world file), ``tune-pid`` (PSO tuning of the PID gains), ``report RUN`` (a run's summary
-and plots rebuilt from its bag) and ``bench`` (navigation benchmarks).
+and plots rebuilt from its bag), ``bench`` (navigation benchmarks) and ``tune-nav`` (Optuna
+tuning of the planner and the fuzzy controller).
 """
 
 import importlib
@@ -21,6 +22,8 @@ VERBS = {
                "rebuild a run's summary and plots from its bag"),
     'bench': ('fuzzy_apf_nav.evaluation.navigation_bench',
               'navigation benchmarks: worlds x controllers, tables'),
+    'tune-nav': ('fuzzy_apf_nav.evaluation.tune_nav',
+                 'tune the planner and fuzzy controller with Optuna, runs on a dask cluster'),
 }
 
 

@@ -348,25 +348,37 @@ def path_ratio(record, shortest, tolerance):
     return record['path_length_m'] / reference
 
 
+def reference_entry(spec, result):
+    """Return a reference task's result with its world's goal tolerance (0 when it failed)."""
+    tolerance = 0.0 if 'failure' in result else _world(spec).goal.tolerance
+    return dict(result, tolerance=tolerance)
+
+
+def add_path_ratios(records, references):
+    """Give each record ``shortest_path_m`` and ``path_ratio`` from ``references[world]``."""
+    for record in records:
+        reference = references.get(record['world'], {'length': math.inf, 'tolerance': 0.0})
+        record['shortest_path_m'] = finite_or_none(reference['length'])
+        record['path_ratio'] = path_ratio(record, reference['length'], reference['tolerance'])
+    return records
+
+
 def collect(results):
     """Return ``(records, traces, references)`` from the task results, records completed.
 
     ``traces[(world, controller)]`` are the kept trajectories, ``references[world]`` the
-    shortest-path results; each record gets ``shortest_path_m`` and ``path_ratio``.
+    shortest-path results (:func:`reference_entry`); each record gets ``shortest_path_m`` and
+    ``path_ratio`` (:func:`add_path_ratios`).
     """
     runs, references, traces = [], {}, {}
     for kind, spec, controller, result in results:
         if kind == 'reference':
-            tolerance = 0.0 if 'failure' in result else _world(spec).goal.tolerance
-            references[spec.name] = dict(result, tolerance=tolerance)
+            references[spec.name] = reference_entry(spec, result)
         else:
             runs.append(result['record'])
             if result['trace'] is not None:
                 traces[(spec.name, controller)] = result['trace']
-    for record in runs:
-        reference = references.get(record['world'], {'length': math.inf, 'tolerance': 0.0})
-        record['shortest_path_m'] = finite_or_none(reference['length'])
-        record['path_ratio'] = path_ratio(record, reference['length'], reference['tolerance'])
+    add_path_ratios(runs, references)
     order = {c: k for k, c in enumerate(COMPARED)}
     robots = {name: k for k, name in enumerate(dict.fromkeys(r['robot'] for r in runs))}
     runs.sort(key=lambda r: (robots[r['robot']], r['family'], r['world'],
