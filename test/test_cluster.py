@@ -54,7 +54,7 @@ def test_a_killed_worker_loses_no_run_on_an_external_scheduler(reference):
     specs = bench.select_specs('clutter', seeds='0-2', time_limit=4.0)
     tasks = bench.make_tasks(specs, ['fuzzy_apf', 'dwa'])
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=50) as local, \
+                      dashboard_address='127.0.0.1:0', silence_logs=50) as local, \
             Client(local, set_as_default=False) as watcher:
         address = cluster.scheduler_address(local.scheduler_address)
         killed = []

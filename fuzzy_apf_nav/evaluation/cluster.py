@@ -140,8 +140,8 @@ def dask_client(jobs=1, scheduler=None):
     """Yield a ``distributed.Client``: of ``scheduler``, or of a new LocalCluster of ``jobs``.
 
     The embedded cluster has ``jobs`` worker processes (spawned, so they import this package
-    afresh) of one thread each, no dashboard and its logs silenced (a failure is reported in
-    its task's result); it is closed on exit.
+    afresh) of one thread each, its scheduler's HTTP server on a free local port and its logs
+    silenced (a failure is reported in its task's result); it is closed on exit.
     """
     from distributed import Client, LocalCluster
     if scheduler:
@@ -151,8 +151,10 @@ def dask_client(jobs=1, scheduler=None):
         finally:
             client.close()
         return
+    # the scheduler serves HTTP even without a dashboard: on a free local port, not 8787
     with LocalCluster(n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
+                      dashboard_address='127.0.0.1:0', silence_logs=logging.CRITICAL) \
+            as cluster, \
             Client(cluster, set_as_default=False) as client:
         yield client
 

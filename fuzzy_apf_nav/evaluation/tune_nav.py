@@ -1,6 +1,6 @@
 """``fuzzy-apf-nav tune-nav``: tune the planner and the fuzzy controller with Optuna.
 
-    fuzzy-apf-nav tune-nav [--suite NAME] [--seeds S] [--time-limit SECONDS]
+    fuzzy-apf-nav tune-nav [--suite NAME [--seeds S] | --worlds GLOB] [--time-limit SECONDS]
                            [--validation FAMILY] [--validation-seeds S]
                            [--trials N] [--timeout SECONDS] [--seed S]
                            [--storage URL] [--study-name NAME] [--out DIR]
@@ -9,8 +9,9 @@
 Each trial draws a point of the search space (``evaluation.tune_space``: the APF's, the
 escape's and the fuzzy controller's parameters around their schemas' defaults) with Optuna's
 TPE sampler and runs ``fuzzy_apf`` with it on every world of the training suite (``--suite``,
-default clutter, ``--seeds``, default 0-29), in-process, on the dask cluster of
-``evaluation.cluster`` (``--jobs`` workers of an embedded one, or ``--scheduler``'s). The
+default clutter, ``--seeds``, default 0-29; or the files of ``--worlds``), in-process, on the
+dask cluster of ``evaluation.cluster`` (``--jobs`` workers of an embedded one, or
+``--scheduler``'s). The
 objective, minimised, is ``evaluation.tune_objective.score``: success rate first, then the mean
 path ratio, then the mean time ratio. The first trial of a new study is the defaults. Up to
 :data:`IN_FLIGHT` trials run at once, so the workers stay busy across a trial's last runs.
@@ -246,10 +247,12 @@ def parse_args(argv):
     """Return the parsed command line; refuse bad options naming them."""
     parser = argparse.ArgumentParser(prog='fuzzy-apf-nav tune-nav',
                                      description=__doc__.split('\n\n')[0])
-    parser.add_argument('--suite', type=suite_names, default=['clutter'], metavar='NAME',
+    choice = parser.add_mutually_exclusive_group()
+    choice.add_argument('--suite', type=suite_names, metavar='NAME',
                         help='training suite (default clutter)')
-    parser.add_argument('--seeds', default=TRAINING_SEEDS,
-                        help=f'with a generated suite: its seeds (default {TRAINING_SEEDS})')
+    choice.add_argument('--worlds', metavar='GLOB', help='train on the world files of GLOB')
+    parser.add_argument('--seeds', help='with a generated suite: its seeds (default '
+                        f'{TRAINING_SEEDS})')
     parser.add_argument('--time-limit', type=time_limit_seconds, metavar='SECONDS',
                         help='every world (training and validation) ends after SECONDS')
     parser.add_argument('--validation', choices=tuple(suites.VALIDATION), default='clutter_val',
@@ -270,12 +273,16 @@ def parse_args(argv):
     args = parser.parse_args(argv)
     if args.trials < 1:
         parser.error(f'--trials: expected a whole number >= 1, got {args.trials}')
+    if args.worlds is None:
+        args.suite = args.suite or ['clutter']
+        if args.seeds is None and len(args.suite) == 1 and args.suite[0] in suites.GENERATED:
+            args.seeds = TRAINING_SEEDS
     try:
-        args.training = select_specs(args.suite, None, args.seeds, None, args.time_limit)
+        args.training = select_specs(args.suite, args.worlds, args.seeds, None, args.time_limit)
         args.validating = validation_specs(args.validation, args.validation_seeds,
                                            args.time_limit)
     except ValueError as error:
-        parser.error(f'--seeds/--validation-seeds: {error}')
+        parser.error(f'--suite/--worlds/--seeds/--validation-seeds: {error}')
     shared = {s.name for s in args.training} & {s.name for s in args.validating}
     if shared:
         parser.error(f'--validation-seeds: worlds also trained on: {", ".join(sorted(shared))}')

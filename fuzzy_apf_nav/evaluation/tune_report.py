@@ -103,8 +103,8 @@ def write_outputs(args, study, checked, wall, where, argv):
     report = {'command': 'fuzzy-apf-nav tune-nav ' + ' '.join(argv),
               'study_name': study.study_name, 'storage': where[0], 'cluster': where[1],
               'wall_time_s': round(wall, 1), 'study': figures,
-              'training': f"{len(args.training)} worlds: {','.join(args.suite)} seeds "
-                          f"{args.seeds}",
+              'training': f"{len(args.training)} worlds: " + (
+                  args.worlds or f"{','.join(args.suite)} seeds {args.seeds or 'all'}"),
               'validation_worlds': f"{len(args.validating)} worlds: {args.validation} seeds "
                                    f"{args.validation_seeds or 'all'}",
               'validation': {label: found_score for label, (_, found_score) in checked.items()},

@@ -1,0 +1,192 @@
+"""tune-nav: the search space, the objective, the params file, and a real study in SQLite.
+
+The study test runs the verb as a user does, in its own process on an embedded dask cluster of
+two workers, stops it with a real SIGINT once a trial is in the database, and runs the same
+command again: the study resumes, keeps every finished trial and ends at its budget.
+"""
+
+import json
+import math
+import os
+from pathlib import Path
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import matplotlib.image
+import optuna
+from optuna.trial import TrialState
+import pytest
+import yaml
+
+from fuzzy_apf_nav.evaluation import tune_nav, tune_space
+from fuzzy_apf_nav.evaluation.tune_objective import RATIO_CAP, score
+from fuzzy_apf_nav.harness.node_parameters import node_parameters
+from fuzzy_apf_nav.harness.parameter_overrides import loop_settings, parse_value
+
+PNG = b'\x89PNG\r\n\x1a\n'
+#: The budget of the small study.
+TRIALS = 6
+
+
+def test_the_search_space_is_the_schemas_defaults_within_their_ranges():
+    """Every dimension is centred (log scale) on its schema's default and inside its range;
+    a parameter that is not a positive float, or does not exist, is refused naming it."""
+    for d in tune_space.search_space():
+        schema = node_parameters(d.node)[d.name][2]
+        assert d.default == schema.default
+        assert math.isclose(math.sqrt(d.low * d.high), d.default) or \
+            d.low == schema.low or d.high == schema.high
+        assert schema.reason(d.low) == '' and schema.reason(d.high) == ''
+    for node, name in (('planner', 'variant'), ('planner', 'sectors'), ('planner', 'nope')):
+        with pytest.raises(ValueError, match=f'{node}.{name}'):
+            tune_space.dimension(node, name)
+
+
+def _run(outcome, ratio=None, time=None, shortest=5.0):
+    return {'outcome': outcome, 'path_ratio': ratio, 'shortest_path_m': shortest,
+            'time_to_goal_s': time}
+
+
+def test_the_objective_puts_success_first_then_the_path_then_the_time():
+    worse_paths = [_run('reached', 2.9, 30.0), _run('reached', 2.9, 30.0), _run('timeout')]
+    better_paths = [_run('reached', 1.0, 5.0), _run('collided'), _run('timeout')]
+    assert score(worse_paths)['objective'] < score(better_paths)['objective']
+    short_slow = [_run('reached', 1.1, 20.0), _run('timeout')]
+    long_fast = [_run('reached', 1.3, 6.0), _run('timeout')]
+    assert score(short_slow)['objective'] < score(long_fast)['objective']
+    same_path = [_run('reached', 1.1, 6.0), _run('timeout')]
+    assert score(same_path)['objective'] < score(short_slow)['objective']
+    # a run lost in a loop counts as its cap; a run the cluster lost counts as not reached
+    capped = score([_run('reached', 40.0, 5.0), _run('failed')])
+    assert capped['mean_path_ratio'] == RATIO_CAP and capped['failed'] == 1
+    assert 0.5 < capped['objective'] < 1.0
+
+
+def test_the_params_file_holds_the_tuned_keys_and_loads_back_through_the_schemas(tmp_path):
+    point = {d.key: d.high for d in tune_space.search_space()}
+    path = tmp_path / 'best.yaml'
+    tune_space.write_params(path, point, 'a comment\non two lines')
+    text = path.read_text()
+    assert text.startswith('# a comment\n# on two lines\n')
+    document = yaml.safe_load(text)
+    assert set(document) == {'planner', 'fuzzy_controller'}
+    triples = [(node, name, value) for node, section in document.items()
+               for name, value in section['ros__parameters'].items()]
+    assert {f'{n}.{k}' for n, k, _ in triples} == set(point)
+    for node, name, value in triples:
+        assert parse_value(f'{node}.{name}', value, node_parameters(node)[name][2]) == value
+    settings = loop_settings(triples)
+    assert settings['apf_params'].zeta == point['planner.zeta']
+    assert settings['planner_config'].escape.lookahead == point['planner.escape_lookahead']
+    assert settings['fuzzy_params'].possible_zero == point['fuzzy_controller.possible_zero']
+    assert settings['avoidance_options']['time_gap'] == point['fuzzy_controller.time_gap']
+
+
+def _world(folder, name, goal_x):
+    path = folder / f'{name}.yaml'
+    path.write_text(json.dumps({
+        'name': name, 'description': '', 'start': {'x': 0.0, 'y': 0.0, 'yaw': 0.0},
+        'goal': {'x': goal_x, 'y': 0.0, 'tolerance': 0.3}, 'time_limit': 15.0,
+        'bounds': {'x_min': -1.0, 'x_max': goal_x + 1.0, 'y_min': -1.5, 'y_max': 1.5},
+        'obstacles': [{'shape': 'circle', 'center': [goal_x / 2, 0.6], 'radius': 0.2}]}))
+
+
+def _finished(database):
+    """Return the number of finished trials in the study's SQLite file (0 before it exists)."""
+    try:
+        with sqlite3.connect(database, timeout=5) as connection:
+            return connection.execute("SELECT count(*) FROM trials WHERE state IN "
+                                      "('COMPLETE', 'PRUNED')").fetchone()[0]
+    except sqlite3.OperationalError:
+        return 0
+
+
+def _command(tmp_path, trials):
+    return [sys.executable, '-m', 'fuzzy_apf_nav.cli', 'tune-nav',
+            '--worlds', str(tmp_path / 'worlds' / '*.yaml'), '--time-limit', '4',
+            '--validation-seeds', '2000', '--trials', str(trials), '--jobs', '2',
+            '--out', str(tmp_path / 'study')]
+
+
+def _interrupt_after_first_trial(command, database):
+    """Start ``command`` with SIGINT at its default, send SIGINT after a finished trial."""
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, preexec_fn=lambda: signal.signal(signal.SIGINT,
+                                                                           signal.SIG_DFL))
+    deadline = time.monotonic() + 60.0
+    while _finished(database) < 1 and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    return process.returncode, out, err
+
+
+def _trials(url):
+    study = optuna.load_study(study_name=tune_nav.STUDY_NAME, storage=url)
+    return study, {t.number: t for t in study.get_trials()}
+
+
+def test_a_study_is_interrupted_resumed_and_keeps_every_finished_trial(tmp_path):
+    (tmp_path / 'worlds').mkdir()
+    _world(tmp_path / 'worlds', 'short_a', 1.2)
+    _world(tmp_path / 'worlds', 'short_b', 1.5)
+    database = tmp_path / 'study' / 'study.db'
+    url = f'sqlite:///{database}'
+    command = _command(tmp_path, trials=TRIALS)
+    code, _, err = _interrupt_after_first_trial(command, database)
+    assert code == tune_nav.INTERRUPTED, err
+    assert 'interrupted' in err and 'run the same command to resume' in err
+    _, before = _trials(url)
+    kept = {n: (t.value, t.params) for n, t in before.items() if t.state == TrialState.COMPLETE}
+    assert 1 <= len(kept) < TRIALS and before[0].user_attrs['defaults']
+    assert not [t for t in before.values() if t.state == TrialState.RUNNING]
+    assert all(t.user_attrs.get('interrupted') for t in before.values()
+               if t.state == TrialState.FAIL)
+    assert not (tmp_path / 'study' / 'best_params.yaml').exists()
+
+    again = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0, again.stderr
+    study, after = _trials(url)
+    assert {n: (after[n].value, after[n].params) for n in kept} == kept
+    assert sum(t.state in (TrialState.COMPLETE, TrialState.PRUNED) for t in after.values()) \
+        == TRIALS
+    assert study.best_value <= after[0].value
+    out = tmp_path / 'study'
+    for picture in ('history.png', 'importance.png'):
+        assert (out / picture).read_bytes()[:8] == PNG
+        assert matplotlib.image.imread(out / picture).shape[0] > 100
+    best = yaml.safe_load((out / 'best_params.yaml').read_text())
+    assert {f'{n}.{k}' for n, s in best.items() for k in s['ros__parameters']} == \
+        {d.key for d in tune_space.search_space()}
+    report = json.loads((out / 'report.json').read_text())
+    assert report['study']['trials']['complete'] + report['study']['trials']['pruned'] == TRIALS
+    assert set(report['validation']) == {'defaults', 'best'}
+    assert 'Validation worlds' in again.stdout
+
+    # the same study for other worlds is refused, naming the choice
+    _world(tmp_path / 'worlds', 'short_c', 2.4)
+    refused = tune_nav.main(command[4:])
+    assert refused == 2
+    assert len(_trials(url)[1]) == len(after)
+    assert os.path.exists(database)
+
+
+def test_bad_options_are_refused_naming_them(capsys):
+    for argv, expected in ((['--trials', '0'], '--trials'),
+                           (['--seeds', 'zero'], '--seeds'),
+                           (['--validation', 'nope'], '--validation'),
+                           (['--suite', 'clutter', '--seeds', '0-1', '--validation-seeds',
+                             '2000', '--jobs', '0'], '--jobs'),
+                           (['--seeds', '2000', '--validation-seeds', '2000'], 'also trained'),
+                           (['--scheduler', 'nowhere'], '--scheduler')):
+        with pytest.raises(SystemExit):
+            tune_nav.parse_args(argv)
+        assert expected in capsys.readouterr().err
+    args = tune_nav.parse_args(['--validation-seeds', '2000-2001'])
+    assert [s.name for s in args.training][:2] == ['clutter_0', 'clutter_1']
+    assert len(args.training) == 30 and [s.name for s in args.validating] == \
+        ['clutter_2000', 'clutter_2001']
+    assert Path(tune_nav.storage_url(args)).name == 'study.db'
