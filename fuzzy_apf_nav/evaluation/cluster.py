@@ -23,6 +23,8 @@ from contextlib import contextmanager, ExitStack
 from dataclasses import dataclass
 import logging
 import os
+import signal
+import threading
 
 #: How many times a task whose function raised is submitted again before it counts as failed.
 RETRIES = 1
@@ -140,8 +142,9 @@ def dask_client(jobs=1, scheduler=None):
     """Yield a ``distributed.Client``: of ``scheduler``, or of a new LocalCluster of ``jobs``.
 
     The embedded cluster has ``jobs`` worker processes (spawned, so they import this package
-    afresh) of one thread each, its scheduler's HTTP server on a free local port and its logs
-    silenced (a failure is reported in its task's result); it is closed on exit.
+    afresh) of one thread each and ignoring SIGINT (:func:`sigint_ignored`), its scheduler's
+    HTTP server on a free local port and its logs silenced (a failure is reported in its
+    task's result); it is closed on exit.
     """
     from distributed import Client, LocalCluster
     if scheduler:
@@ -151,12 +154,30 @@ def dask_client(jobs=1, scheduler=None):
         finally:
             client.close()
         return
-    # the scheduler serves HTTP even without a dashboard: on a free local port, not 8787
-    with LocalCluster(n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
-                      dashboard_address='127.0.0.1:0', silence_logs=logging.CRITICAL) \
-            as cluster, \
-            Client(cluster, set_as_default=False) as client:
+    with sigint_ignored():      # the workers inherit it: Ctrl-C stops this process only
+        # the scheduler serves HTTP even without a dashboard: on a free local port, not 8787
+        cluster = LocalCluster(n_workers=max(1, int(jobs)), threads_per_worker=1,
+                               processes=True, dashboard_address='127.0.0.1:0',
+                               silence_logs=logging.CRITICAL)
+    with cluster, Client(cluster, set_as_default=False) as client:
         yield client
+
+
+@contextmanager
+def sigint_ignored():
+    """Ignore SIGINT inside the block (in the main thread; elsewhere change nothing).
+
+    Processes started inside inherit it, so the workers of an embedded cluster are not killed
+    by a Ctrl-C meant for the command, which then closes them itself.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @contextmanager
