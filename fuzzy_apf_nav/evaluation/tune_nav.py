@@ -200,8 +200,9 @@ def open_study(args, identity, space):
     engine = {'connect_args': {'timeout': 60}} if url.startswith('sqlite') else None
     storage = optuna.storages.RDBStorage(url, engine_kwargs=engine)
     study = optuna.create_study(storage=storage, study_name=args.study_name,
-                                direction='minimize', load_if_exists=True,
-                                sampler=optuna.samplers.TPESampler(seed=args.seed))
+                                direction='minimize', load_if_exists=True)
+    # seeded by --seed and the trials so far: a resumed run does not redraw the first points
+    study.sampler = optuna.samplers.TPESampler(seed=args.seed + len(study.trials))
     known = study.user_attrs.get('identity')
     if known is None:
         study.set_user_attr('identity', identity)
