@@ -8,8 +8,9 @@ raise, and every number it publishes must be finite.
 """
 
 import math
+import time
 
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from hypothesis import given, HealthCheck, settings, strategies as st
 import pytest
 import rclpy
@@ -22,6 +23,7 @@ from fuzzy_apf_nav.ros.node_tools import ParameterSet, rep117_range
 from fuzzy_apf_nav.nodes.fuzzy_controller import FuzzyController
 from fuzzy_apf_nav.nodes.pid_controller import PidController, WHEEL_JOINTS
 from fuzzy_apf_nav.nodes.planner import Planner
+from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
 from ros_helpers import release_domain_id, reserve_domain_id
 from tick_messages import desired, joints, odom, range_msg, set_stamp, TICK, twist
 from sim_world.simulator_node import Simulator
@@ -194,12 +196,29 @@ def test_fuzzy_controller_emergency_stop_overrides_and_releases():
         assert not is_zero(caught.sent[-1])
 
 
-def test_fuzzy_controller_answers_a_repeated_tick_again():
-    """A tick published again (its answer got lost) gets the same answer again."""
+def test_fuzzy_controller_answers_a_repeated_tick_again_only_to_a_late_subscriber():
+    """A tick published again gets its cmd_vel again only if a subscriber matched since.
+
+    A plain Twist carries no tick: a subscriber that had the first copy would take a second
+    one as the next tick's command. One that matched after the first did not get it.
+    """
     with Caught(FuzzyController()) as caught:
         feed_fuzzy(caught.node, 0)
         feed_fuzzy(caught.node, 0)
-        assert len(caught.sent) == 2 and caught.sent[0] is caught.sent[1]
+        assert len(caught.sent) == 1
+        late = rclpy.create_node('late_subscriber')
+        try:
+            late.create_subscription(Twist, 'cmd_vel', lambda msg: None, 10)
+            publisher = caught.node.pub.publisher
+            deadline = time.monotonic() + 30.0
+            while publisher.get_subscription_count() < 1 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            feed_fuzzy(caught.node, 0)
+            assert len(caught.sent) == 2 and caught.sent[0] is caught.sent[1]
+            feed_fuzzy(caught.node, 0)
+            assert len(caught.sent) == 2
+        finally:
+            late.destroy_node()
 
 
 @FUZZ
@@ -252,6 +271,26 @@ def test_pid_stops_the_wheels_on_stale_cmd_vel_and_resumes():
             node.on_cmd(twist(0.5, 0.0))
         assert len(caught.sent) == len(stopped) + 5 and 'stale' not in node.faults.active
         assert caught.sent[-1].effort[0] > 0.0
+
+
+def test_pid_takes_a_stamped_copy_of_an_answered_tick_never_as_the_next_command():
+    """A TwistStamped of a tick answered already (a copy for a tick published again) is
+    dropped: the next tick waits for its own command and gets the in-process voltages."""
+    with Caught(PidController()) as caught:
+        node = caught.node
+        loops = node.step.controller
+        expected = WheelControlStep(loops.dt, *loops.gains(), geometry=node.step.geometry,
+                                    max_voltage=loops.max_voltage, motor_gain=loops.motor_gain)
+        node.on_joints(joints(0, 1.0, 1.0))
+        node.on_cmd(TwistStamped(header=joints(0).header, twist=twist(0.3, 0.1)))
+        node.on_joints(joints(0, 1.0, 1.0))                    # the tick published again
+        node.on_cmd(TwistStamped(header=joints(0).header, twist=twist(0.3, 0.1)))
+        node.on_joints(joints(TICK, 2.0, 1.5))
+        assert len(caught.sent) == 2 and caught.sent[0] is caught.sent[1]
+        node.on_cmd(TwistStamped(header=joints(TICK).header, twist=twist(0.0, 0.0)))
+        assert [list(m.effort) for m in caught.sent] == [
+            list(expected((0.3, 0.1), (1.0, 1.0)))] * 2 + [
+            list(expected((0.0, 0.0), (2.0, 1.5)))]
 
 
 def test_pid_emergency_stop_is_zero_voltage_every_tick():

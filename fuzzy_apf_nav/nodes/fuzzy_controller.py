@@ -94,7 +94,8 @@ class FuzzyController(Node):
                                     held=('scan',))
         self.stamped = own.cmd_vel_stamped
         self.pub = RepeatablePublisher(self.create_publisher(
-            TwistStamped if self.stamped else Twist, 'cmd_vel', RELIABLE_QOS))
+            TwistStamped if self.stamped else Twist, 'cmd_vel', RELIABLE_QOS),
+            stamped=self.stamped)
         self.guard = CommandGuard(self, names,
                                   lambda: self.pub.publish(self.command(0.0, 0.0)),
                                   own.input_timeout, timer_period=0.1)

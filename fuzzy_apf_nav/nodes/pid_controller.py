@@ -125,8 +125,16 @@ class PidController(Node):
         return max(self.get_clock().now().nanoseconds, joints)
 
     def on_cmd(self, msg):
-        """Take a velocity command; answer it with the current tick's wheel speeds."""
+        """Take a velocity command; answer it with the current tick's wheel speeds.
+
+        A TwistStamped stamped with a tick answered already is a copy for a tick published
+        again (the fuzzy controller answers such a tick again): dropped, so that it is never
+        taken as the next tick's command. A plain Twist carries no tick; the fuzzy
+        controller sends no copy of one (``ros.node_tools.RepeatablePublisher``).
+        """
         if self.estop.engaged:
+            return
+        if hasattr(msg, 'header') and stamp_ns(msg.header) <= self.answered:
             return
         twist = getattr(msg, 'twist', msg)
         cmd = (twist.linear.x, twist.angular.z)

@@ -291,21 +291,39 @@ class StampedInputs:
 
 
 class RepeatablePublisher:
-    """A publisher that keeps its last message to publish it again for a repeated tick."""
+    """A publisher that keeps its last message to publish it again for a repeated tick.
 
-    def __init__(self, publisher):
-        """Wrap an rclpy publisher."""
+    ``stamped``: the message carries the tick it answers (a header stamp), so a subscriber
+    takes a copy of it as that tick's again and never as the next tick's (``StampedInputs``,
+    the simulator's wheel command). An unstamped message (a plain ``cmd_vel`` Twist) cannot be
+    told from the next tick's: :meth:`repeat` then publishes it again only when a subscriber
+    matched after it was sent. A subscriber matched at :meth:`publish` time gets it (reliable
+    QoS; the history of depth 10 is never outrun in lockstep, one message per tick), so a
+    copy could only reach it as a second command, which its consumer would pair with the
+    next tick (the graph then leaves the in-process loop: docs/experiments.md, parity).
+    """
+
+    def __init__(self, publisher, stamped=True):
+        """Wrap an rclpy publisher; ``stamped`` as above."""
         self.publisher = publisher
+        self.stamped = stamped
         self.last = None
+        self.matched = 0
 
     def publish(self, msg):
-        """Publish ``msg`` and keep it."""
+        """Publish ``msg`` and keep it, with the number of subscribers it reaches."""
         self.last = msg
+        self.matched = self.publisher.get_subscription_count()
         self.publisher.publish(msg)
 
     def repeat(self, stamp=None):
-        """Publish the last message again (``stamp``, the repeated tick, is not used)."""
-        if self.last is not None:
+        """Publish the last message again for a repeated tick (``stamp`` is not used).
+
+        An unstamped message only when a subscriber matched since it was sent (see above).
+        """
+        if self.last is None:
+            return
+        if self.stamped or self.publisher.get_subscription_count() > self.matched:
             self.publish(self.last)
 
 
