@@ -11,8 +11,10 @@ resident memory. After every run it checks
 - **bag validity**: the bag reads back with both readers (rosbags and mcap), holds one
   ``/odom`` per tick the simulator published, and the summary's outcome is ``reached``.
 
-It prints the three figures and exits 1 when a process leaked, a bag was invalid or a run did
-not reach the goal (memory growth is reported, judged by the reader).
+It prints the three figures and exits 1 when a process leaked, a bag was invalid, a run did
+not reach the goal or the launcher's memory was not flat: its RSS after the last run more than
+:data:`FLAT_MB` above the one after run :data:`SETTLED_RUN` (the runs before it load what a
+first run loads: modules, the plotting back end, the bag readers; :func:`memory_verdict`).
 
     python -m fuzzy_apf_nav.evaluation.soak [--runs 50] [--world paper_dynamic] [--keep DIR]
 """
@@ -25,6 +27,35 @@ import shutil
 import tempfile
 import threading
 import time
+
+
+#: The run after which the launcher's RSS must stay flat, and by how much at most (MB).
+SETTLED_RUN, FLAT_MB = 5, 5.0
+
+
+def memory_verdict(rss, settled=SETTLED_RUN, limit_mb=FLAT_MB):
+    """Judge the launcher's RSS after each run (``rss``, MB, run 1 first): flat or not.
+
+    Returns ``{'from_run', 'to_run', 'from_mb', 'to_mb', 'growth_mb', 'flat'}``: the RSS
+    after run ``settled`` (run 1 when there are no more runs than ``settled``) and after the
+    last run, the difference, and whether it is at most ``limit_mb``. A fall counts as flat.
+    """
+    if not rss:
+        raise ValueError('memory_verdict: expected the RSS of at least one run, got none')
+    first = settled if len(rss) > settled else 1
+    growth = rss[-1] - rss[first - 1]
+    return {'from_run': first, 'to_run': len(rss), 'from_mb': round(rss[first - 1], 1),
+            'to_mb': round(rss[-1], 1), 'growth_mb': round(growth, 1),
+            'flat': growth <= limit_mb}
+
+
+def memory_text(verdict, limit_mb=FLAT_MB):
+    """Return the report's line of a :func:`memory_verdict`."""
+    return (f"launcher RSS {verdict['from_mb']} MB after run {verdict['from_run']}, "
+            f"{verdict['to_mb']} MB after run {verdict['to_run']}: "
+            f"{verdict['growth_mb']:+.1f} MB, "
+            + (f'flat (within {limit_mb:g} MB)' if verdict['flat']
+               else f'NOT flat (more than {limit_mb:g} MB)'))
 
 
 def rss_mb(pid):
@@ -136,6 +167,8 @@ def soak(runs, world, folder):
         'leaked_processes': len(leaked),
         'launcher_rss_first_mb': round(rss[0], 1),
         'launcher_rss_last_mb': round(rss[-1], 1),
+        'launcher_rss_mb': [round(value, 1) for value in rss],
+        'memory': memory_verdict(rss),
         'nodes_peak_rss_first_mb': round(node_peaks[0], 1),
         'nodes_peak_rss_last_mb': round(node_peaks[-1], 1),
         'valid_bags': runs - len(invalid),
@@ -150,11 +183,17 @@ def parse_args(argv=None):
     parser.add_argument('--runs', type=int, default=50, help='consecutive runs (default 50)')
     parser.add_argument('--world', default='paper_dynamic', help='world (default paper_dynamic)')
     parser.add_argument('--keep', metavar='DIR', help='keep the run folders in DIR')
-    return parser.parse_args(argv)
+    args = parser.parse_args(argv)
+    if args.runs < 1:
+        parser.error(f'--runs: expected at least 1 run, got {args.runs}')
+    return args
 
 
 def main(argv=None):
-    """Run the soak; print the figures; exit 1 on a leak, an invalid bag or a failed run."""
+    """Run the soak; print the figures; exit 1 on a leak, a bad bag or run, or memory growth.
+
+    Memory growth: not flat by :func:`memory_verdict`.
+    """
     args = parse_args(argv)
     folder = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix='soak-'))
     folder.mkdir(parents=True, exist_ok=True)
@@ -169,10 +208,12 @@ def main(argv=None):
     print(f"memory: launcher RSS {figures['launcher_rss_first_mb']} -> "
           f"{figures['launcher_rss_last_mb']} MB after the first and the last run; nodes' peak "
           f"RSS {figures['nodes_peak_rss_first_mb']} -> {figures['nodes_peak_rss_last_mb']} MB")
+    print('memory: ' + memory_text(figures['memory']))
     print(f"valid bags: {figures['valid_bags']}/{figures['runs']}")
     for line in figures['invalid']:
         print(f'  invalid: {line}')
-    return 0 if not figures['leaked_processes'] and not figures['invalid'] else 1
+    return 0 if (not figures['leaked_processes'] and not figures['invalid']
+                 and figures['memory']['flat']) else 1
 
 
 if __name__ == '__main__':
