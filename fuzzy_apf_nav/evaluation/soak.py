@@ -6,7 +6,9 @@ resident memory. After every run it checks
 
 - **leaked processes**: every process id of the run's ``pids.json`` is gone, and this process
   has no child left;
-- **memory**: this process's RSS after the run, and the peak RSS of the run's nodes together
+- **memory**: this process's RSS after the run, once the memory freed by this soak's own bag
+  check is handed back as the launcher hands back its own after a run
+  (``launcher.release_freed_memory``), and the peak RSS of the run's nodes together
   (sampled every 0.5 s while it runs), so that a later run needing more than the first shows;
 - **bag validity**: the bag reads back with both readers (rosbags and mcap), holds one
   ``/odom`` per tick the simulator published, and the summary's outcome is ``reached``.
@@ -141,7 +143,7 @@ def bag_problem(run_dir):
 
 def soak(runs, world, folder):
     """Run ``world`` ``runs`` times in ``folder``; return the figures as a dict."""
-    from fuzzy_apf_nav.harness.launcher import main as launch
+    from fuzzy_apf_nav.harness.launcher import main as launch, release_freed_memory
     leaked, invalid, rss, node_peaks = [], [], [], []
     for index in range(runs):
         run_dir = Path(folder) / f'run-{index:03d}'
@@ -157,6 +159,7 @@ def soak(runs, world, folder):
         problem = bag_problem(run_dir) or ('' if code == 0 else f'exit code {code}')
         if problem:
             invalid.append(f'{run_dir.name}: {problem}')
+        release_freed_memory()      # what reading the bag here freed is not the launcher's
         rss.append(rss_mb(os.getpid()))
         node_peaks.append(sampler.peak)
         print(f'run {index + 1}/{runs}: exit {code}, {problem or "bag valid"}, '

@@ -35,6 +35,7 @@ simulated, at its tick.
 import argparse
 import ctypes
 import fcntl
+import gc
 import json
 import math
 import os
@@ -125,6 +126,25 @@ def lock_run_dir(path):
         raise RunDirError(f'{path}: holds a run already ({", ".join(others[:3])}); '
                           'a run folder is never overwritten')
     return lock
+
+
+def release_freed_memory():
+    """Collect garbage, then give the C heap's free pages back to the system; True if it could.
+
+    A run frees much of what it allocates (the bag decoded for the summary and the trajectory
+    figure, the plot, an rclpy context and its DDS participant), but the C allocator keeps the
+    freed pages, scattered among live ones, for later use: a process that runs run after run
+    (``make soak``, a ``--backend ros`` sweep) grew by about 1-3 MB a run with nothing live
+    growing (Python objects and traced memory flat; docs/experiments.md, soak). glibc's
+    ``malloc_trim(0)`` returns them; elsewhere (no glibc) only the garbage is collected.
+    """
+    gc.collect()
+    try:
+        trim = ctypes.CDLL(None).malloc_trim
+    except (OSError, AttributeError):
+        return False
+    trim(0)
+    return True
 
 
 def die_with_parent():
@@ -302,6 +322,7 @@ class RunSession:
             return self.execute_in(run_dir, started)
         finally:
             lock.close()
+            release_freed_memory()
 
     def execute_in(self, run_dir, started):
         """Run the world in the locked, empty ``run_dir``; return the process exit code."""
