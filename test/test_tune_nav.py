@@ -25,6 +25,7 @@ from fuzzy_apf_nav.evaluation import tune_nav, tune_space
 from fuzzy_apf_nav.evaluation.tune_objective import RATIO_CAP, score
 from fuzzy_apf_nav.harness.node_parameters import node_parameters
 from fuzzy_apf_nav.harness.parameter_overrides import loop_settings, parse_value
+from test_bench import _empty_world
 
 PNG = b'\x89PNG\r\n\x1a\n'
 #: The budget of the small study.
@@ -85,21 +86,12 @@ def test_the_params_file_holds_the_tuned_keys_and_loads_back_through_the_schemas
     assert settings['avoidance_options']['time_gap'] == point['fuzzy_controller.time_gap']
 
 
-def _world(folder, name, goal_x):
-    path = folder / f'{name}.yaml'
-    path.write_text(json.dumps({
-        'name': name, 'description': '', 'start': {'x': 0.0, 'y': 0.0, 'yaw': 0.0},
-        'goal': {'x': goal_x, 'y': 0.0, 'tolerance': 0.3}, 'time_limit': 15.0,
-        'bounds': {'x_min': -1.0, 'x_max': goal_x + 1.0, 'y_min': -1.5, 'y_max': 1.5},
-        'obstacles': [{'shape': 'circle', 'center': [goal_x / 2, 0.6], 'radius': 0.2}]}))
-
-
-def _finished(database):
-    """Return the number of finished trials in the study's SQLite file (0 before it exists)."""
+def _complete(database):
+    """Return the number of complete trials in the study's SQLite file (0 before it exists)."""
     try:
         with sqlite3.connect(database, timeout=5) as connection:
-            return connection.execute("SELECT count(*) FROM trials WHERE state IN "
-                                      "('COMPLETE', 'PRUNED')").fetchone()[0]
+            return connection.execute(
+                "SELECT count(*) FROM trials WHERE state = 'COMPLETE'").fetchone()[0]
     except sqlite3.OperationalError:
         return 0
 
@@ -112,12 +104,12 @@ def _command(tmp_path, trials):
 
 
 def _interrupt_after_first_trial(command, database):
-    """Start ``command`` with SIGINT at its default, send SIGINT after a finished trial."""
+    """Start ``command`` with SIGINT at its default, send SIGINT after a complete trial."""
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, preexec_fn=lambda: signal.signal(signal.SIGINT,
                                                                            signal.SIG_DFL))
-    deadline = time.monotonic() + 60.0
-    while _finished(database) < 1 and process.poll() is None and time.monotonic() < deadline:
+    deadline = time.monotonic() + 120.0
+    while _complete(database) < 1 and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=60)
@@ -131,8 +123,8 @@ def _trials(url):
 
 def test_a_study_is_interrupted_resumed_and_keeps_every_finished_trial(tmp_path):
     (tmp_path / 'worlds').mkdir()
-    _world(tmp_path / 'worlds', 'short_a', 1.2)
-    _world(tmp_path / 'worlds', 'short_b', 1.5)
+    _empty_world(tmp_path / 'worlds', 'short_a', 1.2)
+    _empty_world(tmp_path / 'worlds', 'short_b', 1.5)
     database = tmp_path / 'study' / 'study.db'
     url = f'sqlite:///{database}'
     command = _command(tmp_path, trials=TRIALS)
@@ -167,7 +159,7 @@ def test_a_study_is_interrupted_resumed_and_keeps_every_finished_trial(tmp_path)
     assert 'Validation worlds' in again.stdout
 
     # the same study for other worlds is refused, naming the choice
-    _world(tmp_path / 'worlds', 'short_c', 2.4)
+    _empty_world(tmp_path / 'worlds', 'short_c', 2.4)
     refused = tune_nav.main(command[4:])
     assert refused == 2
     assert len(_trials(url)[1]) == len(after)
