@@ -21,10 +21,10 @@ database URL with ``--storage`` (``postgresql://...``), so that several machines
 one study (``docs/tuning.md``). ``--trials`` is the study's budget of finished trials (complete,
 or refused by the settings' own checks), counted in the database over every run of the command:
 rerunning the same command resumes the study and runs only what is left. ``--timeout`` stops
-asking for new trials after that many seconds of this run. Ctrl-C (SIGINT) stops at once: the
-finished trials are in the database, the running ones are marked failed (not complete, not
-counted) and the exit code is 130. A study remembers its training worlds and its search space;
-resuming it with other ones is refused.
+asking for new trials after that many seconds of this run. Ctrl-C (SIGINT) or SIGTERM stops at
+once: the finished trials are in the database, the running ones are marked failed (not
+complete, not counted) and the exit code is 130. A study remembers its training worlds and its
+search space; resuming it with other ones is refused.
 
 Then, once the budget or the time is spent, the best trial's parameters (rounded to 6 digits)
 and the defaults run on the validation worlds, which the study never saw (``--validation``,
@@ -65,15 +65,18 @@ INTERRUPTED = 130
 
 
 class HeldInterrupt:
-    """SIGINT as ``KeyboardInterrupt`` at once, except inside :meth:`held` (then at its end).
+    """SIGINT and SIGTERM as ``KeyboardInterrupt`` at once, except inside :meth:`held`.
 
-    A study's database is written inside :meth:`held` only, so Ctrl-C never cuts a trial's
-    record in half. A SIGINT the process was started to ignore stays ignored.
+    Inside :meth:`held` the signal waits for the block's end. A study's database is written
+    inside :meth:`held` only, so neither Ctrl-C nor a ``kill`` cuts a trial's record in half.
+    A signal the process was started to ignore stays ignored (a background job's SIGINT).
     """
 
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
     def __init__(self):
-        """Hold nothing yet; :meth:`__enter__` installs the handler."""
-        self.holding, self.pending, self.previous = 0, False, None
+        """Hold nothing yet; :meth:`__enter__` installs the handlers."""
+        self.holding, self.pending, self.previous = 0, False, {}
 
     def _handle(self, signum, frame):
         if self.holding:
@@ -82,16 +85,17 @@ class HeldInterrupt:
             raise KeyboardInterrupt
 
     def __enter__(self):
-        """Install the handler (unless SIGINT is ignored); return self."""
-        current = signal.getsignal(signal.SIGINT)
-        if current is not signal.SIG_IGN:
-            self.previous = signal.signal(signal.SIGINT, self._handle)
+        """Install the handlers (not over an ignored signal); return self."""
+        for number in self.SIGNALS:
+            if signal.getsignal(number) is not signal.SIG_IGN:
+                self.previous[number] = signal.signal(number, self._handle)
         return self
 
     def __exit__(self, *exc):
-        """Put the previous handler back."""
-        if self.previous is not None:
-            signal.signal(signal.SIGINT, self.previous)
+        """Put the previous handlers back."""
+        for number, handler in self.previous.items():
+            signal.signal(number, handler)
+        self.previous = {}
 
     @contextmanager
     def held(self):
