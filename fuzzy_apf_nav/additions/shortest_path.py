@@ -21,8 +21,6 @@ import heapq
 import math
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 _SQRT2 = math.sqrt(2.0)
 _MOVES = ((1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
@@ -141,6 +139,8 @@ def cheapest_path(grid, cost, start_xy, goal_xy):
         sources.append(number[a][both])
         targets.append(number[b][both])
         weights.append(step * 0.5 * (cost[a][both] + cost[b][both]))
+    from scipy.sparse import coo_matrix   # here: loaded by the first escape, not at start
+    from scipy.sparse.csgraph import dijkstra
     graph = coo_matrix((np.concatenate(weights),
                         (np.concatenate(sources), np.concatenate(targets))),
                        shape=(rows * cols, rows * cols)).tocsr()
