@@ -182,8 +182,8 @@ def obstacle_ids(array):
     return sorted(m.id for m in array.markers if m.ns == 'obstacles')
 
 
-def test_static_markers_are_latched_and_moving_ones_sent_when_they_move(ros_processes,
-                                                                      tmp_path):
+def test_static_markers_are_latched_and_moving_ones_sent_when_they_move(
+        ros_processes, tmp_path):
     """``markers/static``: once, to a late transient-local subscriber too; ``markers``: movers.
 
     Obstacles 0 and 1 are static, 2 has a motion of zero speed (it never moves), 3 moves: the

@@ -220,6 +220,11 @@ def carrot_on(path, lookahead):
     return tuple(path[-1])
 
 
+#: What an escape plans with, imported where used (a planner that never escapes never loads
+#: them); :func:`fuzzy_apf_nav.basics.resources.import_in_background` can load them early.
+PLANNING_MODULES = ('scipy.ndimage', 'scipy.sparse', 'scipy.sparse.csgraph')
+
+
 class Escape:
     """The state machine of the module docstring: ``target()`` gives the point to attract to."""
 

@@ -35,7 +35,6 @@ simulated, at its tick.
 import argparse
 import ctypes
 import fcntl
-import importlib
 import json
 import math
 import os
@@ -44,11 +43,11 @@ import re
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import yaml
 
+from fuzzy_apf_nav.basics.resources import import_in_background
 from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
 from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_id
 from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
@@ -131,11 +130,6 @@ def lock_run_dir(path):
         raise RunDirError(f'{path}: holds a run already ({", ".join(others[:3])}); '
                           'a run folder is never overwritten')
     return lock
-
-
-def warm_import(module):
-    """Import ``module`` in a background thread (a later import waits for it to finish)."""
-    threading.Thread(target=importlib.import_module, args=(module,), daemon=True).start()
 
 
 def die_with_parent():
@@ -335,7 +329,7 @@ class RunSession:
         try:
             failure = self.drive(graph, env, domain, run_dir)
         finally:
-            warm_import('fuzzy_apf_nav.reporting.plots')   # matplotlib, while nodes stop
+            import_in_background('fuzzy_apf_nav.reporting.plots')   # matplotlib, while nodes stop
             graph.stop([name for name in graph.procs if name != 'recorder'])
             graph.stop(['recorder'], timeout=15.0)
             for sig, handler in previous.items():
