@@ -191,9 +191,9 @@ def proximity_cost(clearance, squeeze, comfort, weight):
 def unseen_cells(grid, seen):
     """Return the boolean mask of ``grid``'s cells whose centre no cone has seen empty."""
     rows, cols = grid.free.shape
-    i, j = np.meshgrid(np.arange(cols), np.arange(rows))
-    centres = np.column_stack([grid.x0 + grid.cell * i.ravel(), grid.y0 + grid.cell * j.ravel()])
-    return (seen.last_seen(centres) == -math.inf).reshape(rows, cols)
+    xs = grid.x0 + grid.cell * np.arange(cols)
+    ys = grid.y0 + grid.cell * np.arange(rows)
+    return seen.last_seen_grid(xs, ys) == -math.inf
 
 
 def near_path(grid, path, width):

@@ -80,6 +80,25 @@ class FreeSpace:
         index = self.indices(xy)
         return np.where(index >= 0, self.times.ravel()[np.maximum(index, 0)], -math.inf)
 
+    def last_seen_grid(self, xs, ys):
+        """Return ``last_seen`` of the points ``(xs[i], ys[j])`` as a ``(len(ys), len(xs))`` array.
+
+        The same values as :meth:`last_seen` of the grid's points, found per axis (a window's
+        cell is the product of a column and a row).
+        """
+        values = np.full((len(ys), len(xs)), -math.inf)
+        if self.origin is None:
+            return values
+        n = self.count
+        with np.errstate(over='ignore', invalid='ignore'):     # far off (or NaN): outside
+            i = np.floor((np.asarray(xs, dtype=float) - self.origin[0]) / self.cell)
+            j = np.floor((np.asarray(ys, dtype=float) - self.origin[1]) / self.cell)
+        columns = np.flatnonzero((i >= 0) & (i < n))
+        rows = np.flatnonzero((j >= 0) & (j < n))
+        values[np.ix_(rows, columns)] = self.times[np.ix_(j[rows].astype(np.int64),
+                                                          i[columns].astype(np.int64))]
+        return values
+
     def mark(self, cones, half, t):
         """Note the time ``t`` in every cell of the cones closer than their reach.
 

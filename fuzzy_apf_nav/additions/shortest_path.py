@@ -18,15 +18,26 @@ short, so a ratio against it is conservative up to the grid's resolution.
 """
 
 import heapq
+from functools import lru_cache
 import math
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 _SQRT2 = math.sqrt(2.0)
 _MOVES = ((1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
           (1, 1, _SQRT2), (1, -1, _SQRT2), (-1, 1, _SQRT2), (-1, -1, _SQRT2))
+#: The 8 moves ``(dj, di)`` in the order of the neighbour's cell number ``j cols + i``.
+_NEIGHBOURS = tuple((dj, di) for dj in (-1, 0, 1) for di in (-1, 0, 1) if dj or di)
+
+
+@lru_cache(maxsize=512)
+def _unit_samples(count):
+    """Return ``np.linspace(0, 1, count)``, read-only (the samples of every segment)."""
+    samples = np.linspace(0.0, 1.0, count)
+    samples.flags.writeable = False
+    return samples
 
 
 class Grid:
@@ -50,13 +61,13 @@ class Grid:
     def segment_cells(self, a, b):
         """Return the cell indices ``(j, i)`` of samples a quarter cell apart along a -> b."""
         length = math.hypot(b[0] - a[0], b[1] - a[1])
-        samples = max(2, int(math.ceil(length / (0.25 * self.cell))) + 1)
-        t = np.linspace(0.0, 1.0, samples)
+        t = _unit_samples(max(2, int(math.ceil(length / (0.25 * self.cell))) + 1))
         xs = a[0] + t * (b[0] - a[0])
         ys = a[1] + t * (b[1] - a[1])
         rows, cols = self.free.shape
-        return (np.clip(np.round((ys - self.y0) / self.cell).astype(int), 0, rows - 1),
-                np.clip(np.round((xs - self.x0) / self.cell).astype(int), 0, cols - 1))
+        j = np.round((ys - self.y0) / self.cell).astype(int)
+        i = np.round((xs - self.x0) / self.cell).astype(int)
+        return (np.minimum(np.maximum(j, 0), rows - 1), np.minimum(np.maximum(i, 0), cols - 1))
 
     def segment_free(self, a, b):
         """Return True if the straight segment ``a`` -> ``b`` (points) crosses only free cells."""
@@ -114,6 +125,38 @@ def astar(grid, start_xy, goal_xy):
     return None
 
 
+def grid_graph(free, cost):
+    """Return the 8-connected graph of the ``free`` cells as a CSR matrix of move prices.
+
+    Cell ``(j, i)`` is node ``j cols + i``; a move to a free neighbour (a diagonal one only when
+    both cells beside the diagonal are free: no corner cutting) costs its length (1 or
+    sqrt 2 cells) times the mean of the two cells' ``cost``, computed as
+    ``step * 0.5 * (cost_a + cost_b)``. Each row lists its moves by the neighbour's number,
+    the canonical (sorted) CSR order, so Dijkstra scans the moves in a fixed order.
+    """
+    rows, cols = free.shape
+    open_ = np.zeros((rows + 2, cols + 2), dtype=bool)      # free, with a closed border
+    open_[1:-1, 1:-1] = free
+    price = np.zeros((rows + 2, cols + 2))
+    price[1:-1, 1:-1] = cost
+    moves = np.empty((8, rows, cols), dtype=bool)
+    weights = np.empty((8, rows, cols))
+    for k, (dj, di) in enumerate(_NEIGHBOURS):
+        there = (slice(1 + dj, 1 + dj + rows), slice(1 + di, 1 + di + cols))
+        np.logical_and(free, open_[there], out=moves[k])
+        if dj and di:
+            moves[k] &= open_[there[0], 1:1 + cols] & open_[1:1 + rows, there[1]]
+        step = _SQRT2 if dj and di else 1.0
+        np.multiply(step * 0.5, cost + price[there], out=weights[k])
+    chosen = moves.transpose(1, 2, 0).ravel()
+    offsets = np.array([dj * cols + di for dj, di in _NEIGHBOURS])
+    indices = (np.arange(rows * cols)[:, None] + offsets).ravel()[chosen]
+    indptr = np.zeros(rows * cols + 1, dtype=np.int64)
+    np.cumsum(moves.sum(axis=0).ravel(), out=indptr[1:])
+    return csr_matrix((weights.transpose(1, 2, 0).ravel()[chosen], indices, indptr),
+                      shape=(rows * cols, rows * cols))
+
+
 def cheapest_path(grid, cost, start_xy, goal_xy):
     """Return the cell-centre path of least summed ``cost`` from start to goal, or None.
 
@@ -128,22 +171,7 @@ def cheapest_path(grid, cost, start_xy, goal_xy):
     free[start] = free[goal] = True
     rows, cols = free.shape
     number = np.arange(rows * cols).reshape(rows, cols)
-    cost = np.asarray(cost, dtype=float)
-    sources, targets, weights = [], [], []
-    for dj, di, step in _MOVES:
-        a = (slice(max(0, -dj), rows - max(0, dj)), slice(max(0, -di), cols - max(0, di)))
-        b = (slice(max(0, dj), rows + min(0, dj)), slice(max(0, di), cols + min(0, di)))
-        both = free[a] & free[b]
-        if dj and di:   # no corner cutting: both cells beside the diagonal free too
-            side_j = (b[0], a[1])
-            side_i = (a[0], b[1])
-            both &= free[side_j] & free[side_i]
-        sources.append(number[a][both])
-        targets.append(number[b][both])
-        weights.append(step * 0.5 * (cost[a][both] + cost[b][both]))
-    graph = coo_matrix((np.concatenate(weights),
-                        (np.concatenate(sources), np.concatenate(targets))),
-                       shape=(rows * cols, rows * cols)).tocsr()
+    graph = grid_graph(free, np.asarray(cost, dtype=float))
     goal_number = int(number[goal])
     _, previous = dijkstra(graph, indices=int(number[start]), return_predecessors=True)
     if goal_number != number[start] and previous[goal_number] < 0:
