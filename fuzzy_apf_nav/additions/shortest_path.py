@@ -51,8 +51,8 @@ class Grid:
     def index(self, x, y):
         """Return the ``(j, i)`` of the cell nearest ``(x, y)``, clipped to the grid."""
         rows, cols = self.free.shape
-        return (int(np.clip(round((y - self.y0) / self.cell), 0, rows - 1)),
-                int(np.clip(round((x - self.x0) / self.cell), 0, cols - 1)))
+        return (min(max(round((y - self.y0) / self.cell), 0), rows - 1),
+                min(max(round((x - self.x0) / self.cell), 0), cols - 1))
 
     def centre(self, j, i):
         """Return the ``(x, y)`` centre of cell ``(j, i)``."""
@@ -62,8 +62,10 @@ class Grid:
         """Return the cell indices ``(j, i)`` of samples a quarter cell apart along a -> b."""
         length = math.hypot(b[0] - a[0], b[1] - a[1])
         t = _unit_samples(max(2, int(math.ceil(length / (0.25 * self.cell))) + 1))
-        xs = a[0] + t * (b[0] - a[0])
-        ys = a[1] + t * (b[1] - a[1])
+        return self.cells_of(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+
+    def cells_of(self, xs, ys):
+        """Return the ``(j, i)`` arrays of the cells nearest points ``(xs, ys)``, clipped."""
         rows, cols = self.free.shape
         j = np.round((ys - self.y0) / self.cell).astype(int)
         i = np.round((xs - self.x0) / self.cell).astype(int)
@@ -195,24 +197,46 @@ def smooth(grid, path, clearance=None):
     """
     if path is None or len(path) < 3:
         return path
-    if clearance is not None:
-        along = [clearance[grid.index(*v)] for v in path]
-
-    def in_sight(k, far):
-        j, i = grid.segment_cells(path[k], path[far])
-        if not np.all(grid.free[j, i]):
-            return False
-        return clearance is None or np.min(clearance[j, i]) >= min(along[k:far + 1]) - 1e-9
-
+    along = None if clearance is None else np.array([clearance[grid.index(*v)] for v in path])
     out = [path[0]]
     k = 0
     while k < len(path) - 1:
-        far = k + 1
-        while far + 1 < len(path) and in_sight(k, far + 1):
-            far += 1
+        far, block = k + 1, 4
+        while far + 1 < len(path):
+            ends = range(far + 1, min(len(path), far + 1 + block))
+            blocked = np.flatnonzero(~_in_sight(grid, path, k, ends, clearance, along))
+            if len(blocked):
+                far += int(blocked[0])
+                break
+            far, block = ends[-1], 2 * block
         out.append(path[far])
         k = far
     return out
+
+
+def _in_sight(grid, path, k, ends, clearance, along):
+    """Return, per vertex index of ``ends``, whether ``smooth`` may cut from ``path[k]`` to it.
+
+    The segment's samples (``Grid.segment_cells``) are all free and, with ``clearance``, their
+    least clearance is at least the least ``along`` the stretch ``k..end`` (less 1e-9). All the
+    segments are sampled in one array operation.
+    """
+    a = path[k]
+    counts, dx, dy = [], [], []
+    for end in ends:
+        b = path[end]
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        counts.append(max(2, int(math.ceil(length / (0.25 * grid.cell))) + 1))
+        dx.append(b[0] - a[0])
+        dy.append(b[1] - a[1])
+    t = np.concatenate([_unit_samples(count) for count in counts])
+    j, i = grid.cells_of(a[0] + t * np.repeat(dx, counts), a[1] + t * np.repeat(dy, counts))
+    starts = np.cumsum([0] + counts[:-1])
+    sight = np.logical_and.reduceat(grid.free[j, i], starts)
+    if clearance is None:
+        return sight
+    least = np.minimum.accumulate(along[k:])[np.asarray(ends) - k]
+    return sight & (np.minimum.reduceat(clearance[j, i], starts) >= least - 1e-9)
 
 
 def path_length(path):
