@@ -99,3 +99,48 @@ def test_the_escape_goes_round_through_space_it_has_seen(side):
 def test_unknown_cost_is_refused_below_one_or_not_finite(value):
     with pytest.raises(ValueError, match='unknown_cost'):
         EscapeParams(unknown_cost=value)
+
+
+def sampled_cells(space, cones, half):
+    """Return the flat cells a cone sampling of ``FreeSpace.mark``'s text falls in (a reference).
+
+    Each cone sampled point by point: rays no more than a cell apart at the reach, points half a
+    cell apart along them, in the window ``space`` has after the marks.
+    """
+    cells = set()
+    for (ox, oy), bearing, reach in cones:
+        count = max(3, int(math.ceil(2.0 * half * reach / space.cell)) + 1)
+        angles = bearing + np.linspace(-half, half, count)
+        for c, s in zip(np.cos(angles).tolist(), np.sin(angles).tolist()):
+            for radius in np.arange(0.5 * space.cell, reach, 0.5 * space.cell).tolist():
+                i = math.floor((ox + radius * c - space.origin[0]) / space.cell)
+                j = math.floor((oy + radius * s - space.origin[1]) / space.cell)
+                if 0 <= i < space.count and 0 <= j < space.count:
+                    cells.add(j * space.count + i)
+    return cells
+
+
+def test_mark_sets_exactly_the_cells_of_the_sampled_cones():
+    """The array marking (all cones at once, in place) marks the cells of the point-by-point
+    sampling, none more, as the window moves (random cones, some past its edge)."""
+    rng = np.random.default_rng(7)
+    space = FreeSpace(size=8.0, cell=0.1)
+    for tick in range(12):
+        x, y, yaw = rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-4.0, 4.0)
+        cones = [((x + 0.2 * math.cos(yaw + m), y + 0.2 * math.sin(yaw + m)), yaw + m,
+                  rng.uniform(0.05, 3.0)) for m in (0.0, 2 * HALF, -2 * HALF)]
+        space.mark(cones, HALF, float(tick))
+        marked = set(np.flatnonzero(space.times.ravel() == tick).tolist())
+        assert marked == sampled_cells(space, [c for c in cones if c[2] > space.cell], HALF)
+
+
+def test_last_seen_grid_is_last_seen_of_the_grid_points():
+    space = FreeSpace(size=6.0, cell=0.1)
+    space.mark([((0.0, 0.0), 0.3, 2.5)], HALF, 1.0)
+    space.mark_disc((0.4, -0.2), 0.2, 2.0)
+    xs = -4.0 + 0.1 * np.arange(90)                 # beyond the window on both sides
+    ys = -3.5 + 0.1 * np.arange(70)
+    gx, gy = np.meshgrid(xs, ys)
+    expected = space.last_seen(np.column_stack([gx.ravel(), gy.ravel()])).reshape(gx.shape)
+    assert np.array_equal(space.last_seen_grid(xs, ys), expected)
+    assert np.all(FreeSpace(6.0, 0.1).last_seen_grid(xs, ys) == -math.inf)   # not placed

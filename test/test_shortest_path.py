@@ -96,3 +96,72 @@ def test_paper_static_path_against_the_shortest(capsys):
     assert run['path_length_m'] <= 1.10 * shortest      # 1.048 measured, docs/navigation.md
     main(['paper_static'])
     assert 'shortest collision-free path' in capsys.readouterr().out
+
+
+def moves_graph(free, cost):
+    """Return the grid graph of ``cheapest_path``'s text built move by move (a reference)."""
+    from scipy.sparse import coo_matrix
+    rows, cols = free.shape
+    edges = []
+    for j in range(rows):
+        for i in range(cols):
+            for dj in (-1, 0, 1):
+                for di in (-1, 0, 1):
+                    nj, ni = j + dj, i + di
+                    if not (dj or di) or not (0 <= nj < rows and 0 <= ni < cols):
+                        continue
+                    if not (free[j, i] and free[nj, ni]):
+                        continue
+                    if dj and di and not (free[nj, i] and free[j, ni]):
+                        continue
+                    step = math.sqrt(2.0) if dj and di else 1.0
+                    edges.append((j * cols + i, nj * cols + ni,
+                                  step * 0.5 * (cost[j, i] + cost[nj, ni])))
+    source, target, weight = zip(*edges)
+    return coo_matrix((weight, (source, target)), shape=(rows * cols,) * 2).tocsr()
+
+
+def test_grid_graph_is_the_move_by_move_graph_in_sorted_order():
+    """The same matrix, bit for bit and in the same (sorted) order of each row's moves, so
+    Dijkstra scans the moves alike and breaks ties alike."""
+    from fuzzy_apf_nav.additions.shortest_path import grid_graph
+    rng = np.random.default_rng(3)
+    free = rng.random((13, 17)) > 0.3
+    cost = 1.0 + 4.0 * rng.random(free.shape)
+    graph, expected = grid_graph(free, cost), moves_graph(free, cost)
+    for name in ('indptr', 'indices', 'data'):
+        assert np.array_equal(getattr(graph, name), getattr(expected, name)), name
+
+
+def pulled_one_by_one(grid, path, clearance):
+    """Return ``smooth``'s string pulling with one sight check at a time (a reference)."""
+    along = [clearance[grid.index(*v)] for v in path]
+
+    def in_sight(k, far):
+        j, i = grid.segment_cells(path[k], path[far])
+        return bool(np.all(grid.free[j, i])) and (
+            np.min(clearance[j, i]) >= min(along[k:far + 1]) - 1e-9)
+
+    out, k = [path[0]], 0
+    while k < len(path) - 1:
+        far = k + 1
+        while far + 1 < len(path) and in_sight(k, far + 1):
+            far += 1
+        out.append(path[far])
+        k = far
+    return out
+
+
+def test_smooth_checks_sight_as_one_check_at_a_time_would():
+    """Cluttered grids, paths through them: the block-wise checks keep the same vertices."""
+    from scipy import ndimage
+    rng = np.random.default_rng(5)
+    for _ in range(6):
+        free = ndimage.binary_opening(rng.random((60, 60)) > 0.12)
+        grid = Grid(free, 0.0, 0.0, 0.1)
+        clearance = ndimage.distance_transform_edt(free) * 0.1
+        cost = 1.0 + np.clip(0.5 - clearance, 0.0, None) * 10.0
+        path = cheapest_path(grid, cost, (0.3, 0.3), (5.6, 5.5))
+        if path is None:
+            continue
+        assert smooth(grid, path, clearance) == pulled_one_by_one(grid, path, clearance)

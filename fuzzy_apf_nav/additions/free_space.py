@@ -13,12 +13,21 @@ memory stays bounded on a run of any length. A pose farther than ``MAP_REACH`` f
 for its free-space memory and for the escape's price of unknown cells (``additions/escape.py``).
 """
 
+from functools import lru_cache
 import math
 
 import numpy as np
 
 #: Positions farther than this from the origin (m) mark nothing: their cell index overflows.
 MAP_REACH = 1e9
+
+
+@lru_cache(maxsize=64)
+def _spread(half, count):
+    """Return ``np.linspace(-half, half, count)``, read-only (a cone's ray angles off its axis)."""
+    angles = np.linspace(-half, half, count)
+    angles.flags.writeable = False
+    return angles
 
 
 def within_reach(x, y):
@@ -108,20 +117,35 @@ class FreeSpace:
         operation.
         """
         cell = self.cell
-        xs, ys = [], []
+        fans = []
         for origin, bearing, reach in cones:
             if reach <= cell or not within_reach(origin[0], origin[1]):
                 continue
             self._follow(origin[0], origin[1])
             count = max(3, int(math.ceil(2.0 * half * reach / cell)) + 1)
-            angles = bearing + np.linspace(-half, half, count)
-            radii = np.arange(0.5 * cell, reach, 0.5 * cell)
-            xs.append((origin[0] + np.outer(radii, np.cos(angles))).ravel())
-            ys.append((origin[1] + np.outer(radii, np.sin(angles))).ravel())
-        if not xs:
+            fans.append((origin, bearing + _spread(half, count),
+                         np.arange(0.5 * cell, reach, 0.5 * cell)))
+        if not fans:
             return
-        index = self.indices(np.column_stack([np.concatenate(xs), np.concatenate(ys)]))
-        self.times.ravel()[index[index >= 0]] = t
+        # sampled once the window is placed for every cone
+        xs = np.concatenate([(o[0] + np.multiply.outer(r, np.cos(a))).ravel() for o, a, r in fans])
+        ys = np.concatenate([(o[1] + np.multiply.outer(r, np.sin(a))).ravel() for o, a, r in fans])
+        self.times.ravel()[self._cells_inside(xs, ys)] = t
+
+    def _cells_inside(self, xs, ys):
+        """Return the flat indices into ``times`` of the points ``(xs, ys)`` inside the window.
+
+        The cells :meth:`indices` gives, those outside (-1) left out. ``xs`` and ``ys`` (float
+        arrays of one shape) are overwritten.
+        """
+        n = self.count
+        with np.errstate(over='ignore', invalid='ignore'):     # far off (or NaN): outside
+            for values, corner in ((xs, self.origin[0]), (ys, self.origin[1])):
+                values -= corner
+                values /= self.cell
+                np.floor(values, out=values)
+            inside = (xs >= 0) & (xs < n) & (ys >= 0) & (ys < n)
+        return ys[inside].astype(np.int64) * n + xs[inside].astype(np.int64)
 
     def mark_disc(self, centre, radius, t):
         """Note the time ``t`` in the cells of the disc ``radius`` round ``centre`` (the robot)."""
@@ -134,5 +158,6 @@ class FreeSpace:
             dx, dy = np.meshgrid(offsets, offsets)
             inside = np.hypot(dx, dy) <= radius
             self._disc = (radius, np.column_stack([dx[inside], dy[inside]]))
-        index = self.indices(self._disc[1] + np.array([centre[0], centre[1]]))
-        self.times.ravel()[index[index >= 0]] = t
+        offsets = self._disc[1]
+        self.times.ravel()[self._cells_inside(offsets[:, 0] + centre[0],
+                                              offsets[:, 1] + centre[1])] = t

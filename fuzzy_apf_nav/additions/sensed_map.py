@@ -174,6 +174,16 @@ def _candidate_offsets(half):
     return np.linspace(-half, half, max(2, int(round(2 * half / math.radians(7.5))) + 1))
 
 
+@lru_cache(maxsize=32)
+def _candidate_rays(half, preferred):
+    """Return ``preferred`` then the candidate rays by angle from it (stable), read-only."""
+    offsets = _candidate_offsets(half)
+    rays = np.concatenate([[preferred], offsets[np.argsort(np.abs(offsets - preferred),
+                                                           kind='stable')]])
+    rays.flags.writeable = False
+    return rays
+
+
 class ObstacleMap:
     """A bounded set of obstacle points from range returns, cleared along the rays."""
 
@@ -184,6 +194,7 @@ class ObstacleMap:
         self._array = np.zeros((0, 2))
         self.version = 0
         self._scan = None    # the scan taken last (a held scan is not taken again)
+        self._expiry = math.inf     # at or below the time the first point can expire
         # The free-space memory (within free_reach, only when on) and the whole seen space.
         self._free = (FreeSpace(self.params.free_window, self.params.cell)
                       if self.params.free_memory > 0.0 and self.params.free_window > 0.0
@@ -224,10 +235,7 @@ class ObstacleMap:
         was mapped instead of smeared along the arc as the robot turns. Else the first; and
         ``preferred`` itself when every candidate was seen empty (a moving obstacle).
         """
-        offsets = _candidate_offsets(half)
-        rays = np.concatenate([[preferred], offsets[np.argsort(np.abs(offsets - preferred),
-                                                               kind='stable')]])
-        xy = cone_points(pose, mount, rays, robot_radius, distance)
+        xy = cone_points(pose, mount, _candidate_rays(half, preferred), robot_radius, distance)
         if self._free is not None:
             xy = xy[~(t - self._free.last_seen(xy) <= self.params.free_memory)]
         if not len(xy):         # every ray seen empty (a moving obstacle): the preferred one
@@ -427,12 +435,24 @@ class ObstacleMap:
     def _forget(self, t):
         """Drop expired points (unconfirmed ones after ``brief_ttl``) and surplus ones.
 
-        Return True if any went.
+        Return True if any went. The points are looked through only when one may have expired:
+        ``_expiry`` is kept at or below every point's ``last_seen + its ttl`` (a point
+        taken at ``t`` counts ``t + brief``, the shorter), so a tick a microsecond or more
+        before it drops nothing.
         """
         p = self.params
         brief = min(p.brief_ttl, p.ttl)
-        stale = [key for key, (_, _, seen, hits) in self._cells.items()
-                 if t - seen > (p.ttl if hits >= p.confirm_hits else brief)]
+        self._expiry = min(self._expiry, t + brief)      # the points taken at t
+        if len(self._cells) <= p.max_points and t <= self._expiry - 1e-6:
+            return False
+        stale, soonest = [], math.inf
+        for key, (_, _, seen, hits) in self._cells.items():
+            limit = p.ttl if hits >= p.confirm_hits else brief
+            if t - seen > limit:
+                stale.append(key)
+            else:
+                soonest = min(soonest, seen + limit)
+        self._expiry = soonest
         for key in stale:
             del self._cells[key]
         surplus = len(self._cells) - p.max_points
