@@ -8,7 +8,9 @@ targets are read here, never asserted in unit tests.
 import argparse
 import importlib
 import json
+import os
 import platform
+import statistics
 import sys
 import time
 
@@ -26,20 +28,46 @@ BENCHMARKS = [
 ]
 
 
-def closed_loop_benchmark(world='paper_static'):
-    """Run ``world`` in-process; return simulated seconds per wall second."""
+#: The worlds of the in-process figures: the paper's static one and 250 small posts.
+LOOP_WORLDS = ('paper_static', 'posts_250')
+
+
+def load_note():
+    """Return the machine's 1-minute load average as text (figures vary with it)."""
+    try:
+        return f'load {os.getloadavg()[0]:.2f}'
+    except OSError:
+        return 'load unknown'
+
+
+def closed_loop_benchmark(worlds=LOOP_WORLDS, repeats=3):
+    """Run each of ``worlds`` in-process ``repeats`` times; return simulated s per wall s.
+
+    Per world: the fastest and the median run (a shared machine's load slows some runs; the
+    fastest is the figure a quiet machine gives), and the load average beside them.
+    """
     from fuzzy_apf_nav.harness.closed_loop import run_world
     from sim_world.world import load_world
-    loaded = load_world(world)
-    run_world(loaded, max_ticks=1)            # build the fuzzy system outside the timing
-    start = time.perf_counter()
-    record = run_world(loaded)
-    wall = time.perf_counter() - start
-    sim_time = record.metrics['sim_time_s']
-    figures = {'world': world, 'outcome': record.metrics['outcome'], 'sim_time_s': sim_time,
-               'wall_time_s': wall, 'sim_seconds_per_wall_second': sim_time / wall}
-    print(f"  {world}: {sim_time:.2f} s simulated in {wall:.2f} s wall -> "
-          f"{sim_time / wall:.1f}x real time")
+    figures = {}
+    for world in worlds:
+        loaded = load_world(world)
+        run_world(loaded, max_ticks=1)            # build the fuzzy system outside the timing
+        walls = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            record = run_world(loaded)
+            walls.append(time.perf_counter() - start)
+        sim_time = record.metrics['sim_time_s']
+        best, median = min(walls), statistics.median(walls)
+        figures[world] = {'outcome': record.metrics['outcome'], 'sim_time_s': sim_time,
+                          'ticks': len(record.commands), 'wall_time_s': best,
+                          'median_wall_time_s': median,
+                          'sim_seconds_per_wall_second': sim_time / best,
+                          'median_sim_seconds_per_wall_second': sim_time / median,
+                          'load': load_note()}
+        print(f"  {world}: {sim_time:.2f} s simulated ({len(record.commands)} ticks) in "
+              f"{best:.3f} s wall -> {sim_time / best:.1f}x real time (median of {repeats}: "
+              f"{sim_time / median:.1f}x; {load_note()})")
     return figures
 
 

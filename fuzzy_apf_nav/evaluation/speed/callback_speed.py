@@ -3,9 +3,10 @@
 Each node's callback is a thin wrapper around one step of the pipeline (planner:
 ``PlannerStep``, fuzzy_controller: ``CollisionAvoidanceStep``, pid_controller:
 ``WheelControlStep``), so the steps are timed in-process on the inputs of a real closed-loop run
-of ``paper_static`` with ``fuzzy_apf`` (the simulator makes the inputs; only the steps are
-timed). The dynamic-window baseline's step (``pipeline.dwa.DWA``) is timed on the same inputs for
-comparison. Message (de)serialisation and executor overhead are not included.
+of ``paper_static`` and of ``posts_250`` (250 small posts) with ``fuzzy_apf``, called as the
+nodes call them (the simulator makes the inputs; only the steps are timed). The dynamic-window
+baseline's step (``pipeline.dwa.DWA``) is timed on the same inputs for comparison. Message
+(de)serialisation and executor overhead are not included.
 """
 
 import time
@@ -20,18 +21,34 @@ def _stats(samples_ns):
             'samples': int(len(values))}
 
 
-def benchmark(world='paper_static', max_ticks=600):
-    """Time each step over a run of ``world``; print and return median and p99 (us)."""
-    from fuzzy_apf_nav.method.apf import APFParams
+def benchmark(worlds=('paper_static', 'posts_250'), max_ticks=600):
+    """Time each step over a run of each of ``worlds``; print and return median and p99 (us)."""
+    from fuzzy_apf_nav.evaluation.speed.all_figures import load_note
+    figures = {}
+    for world in worlds:
+        figures[world] = world_figures(world, max_ticks)
+        figures[world]['load'] = load_note()
+    return figures
+
+
+def world_figures(world, max_ticks):
+    """Time the steps over the first ``max_ticks`` ticks of ``world``; return their figures.
+
+    The steps are called as the nodes call them and as ``harness.closed_loop.run_world``
+    does (the avoidance with the tick's time and pose, the PID with the gains of
+    config/pid_gains.yaml), so the run is the one the graph drives.
+    """
+    from fuzzy_apf_nav.evaluation.navigation_bench import wheel_gains
     from fuzzy_apf_nav.harness.closed_loop import tick_time, wire_yaw
-    from fuzzy_apf_nav.pipeline.dwa import DWA
+    from fuzzy_apf_nav.method.apf import APFParams
     from fuzzy_apf_nav.pipeline.avoidance_step import CollisionAvoidanceStep
-    from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
+    from fuzzy_apf_nav.pipeline.dwa import DWA
     from fuzzy_apf_nav.pipeline.planner_step import PlannerConfig, PlannerStep
     from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
+    from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
     from fuzzy_apf_nav.robot.geometry import RobotGeometry
-    from sim_world.simulation import Simulation
     from sim_world.obstacle_truth import TrueObstacles
+    from sim_world.simulation import Simulation
     from sim_world.world import load_world
     loaded = load_world(world)
     variant, mode, _ = CONTROLLERS['fuzzy_apf']
@@ -40,7 +57,8 @@ def benchmark(world='paper_static', max_ticks=600):
     planner = PlannerStep(APFParams(variant=variant), geometry, PlannerConfig(),
                           truth=TrueObstacles(loaded))
     avoidance = CollisionAvoidanceStep(None, geometry, mode=mode)
-    wheels = WheelControlStep(sim.control_period, geometry=geometry)
+    gains = wheel_gains()
+    wheels = WheelControlStep(sim.control_period, gains[:3], gains[3:], geometry=geometry)
     dwa = DWA(geometry=geometry, control_period=sim.control_period)
     goal = (loaded.goal.x, loaded.goal.y, loaded.goal.tolerance)
     timings = {'planner': [], 'fuzzy_controller': [], 'pid_controller': [], 'dwa (reference)': []}
@@ -55,7 +73,7 @@ def benchmark(world='paper_static', max_ticks=600):
         desired = planner(pose, ranges, goal, t)
         timings['planner'].append(clock() - start)
         start = clock()
-        cmd = avoidance(desired, pose[2], ranges)
+        cmd = avoidance(desired, pose[2], ranges, t, pose=pose)
         timings['fuzzy_controller'].append(clock() - start)
         start = clock()
         voltages = wheels(cmd, sim.wheel_speeds())
@@ -66,9 +84,10 @@ def benchmark(world='paper_static', max_ticks=600):
         sim.step(*voltages)
         ticks += 1
     figures = {'world': world, 'ticks': ticks}
+    print(f'  {world} ({ticks} ticks):')
     for name, samples in timings.items():
         figures[name] = _stats(samples[1:])      # the first call builds caches
-        print(f"  {name:<18} median {figures[name]['median_us']:8.1f} us, "
+        print(f"    {name:<18} median {figures[name]['median_us']:8.1f} us, "
               f"p99 {figures[name]['p99_us']:8.1f} us ({figures[name]['samples']} ticks)")
     return figures
 
