@@ -164,8 +164,10 @@ def cone_points(pose, mount, offsets, robot_radius, distance):
     x, y, yaw = pose[0], pose[1], pose[2]
     bearing = yaw + mount
     rays = bearing + np.asarray(offsets, dtype=float)
-    return np.column_stack([x + robot_radius * math.cos(bearing) + distance * np.cos(rays),
-                            y + robot_radius * math.sin(bearing) + distance * np.sin(rays)])
+    points = np.empty((len(rays), 2))
+    points[:, 0] = x + robot_radius * math.cos(bearing) + distance * np.cos(rays)
+    points[:, 1] = y + robot_radius * math.sin(bearing) + distance * np.sin(rays)
+    return points
 
 
 @lru_cache(maxsize=8)
@@ -218,8 +220,8 @@ class ObstacleMap:
 
     def _changed(self):
         self.version += 1
-        values = list(self._cells.values())
-        self._array = np.array([v[:2] for v in values], dtype=float).reshape(-1, 2)
+        self._array = np.array([(v[0], v[1]) for v in self._cells.values()],
+                               dtype=float).reshape(-1, 2)
 
     def _key(self, point):
         cell = self.params.cell

@@ -122,7 +122,8 @@ def _obstacle_geometry(q, obstacle_points):
     """
     offsets = q - _as_points(obstacle_points)
     distances = np.hypot(offsets[:, 0], offsets[:, 1])
-    units = np.tile(_FALLBACK_DIRECTION, (len(distances), 1))
+    units = np.empty((len(distances), 2))
+    units[:] = _FALLBACK_DIRECTION
     nonzero = distances > 0.0
     units[nonzero] = offsets[nonzero] / distances[nonzero, None]
     return distances, np.maximum(distances, MIN_OBSTACLE_DISTANCE), units

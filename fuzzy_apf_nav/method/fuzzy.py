@@ -256,7 +256,8 @@ class FuzzyCollisionController:
         v = min(max(s * (wr + wl) / 2.0, -self.max_speed), self.max_speed)
         omega = min(max(s * (wr - wl) / self.wheel_separation, -self.max_omega), self.max_omega)
         firing = explanation.firing
-        strongest = max(range(len(RULES)), key=lambda i: firing[RULE_LABELS[i]])
+        strengths = [firing[label] for label in RULE_LABELS]
+        strongest = strengths.index(max(strengths))     # the first of the strongest
         possibility = max(explanation.memberships[(name, POSSIBLE)] for name in SENSORS)
         info = {'wr': wr, 'wl': wl, 'collision_possibility': possibility,
                 'strongest_rule': MIRROR_INDEX[strongest] if mirrored else strongest,
