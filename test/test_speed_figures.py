@@ -29,3 +29,22 @@ def test_step_timings_follow_the_run_the_nodes_drive():
     for step in ('planner', 'fuzzy_controller', 'pid_controller', 'dwa (reference)'):
         assert figures[step]['samples'] == 39
         assert 0.0 < figures[step]['median_us'] <= figures[step]['p99_us']
+
+
+def test_the_before_after_table_reads_this_run_s_figures_and_judges_each_target(capsys):
+    """A figure of the run is read at its place and judged against its target in its sense
+    (at most for times, at least for rates); a benchmark that did not run is 'not run'."""
+    from fuzzy_apf_nav.evaluation.speed.before_after import CALLBACKS, LOOP, report, rows
+    figures = {LOOP: {'paper_static': {'sim_seconds_per_wall_second': 120.0},
+                      'posts_250': {'sim_seconds_per_wall_second': 12.0}},
+               CALLBACKS: {'paper_static': {'planner': {'median_us': 250.0,
+                                                        'p99_us': float('nan')}}}}
+    table = {label: (now, met) for label, _, now, _, met in rows(figures)}
+    assert table['in-process RTF, paper_static (x)'] == (120.0, True)
+    assert table['in-process RTF, posts_250 (x)'] == (12.0, False)
+    assert table['planner step median, paper_static (us)'] == (250.0, True)
+    assert table['planner step p99, paper_static (us)'] == (None, None)
+    assert table['graph start-up, paper_static (s)'] == (None, None)
+    report(figures)
+    out = capsys.readouterr().out
+    assert 'not run' in out and 'before' in out and '120.00' in out

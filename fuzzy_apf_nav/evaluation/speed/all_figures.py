@@ -90,6 +90,9 @@ def main(argv=None):
             print(f'  not available yet: {error}')
             continue
         results['figures'][label] = run()
+    from fuzzy_apf_nav.evaluation.speed.before_after import report
+    print('== issue 29: before, now and the targets', flush=True)
+    results['before_after'] = report(results['figures'])
     if args.json:
         with open(args.json, 'w') as out:
             json.dump(results, out, indent=2, default=str)
