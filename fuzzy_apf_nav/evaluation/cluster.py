@@ -28,6 +28,14 @@ import threading
 
 #: How many times a task whose function raised is submitted again before it counts as failed.
 RETRIES = 1
+#: Dask settings of the embedded cluster's workers: no statistical profiler (it samples the
+#: running task's stack every 10 ms), and the event loop's tick, system and memory monitors
+#: woken seldom. With the defaults a closed-loop run took 25-75 % more CPU in a worker
+#: than in this process (docs/experiments.md); with these, the same.
+QUIET_WORKERS = {'distributed.worker.profile.enabled': False,
+                 'distributed.admin.tick.interval': '1s',
+                 'distributed.admin.system-monitor.interval': '5s',
+                 'distributed.worker.memory.monitor-interval': '1s'}
 
 
 @dataclass(frozen=True)
@@ -142,9 +150,9 @@ def dask_client(jobs=1, scheduler=None):
     """Yield a ``distributed.Client``: of ``scheduler``, or of a new LocalCluster of ``jobs``.
 
     The embedded cluster has ``jobs`` worker processes (spawned, so they import this package
-    afresh) of one thread each and ignoring SIGINT (:func:`sigint_ignored`), its scheduler's
-    HTTP server on a free local port and its logs silenced (a failure is reported in its
-    task's result); it is closed on exit.
+    afresh) of one thread each, ignoring SIGINT (:func:`sigint_ignored`) and quiet
+    (:data:`QUIET_WORKERS`), its scheduler's HTTP server on a free local port and its logs
+    silenced (a failure is reported in its task's result); it is closed on exit.
     """
     from distributed import Client, LocalCluster
     if scheduler:
@@ -154,7 +162,8 @@ def dask_client(jobs=1, scheduler=None):
         finally:
             client.close()
         return
-    with sigint_ignored():      # the workers inherit it: Ctrl-C stops this process only
+    import dask
+    with sigint_ignored(), dask.config.set(QUIET_WORKERS):   # the workers inherit both
         # the scheduler serves HTTP even without a dashboard: on a free local port, not 8787
         cluster = LocalCluster(n_workers=max(1, int(jobs)), threads_per_worker=1,
                                processes=True, dashboard_address='127.0.0.1:0',
