@@ -182,3 +182,14 @@ def test_bad_options_are_refused_naming_them(capsys):
     assert len(args.training) == 30 and [s.name for s in args.validating] == \
         ['clutter_2000', 'clutter_2001']
     assert Path(tune_nav.storage_url(args)).name == 'study.db'
+
+
+def test_a_run_that_times_out_before_its_first_trial_says_so(tmp_path, capsys):
+    """``--timeout`` spent before a trial: exit 1 with the reason, no params file."""
+    (tmp_path / 'worlds').mkdir()
+    _empty_world(tmp_path / 'worlds', 'short_a', 1.2)
+    argv = _command(tmp_path, trials=3)[4:]
+    argv[argv.index('--jobs') + 1] = '1'
+    assert tune_nav.main(argv + ['--timeout', '0.001']) == 1
+    assert 'no complete trial yet' in capsys.readouterr().err
+    assert not (tmp_path / 'study' / 'best_params.yaml').exists()

@@ -52,6 +52,7 @@ from fuzzy_apf_nav.evaluation.navigation_bench import (parse_seeds, Progress, re
                                                        select_specs, suite_names,
                                                        time_limit_seconds)
 from fuzzy_apf_nav.evaluation.tune_objective import point_task, PointRuns, score
+from fuzzy_apf_nav.evaluation.tune_pictures import complete_trials
 from fuzzy_apf_nav.evaluation.tune_space import (defaults, describe, rounded, search_space,
                                                  suggest, overrides, write_params)
 from fuzzy_apf_nav.harness.parameter_overrides import loop_settings
@@ -319,6 +320,10 @@ def main(argv=None):
                 deadline = None if args.timeout is None else started + args.timeout
                 run_trials(study, space, PointRuns(spread, args.training, references),
                            args.trials, deadline, interrupt, progress)
+                if not complete_trials(study):
+                    print('tune-nav: no complete trial yet (--timeout too short?)',
+                          file=sys.stderr)
+                    return 1
                 best = rounded(study.best_trial.params)
                 checked = validate(spread, args.validating, references,
                                    {'defaults': defaults(space), 'best': best})
