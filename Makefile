@@ -34,8 +34,12 @@ $(VENV)/.ros2-cli: $(STAMP) $(wildcard $(ROS2_CLI)/install $(ROS2_CLI)/*.whl)
 	$(ROS2_CLI)/install $(PY)
 	@touch $@
 
+# The suite in two parts: everything that does not run on the wall clock on two workers
+# (pytest-xdist; conftest.py groups the tests by module and shared fixture), then the real-time
+# tests alone, so that no other test's load changes their timing.
 test: setup
-	$(PY) -m pytest test -q
+	$(PY) -m pytest test -q -n 2 --dist loadgroup -m 'not realtime'
+	$(PY) -m pytest test -q -m realtime
 
 demo: setup
 	$(VENV)/bin/fuzzy-apf-nav run paper_static

@@ -1,4 +1,10 @@
-"""Fixtures shared by the test modules: ROS domain isolation, node processes, colcon, a run."""
+"""Fixtures shared by the test modules: ROS domain isolation, node processes, colcon, a run.
+
+Also the grouping ``make test`` runs the suite with on two workers (pytest-xdist,
+``--dist loadgroup``): the tests of one module go to one worker, so a module's fixtures are made
+once, and every test that takes one of :data:`SHARED_FIXTURES` goes to that fixture's group, so
+the session's colcon build and its ``paper_static`` run are made once too.
+"""
 
 import subprocess
 import sys
@@ -7,6 +13,17 @@ import pytest
 
 from ros_helpers import colcon_build, release_domain_id, reserve_domain_id, ros_env
 from ros_helpers import ros_domain, ros_processes  # noqa: F401
+
+#: Session fixtures too costly to make once per worker: the tests taking one share its group.
+SHARED_FIXTURES = ('colcon_install', 'paper_static_run')
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Give every test its xdist group: a shared fixture's name, else its module's name."""
+    for item in items:
+        shared = [name for name in SHARED_FIXTURES if name in item.fixturenames]
+        item.add_marker(pytest.mark.xdist_group(shared[0] if shared else item.module.__name__))
 
 
 @pytest.fixture(scope='session')

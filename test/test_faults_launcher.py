@@ -34,7 +34,7 @@ from fuzzy_apf_nav.evaluation.soak import alive
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode
 from sim_world.world import load_world
 
-pytestmark = [pytest.mark.ros, pytest.mark.e2e]
+pytestmark = [pytest.mark.ros, pytest.mark.e2e, pytest.mark.realtime]
 
 
 def launcher(world, run_dir, env, *options):

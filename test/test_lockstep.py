@@ -1,6 +1,6 @@
 """Lockstep parity: a world through the ROS graph gives the in-process loop's trajectory.
 
-``paper_static`` runs once with the launcher, every node its own process. The in-process loop
+``paper_static`` runs once with the launcher (conftest's ``paper_static_run``), every node its own process. The in-process loop
 ``fuzzy_apf_nav.harness.closed_loop.run_world`` on the same world, with the PID gains the graph's
 pid_controller loads (config/pid_gains.yaml), must give the same trajectory: positions bit for
 bit, the yaw as the odometry quaternion carries it. The in-process loop is a pure function of
@@ -76,9 +76,16 @@ def assert_in_process_equals(world_name, graph_rows, controller='fuzzy_apf'):
     return record
 
 
-def test_paper_static_graph_equals_in_process(tmp_path):
-    """The graph reaches paper_static on exactly the in-process trajectory."""
-    summary, rows = graph_run('paper_static', tmp_path)
+def test_paper_static_graph_equals_in_process(paper_static_run):
+    """The graph reaches paper_static on exactly the in-process trajectory.
+
+    The run is conftest's ``paper_static_run`` (``fuzzy-apf-nav run paper_static``, the
+    default controller fuzzy_apf), shared with test_end_to_end and test_report.
+    """
+    _, run_dir = paper_static_run
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    rows = odom_rows(run_dir / 'bag')
+    assert summary['controller'] == 'fuzzy_apf', summary
     assert summary['outcome'] == 'reached' and summary['collisions'] == 0, summary
     assert len(rows) > 100
     assert_in_process_equals('paper_static', rows)

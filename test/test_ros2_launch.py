@@ -39,7 +39,7 @@ import yaml
 from ros_helpers import (installed_env, release_domain_id, REPO_ROOT, reserve_domain_id,
                          RosTestNode, SimStatus)
 
-pytestmark = [pytest.mark.ros, pytest.mark.e2e]
+pytestmark = [pytest.mark.ros, pytest.mark.e2e, pytest.mark.realtime]
 
 ROS2_CLI = REPO_ROOT.parent / 'shared' / 'ros2-cli'
 WORLD = """\

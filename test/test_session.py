@@ -49,7 +49,7 @@ from fuzzy_apf_nav.ros.bag import read_bag_rosbags
 from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
 from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode, SimStatus
 
-pytestmark = [pytest.mark.ros, pytest.mark.e2e]
+pytestmark = [pytest.mark.ros, pytest.mark.e2e, pytest.mark.realtime]
 
 WORLD = """\
 name: session_wall

@@ -140,6 +140,7 @@ def test_out_of_range_parameter_is_refused(ros_processes):
     assert 'motor.max_voltage' in process.output()
 
 
+@pytest.mark.realtime
 def test_real_time_mode_never_runs_ahead_of_the_factor(ros_processes):
     """Real time at factor 4 with no wheel commands: the clock runs, never faster than 4x.
 
