@@ -31,6 +31,13 @@ of ``Simulation.scan()``, ``angle_min``/``angle_max``/``angle_increment`` of
 ``robot.scan.scan_angles``, ``scan_time`` = ``control_period * publish_every``,
 ``time_increment`` 0 (all rays at the tick).
 
+Markers (Foxglove, RViz; ``fuzzy_apf_nav.ros.markers``; ``marker_every`` 0: none at all): what
+never changes goes once, at start, on ``markers/static`` (reliable, transient local, depth 1: a
+viewer that subscribes late with transient-local durability still gets it): the static
+obstacles and the goal. ``markers`` (reliable, volatile) carries, on every
+``marker_every``-th tick, the robot, its cones, its path and each moving obstacle only when it
+stands elsewhere than in the marker last sent of it (after a reset every moving one again).
+
 Every robot, motor and sensor constant is a parameter (``robot.*``, ``motor.*``,
 ``sensors.<name>.*``, ``sensors.scan.*``). :data:`PARAMETERS` lists every parameter the node
 declares; the table with defaults and ranges is docs/parameters.md (generated from it).
@@ -95,8 +102,8 @@ class SimulatorSettings:
                             'apf/goal, each time limit from the goal\'s arrival', read_only=True)
     odom_frame: str = setting('odom', 'world-fixed frame', read_only=True)
     base_frame: str = setting('base_link', 'robot body frame', read_only=True)
-    marker_every: int = setting(2, 'publish /markers on every k-th tick (0: never)', low=0,
-                                high=1000)
+    marker_every: int = setting(2, 'publish /markers on every k-th tick (0: no markers at '
+                                'all, markers/static neither)', low=0, high=1000)
 
     def __post_init__(self):
         """Refuse a value outside its schema."""
@@ -150,7 +157,12 @@ class Simulator(Node):
         self.tick = 0
         self.anchor = None
         self.trail = markers.PathTrail(min_spacing=0.05)
+        #: moving obstacles: index -> the shape its last marker drew
+        self.drawn = {}
+        self.moving = [index for index, obstacle in enumerate(self.world.obstacles)
+                       if obstacle.motion is not None]
         self.create_interfaces()
+        self.publish_static_markers()
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.timer = None
         self.start_timer()
@@ -169,6 +181,8 @@ class Simulator(Node):
         self.pub_odom = self.create_publisher(Odometry, 'odom', RELIABLE_QOS)
         self.pub_truth = self.create_publisher(PoseStamped, 'ground_truth/pose', RELIABLE_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, 'markers', RELIABLE_QOS)
+        self.pub_static_markers = self.create_publisher(MarkerArray, 'markers/static',
+                                                        LATCHED_QOS)
         self.pub_joints = self.create_publisher(JointState, 'joint_states', RELIABLE_QOS)
         self.pub_status = self.create_publisher(DiagnosticArray, 'sim/status', RELIABLE_QOS)
         self.pub_ranges = {
@@ -237,6 +251,7 @@ class Simulator(Node):
         self.republished = 0
         self.tick = 0
         self.anchor = None
+        self.drawn.clear()
         self.get_logger().info('reset to the start')
         if not self.paused:
             self.publish_tick()
@@ -357,17 +372,36 @@ class Simulator(Node):
         self.published += 1
         self.publish_status()
 
+    def publish_static_markers(self):
+        """Publish, latched, what the view never changes: the static obstacles and the goal."""
+        if not self.marker_every:
+            return
+        static = [index for index, obstacle in enumerate(self.world.obstacles)
+                  if obstacle.motion is None]
+        goal = self.world.goal
+        self.pub_static_markers.publish(markers.marker_array(
+            markers.obstacle_markers([self.world.obstacles[i] for i in static], 0,
+                                     self.frame_odom, ids=static),
+            markers.goal_markers(goal.x, goal.y, goal.tolerance, 0, self.frame_odom)))
+
+    def moved_obstacles(self):
+        """Return ``[(index, shape now)]`` of the moving obstacles not drawn where they stand."""
+        now = self.sim.obstacles_now() if self.moving else ()
+        moved = [(index, now[index]) for index in self.moving
+                 if self.drawn.get(index) != now[index]]
+        self.drawn.update(moved)
+        return moved
+
     def publish_markers(self, odometry, ranges):
-        """Publish the Foxglove/RViz view: obstacles now, goal, robot, sensor cones, path."""
+        """Publish the view's changing part: moved obstacles, robot, sensor cones, path."""
         x, y, yaw = self.sim.pose()
         self.trail.add(x, y)
         stamp_ns = self.now_ns
-        goal = self.world.goal
-        moving = [o.motion is not None for o in self.world.obstacles]
+        moved = self.moved_obstacles()
         self.pub_markers.publish(markers.marker_array(
-            markers.obstacle_markers(self.sim.obstacles_now(), stamp_ns, self.frame_odom,
-                                     moving=moving),
-            markers.goal_markers(goal.x, goal.y, goal.tolerance, stamp_ns, self.frame_odom),
+            markers.obstacle_markers([shape for _, shape in moved], stamp_ns, self.frame_odom,
+                                     moving=[True] * len(moved),
+                                     ids=[index for index, _ in moved]),
             markers.robot_markers(x, y, yaw, self.sim.params.radius, stamp_ns,
                                   self.frame_odom),
             markers.sensor_markers(x, y, yaw, self.sim.params.radius, self.sensors, ranges,

@@ -161,3 +161,60 @@ def test_real_time_mode_never_runs_ahead_of_the_factor(ros_processes):
         simulated = max(stamp_s(m.header) for m in probe.odom)
         assert simulated <= factor * wall + 0.05
         assert simulated >= 0.25 * factor * 2.0
+
+
+MARKER_WORLD = """\
+name: marker_world
+start: {x: 0.0, y: 0.0, yaw: 0.0}
+goal: {x: 8.0, y: 0.0, tolerance: 0.3}
+time_limit: 30.0
+bounds: {x_min: -2.0, x_max: 10.0, y_min: -5.0, y_max: 5.0}
+obstacles:
+  - {shape: circle, center: [3.0, 2.0], radius: 0.5}
+  - {shape: polygon, points: [[5.0, -3.0], [6.0, -3.0], [5.5, -2.0]]}
+  - {shape: circle, center: [4.0, 4.0], radius: 0.3, motion: {velocity: [0.0, 0.0]}}
+  - {shape: circle, center: [1.0, -4.0], radius: 0.3, motion: {velocity: [0.5, 0.0]}}
+"""
+
+
+def obstacle_ids(array):
+    """Return the ids of the ``obstacles`` namespace in a MarkerArray, sorted."""
+    return sorted(m.id for m in array.markers if m.ns == 'obstacles')
+
+
+def test_static_markers_are_latched_and_moving_ones_sent_when_they_move(
+        ros_processes, tmp_path):
+    """``markers/static``: once, to a late transient-local subscriber too; ``markers``: movers.
+
+    Obstacles 0 and 1 are static, 2 has a motion of zero speed (it never moves), 3 moves: the
+    latched array holds 0, 1 and the goal, once; ``markers`` (every 2nd tick) draws 2 once, in
+    its first array, and 3 in every array.
+    """
+    from visualization_msgs.msg import MarkerArray
+    from fuzzy_apf_nav.ros.node_tools import LATCHED_QOS, RELIABLE_QOS
+
+    world = tmp_path / 'marker_world.yaml'
+    world.write_text(MARKER_WORLD)
+    process = ros_processes(SIM, params={'world': str(world), 'start_paused': True})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        probe = SimulatorProbe(ros)
+        assert probe.ready(), process.output()
+        ros.spin_for(0.5)                          # the static array went out long ago
+        static, dynamic = [], []
+        ros.node.create_subscription(MarkerArray, '/markers/static', static.append, LATCHED_QOS)
+        markers = ros.node.create_subscription(MarkerArray, '/markers', dynamic.append,
+                                               RELIABLE_QOS)
+        assert ros.spin_until(lambda: static and markers.get_publisher_count() > 0, 10.0)
+        probe.call('resume')
+        assert probe.wait_odom(1), process.output()
+        for k in range(6):
+            probe.send(stamp_s(probe.odom[-1].header), 0.0, 0.0)
+            assert probe.wait_odom(k + 2), process.output()
+        assert ros.spin_until(lambda: len(dynamic) >= 4, 5.0), len(dynamic)
+        ros.spin_for(0.3)
+    assert len(static) == 1
+    assert obstacle_ids(static[0]) == [0, 1]
+    assert {m.ns for m in static[0].markers} == {'obstacles', 'obstacle_fill', 'goal'}
+    assert [obstacle_ids(array) for array in dynamic] == [[2, 3]] + [[3]] * (len(dynamic) - 1)
+    assert all({'robot', 'sensors', 'path'} <= {m.ns for m in array.markers}
+               for array in dynamic)

@@ -61,7 +61,6 @@ from dataclasses import dataclass, replace
 import math
 
 import numpy as np
-from scipy import ndimage
 
 from fuzzy_apf_nav.basics.checks import check_fields
 from fuzzy_apf_nav.basics.schema import check_settings, setting
@@ -171,6 +170,7 @@ def clearance_field(points, robot_xy, goal_xy, cell, window):
         inside = (i >= 0) & (i < shape[1]) & (j >= 0) & (j < shape[0])
         occupied[j[inside], i[inside]] = True
     if occupied.any():
+        from scipy import ndimage   # here: a planner that never escapes never loads scipy
         clearance = ndimage.distance_transform_edt(~occupied) * cell
     else:
         clearance = np.full(shape, math.inf)
@@ -204,6 +204,7 @@ def near_path(grid, path, width):
         mask[j, i] = True
     if not mask.any():
         return mask
+    from scipy import ndimage
     return ndimage.distance_transform_edt(~mask) * grid.cell <= width
 
 
@@ -217,6 +218,11 @@ def carrot_on(path, lookahead):
             return (a[0] + share * (b[0] - a[0]), a[1] + share * (b[1] - a[1]))
         travelled += step
     return tuple(path[-1])
+
+
+#: What an escape plans with, imported where used (a planner that never escapes never loads
+#: them); :func:`fuzzy_apf_nav.basics.resources.import_in_background` can load them early.
+PLANNING_MODULES = ('scipy.ndimage', 'scipy.sparse', 'scipy.sparse.csgraph')
 
 
 class Escape:

@@ -49,6 +49,7 @@ import time
 
 import yaml
 
+from fuzzy_apf_nav.basics.resources import import_in_background
 from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
 from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_id
 from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
@@ -76,8 +77,12 @@ LAUNCHER_OWNED = {node: WORLD_AND_RUN_OWNED.get(node, ()) + CONTROLLER_OWNED.get
 GRAPH_UP_TIMEOUT = 120.0
 #: Wall seconds between two sends of a run's goal until the planner shows it on /apf/goal.
 GOAL_RESEND = 1.0
-#: Wall seconds between the graph looking ready and the first tick (``RunSession.drive``).
-STARTUP_SETTLE = 3.0
+#: Wall seconds between the graph looking ready (every endpoint seen, the goal echoed) and the
+#: first tick (``RunSession.drive``): the other nodes match the same endpoints moments later.
+STARTUP_SETTLE = 0.25
+#: Wall seconds to wait after the outcome for the chain's answer to the last tick (the wheel
+#: command stamped with it), so the bag holds the whole last tick.
+LAST_ANSWER_TIMEOUT = 1.0
 #: Subscriptions that must be matched before the first tick: topic -> number of subscribers.
 READY_SUBSCRIBERS = {
     '/odom': 3, '/range/front': 3, '/range/left': 3, '/range/right': 3,
@@ -285,6 +290,8 @@ class RunSession:
         self.goals = {}
         self.interrupted = None
         self.dead_node = None
+        #: stamps (ns) of the latest simulator status and of the latest wheel command
+        self.status_stamp = self.answered = -1
 
     def on_signal(self, signum, frame):
         """Ctrl-C or SIGTERM: end the run cleanly, keep the bag."""
@@ -293,10 +300,12 @@ class RunSession:
     def on_status(self, msg):
         """Keep the simulator's latest status and every goal's record; print goals that end."""
         from fuzzy_apf_nav.reporting.run_summary import parse_value
+        from fuzzy_apf_nav.ros.node_tools import stamp_ns
         for status in msg.status:
             if status.name == 'simulator':
                 self.status = {kv.key: kv.value for kv in status.values}
                 self.status['outcome'] = status.message
+                self.status_stamp = stamp_ns(msg.header)
             elif status.name.startswith('goal '):
                 number = int(status.name.split()[1])
                 record = {'goal': number, 'outcome': status.message}
@@ -307,6 +316,11 @@ class RunSession:
                     print(f"goal {number} ({record['x']:.2f}, {record['y']:.2f}): "
                           f"{record['outcome']} after {record['time_s']:.2f} s, "
                           f"path {record['path_m']:.2f} m", flush=True)
+
+    def on_wheel_command(self, msg):
+        """Keep the stamp of the latest wheel command (the chain's answer to a tick)."""
+        from fuzzy_apf_nav.ros.node_tools import stamp_ns
+        self.answered = max(self.answered, stamp_ns(msg.header))
 
     def execute(self):
         """Run the world; return the process exit code."""
@@ -339,6 +353,7 @@ class RunSession:
         try:
             failure = self.drive(graph, env, domain, run_dir)
         finally:
+            import_in_background('fuzzy_apf_nav.reporting.plots')   # matplotlib, while nodes stop
             graph.stop([name for name in graph.procs if name != 'recorder'])
             graph.stop(['recorder'], timeout=15.0)
             for sig, handler in previous.items():
@@ -390,10 +405,11 @@ class RunSession:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
         from diagnostic_msgs.msg import DiagnosticArray
+        from sensor_msgs.msg import JointState
         from std_srvs.srv import Trigger
         from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
 
-        self.start_nodes(graph, run_dir)
+        # The observer's participant comes first: each node, starting, then finds it at once.
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
         context = rclpy.Context()
         rclpy.init(args=[], context=context, domain_id=domain,
@@ -404,7 +420,10 @@ class RunSession:
         try:
             node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
                                      RELIABLE_QOS)
+            node.create_subscription(JointState, '/wheel_command', self.on_wheel_command,
+                                     RELIABLE_QOS)
             resume = node.create_client(Trigger, '/sim/resume')
+            self.start_nodes(graph, run_dir)
             wait, missing = self.waiters(graph, node, executor, resume, run_dir)
             ready = wait(lambda: not missing(), GRAPH_UP_TIMEOUT)
             failure = self.check(graph)
@@ -418,9 +437,9 @@ class RunSession:
             failure = self.send_goal(graph, node, wait)
             if failure:
                 return failure
-            # The counts above are this node's view of the graph; give every other node time
-            # to match the same endpoints, or tick 0 can be lost to a subscription not yet
-            # matched and be published again.
+            # The counts above are this node's view of the graph; give every other node a
+            # moment to match the same endpoints, or tick 0 can be lost to a subscription not
+            # yet matched and be published again (after the simulator's step_timeout).
             wait(lambda: False, STARTUP_SETTLE)
             resume.call_async(Trigger.Request())
             finished = wait(lambda: self.status.get('outcome', 'running') != 'running',
@@ -428,7 +447,7 @@ class RunSession:
             failure = self.check(graph)
             if not failure and not finished:
                 failure = f'no outcome within {self.args.wall_timeout} s wall time'
-            wait(lambda: False, 1.0)
+            wait(lambda: self.answered >= self.status_stamp, LAST_ANSWER_TIMEOUT)
             return failure
         finally:
             executor.shutdown()
@@ -460,6 +479,7 @@ class RunSession:
             return False
 
         ready = ready_subscribers(self.overrides)
+        ready['/wheel_command'] += 1      # this observer's own subscription (the last answer)
 
         def missing():
             lacking = [f'{t} ({node.count_subscribers(t)}/{n} subscribers)'
@@ -489,6 +509,10 @@ class RunSession:
                 msg.header.frame_id == 'odom'
                 and (msg.pose.position.x, msg.pose.position.y)
                 == (goal.pose.position.x, goal.pose.position.y)), LATCHED_QOS)
+        # A volatile reader gets no sample sent before it matched this new writer: wait for
+        # the match (counted on this writer's side), not for a resend.
+        wanted = ready_subscribers(self.overrides)['/goal_pose']
+        wait(lambda: goal_pub.get_subscription_count() >= wanted, GOAL_RESEND)
         for _ in range(int(GRAPH_UP_TIMEOUT / GOAL_RESEND)):   # until the planner took it
             goal_pub.publish(goal)
             if wait(lambda: any(taken), GOAL_RESEND):

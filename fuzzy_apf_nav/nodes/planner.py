@@ -42,7 +42,8 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fuzzy_apf_nav.additions.escape import EscapeParams
+from fuzzy_apf_nav.additions.escape import EscapeParams, PLANNING_MODULES
+from fuzzy_apf_nav.basics.resources import import_in_background
 from fuzzy_apf_nav.additions.moving_obstacles import PredictionSettings
 from fuzzy_apf_nav.additions.sensed_map import MapParams
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
@@ -131,6 +132,8 @@ class Planner(Node):
         self.odometry = None
         self.faults = EpisodeLog(self.get_logger())
         self._wire()
+        if escape.enabled:      # scipy loads while the graph starts, not in the first escape
+            import_in_background(*PLANNING_MODULES)
 
     @staticmethod
     def _truth(config, world_file):

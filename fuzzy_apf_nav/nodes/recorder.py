@@ -9,8 +9,9 @@ time of the first ``/clock``, so no sample is stamped 0 unless no clock ever cam
 
 QoS: keep-last ``queue_depth`` everywhere; reliable and volatile, except best effort for
 ``best_effort_topics`` (the sensor-data range and scan topics) and transient local for
-``transient_local_topics`` (``/apf/goal``, so the goal the planner pursues is recorded however
-late the recorder starts; ``/goal_pose`` is volatile, as the planner reads it, so the goals of
+``transient_local_topics`` (``/apf/goal`` and ``/markers/static``, sent once, so the goal the
+planner pursues and the static part of the view are recorded however late the recorder starts;
+``/goal_pose`` is volatile, as the planner reads it, so the goals of
 ``ros2 topic pub``, RViz and Foxglove meet no incompatible QoS). A steady-clock timer watches
 the publishers: a subscription whose reliability or durability no publisher can offer is
 re-created with the weaker policy (``ros.node_tools.weakened_qos``), so a topic is never silently
@@ -100,12 +101,13 @@ DEFAULT_TOPIC_TYPES = {
     '/joint_states': 'sensor_msgs/msg/JointState',
     '/wheel_command': 'sensor_msgs/msg/JointState',
     '/markers': 'visualization_msgs/msg/MarkerArray',
+    '/markers/static': 'visualization_msgs/msg/MarkerArray',
     '/sim/status': 'diagnostic_msgs/msg/DiagnosticArray',
     '/ground_truth/pose': 'geometry_msgs/msg/PoseStamped',
     '/emergency_stop': 'std_msgs/msg/Bool',
 }
 DEFAULT_BEST_EFFORT_TOPICS = ['/range/front', '/range/left', '/range/right', '/scan']
-DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/apf/goal', '/emergency_stop']
+DEFAULT_TRANSIENT_LOCAL_TOPICS = ['/apf/goal', '/emergency_stop', '/markers/static']
 DEFAULT_QUEUE_DEPTH = 1000
 #: The TF topics every bag holds (recorded live or written by the recorder, see ``tf``).
 TF_TOPIC_TYPES = {'/tf': 'tf2_msgs/msg/TFMessage', '/tf_static': 'tf2_msgs/msg/TFMessage'}

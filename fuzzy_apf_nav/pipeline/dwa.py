@@ -42,7 +42,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from fuzzy_apf_nav.basics.checks import check_fields, require_count
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
@@ -230,6 +229,7 @@ class DWA:
             near = points
         if not len(near):
             return np.full(centres.shape[0], math.inf)
+        from scipy.spatial import cKDTree   # here: only the dwa controller loads scipy
         gaps, _ = cKDTree(near).query(centres.reshape(-1, 2))
         return gaps.reshape(centres.shape[:2]).min(axis=1) - g.radius
 

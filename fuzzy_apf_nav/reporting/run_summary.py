@@ -3,7 +3,6 @@
 import json
 from pathlib import Path
 
-from fuzzy_apf_nav.reporting.plots import plot_trajectory
 from sim_world.run_metrics import METRIC_KEYS, run_metrics
 
 #: The keys every summary and bench record starts with: the run's metrics among them.
@@ -34,11 +33,16 @@ def path_from_odometry(odometry):
 def odometry_path(bag_dir):
     """Return ``(xs, ys)`` of the robot from the bag's ``/odom``."""
     from fuzzy_apf_nav.ros.bag import read_bag_rosbags
-    return path_from_odometry(read_bag_rosbags(bag_dir).get('/odom', []))
+    return path_from_odometry(read_bag_rosbags(bag_dir, topics=('/odom',)).get('/odom', []))
 
 
 def write_trajectory(world, xs, ys, outcome, path):
-    """Save ``trajectory.png``: the one figure a run and its report both draw, the same way."""
+    """Save ``trajectory.png``: the one figure a run and its report both draw, the same way.
+
+    matplotlib is imported here, not with the module: the launcher reads statuses with
+    :func:`parse_value` while the graph starts and should not pay for it then.
+    """
+    from fuzzy_apf_nav.reporting.plots import plot_trajectory
     plot_trajectory(world, xs, ys, path, title=f'{world.name}: {outcome}')
 
 

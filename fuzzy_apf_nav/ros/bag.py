@@ -383,18 +383,21 @@ def message_counts(path) -> dict:
     }
 
 
-def read_bag_rosbags(path, typestore=None) -> dict:
+def read_bag_rosbags(path, typestore=None, topics=None) -> dict:
     """Decode every message with rosbags: ``{topic: [(t_ns, msg), ...]}`` in time order.
 
     Every registered topic is present, those without messages with an empty list. Types the
-    typestore does not know are taken from the definitions stored in the bag.
+    typestore does not know are taken from the definitions stored in the bag. ``topics`` (names)
+    reads only those topics, the others' messages left undecoded and out of the result.
     """
     from rosbags.highlevel import AnyReader
 
     store = typestore if typestore is not None else get_typestore(DEFAULT_STORE)
     with AnyReader([Path(path)], default_typestore=store) as reader:
-        messages = {conn.topic: [] for conn in reader.connections}
-        for conn, timestamp, raw in reader.messages():
+        connections = [conn for conn in reader.connections
+                       if topics is None or conn.topic in topics]
+        messages = {conn.topic: [] for conn in connections}
+        for conn, timestamp, raw in reader.messages(connections=connections):
             messages[conn.topic].append((timestamp, reader.deserialize(raw, conn.msgtype)))
     return messages
 

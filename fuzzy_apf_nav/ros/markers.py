@@ -148,17 +148,21 @@ def _wall_marker(index: int, wall, stamp_ns: int, frame: str, shade) -> Marker:
     return box
 
 
-def obstacle_markers(obstacles, stamp_ns: int, frame: str = FRAME, moving=None) -> list:
+def obstacle_markers(obstacles, stamp_ns: int, frame: str = FRAME, moving=None,
+                     ids=None) -> list:
     """Return markers of ``obstacles`` (world ``Circle``/``Polygon``/``Segment``, moved to now).
 
     ``moving`` is an optional parallel sequence of booleans that picks the moving colour. A
     circle gives one cylinder and a wall one box in ``obstacles``; a polygon a closed line
-    strip in ``obstacles`` and a triangle list in ``obstacle_fill``; the obstacle's index is
-    the id.
+    strip in ``obstacles`` and a triangle list in ``obstacle_fill``; the id is the obstacle's
+    index in the world, which ``ids`` (parallel to ``obstacles``) gives when they are only
+    some of the world's obstacles (default: their position in ``obstacles``).
     """
     markers = []
-    for index, obstacle in enumerate(obstacles):
-        shade = color('moving_obstacle' if moving is not None and moving[index] else 'obstacle')
+    for position, obstacle in enumerate(obstacles):
+        index = position if ids is None else int(ids[position])
+        shade = color('moving_obstacle' if moving is not None and moving[position]
+                      else 'obstacle')
         if hasattr(obstacle, 'radius'):
             marker = make_marker('obstacles', index, Marker.CYLINDER, stamp_ns, frame)
             marker.pose.position = point(*obstacle.center, 0.5 * OBSTACLE_HEIGHT)
