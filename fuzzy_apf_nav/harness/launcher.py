@@ -495,6 +495,7 @@ class RunSession:
     def send_goal(self, graph, node, wait):
         """Publish the world's goal until the planner echoes it; return a failure or None."""
         from geometry_msgs.msg import PoseStamped
+        from rclpy.qos import QoSProfile
         from fuzzy_apf_nav.ros.node_tools import LATCHED_QOS
 
         goal_pub = node.create_publisher(PoseStamped, '/goal_pose', LATCHED_QOS)
@@ -504,19 +505,27 @@ class RunSession:
         goal.pose.position.y = float(self.world.goal.y)
         goal.pose.orientation.w = 1.0
         taken = []
+        echoes = QoSProfile(depth=10, reliability=LATCHED_QOS.reliability,
+                            durability=LATCHED_QOS.durability)   # every echo, not the last
         node.create_subscription(
             PoseStamped, '/apf/goal', lambda msg: taken.append(
                 msg.header.frame_id == 'odom'
                 and (msg.pose.position.x, msg.pose.position.y)
-                == (goal.pose.position.x, goal.pose.position.y)), LATCHED_QOS)
+                == (goal.pose.position.x, goal.pose.position.y)), echoes)
         # A volatile reader gets no sample sent before it matched this new writer: wait for
         # the match (counted on this writer's side), not for a resend.
         wanted = ready_subscribers(self.overrides)['/goal_pose']
         wait(lambda: goal_pub.get_subscription_count() >= wanted, GOAL_RESEND)
+        sent = 0
         for _ in range(int(GRAPH_UP_TIMEOUT / GOAL_RESEND)):   # until the planner took it
             goal_pub.publish(goal)
+            sent += 1
             if wait(lambda: any(taken), GOAL_RESEND):
                 break
+        # A slow planner takes each goal sent, each a preemption that restarts its escape: no
+        # tick before it echoed them all, or one would come between two ticks. (An echo sent
+        # before this reader matched is only replayed as the last one: hence the bound.)
+        wait(lambda: sum(taken) >= sent, GOAL_RESEND * sent)
         failure = self.check(graph)
         if failure or not any(taken):
             return failure or f'the planner did not take the goal within {GRAPH_UP_TIMEOUT} s'

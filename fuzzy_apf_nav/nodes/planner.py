@@ -34,6 +34,7 @@ per sensor.
 """
 
 from dataclasses import dataclass, replace
+import importlib
 import math
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
@@ -43,7 +44,6 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from fuzzy_apf_nav.additions.escape import EscapeParams, PLANNING_MODULES
-from fuzzy_apf_nav.basics.resources import import_in_background
 from fuzzy_apf_nav.additions.moving_obstacles import PredictionSettings
 from fuzzy_apf_nav.additions.sensed_map import MapParams
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
@@ -131,9 +131,10 @@ class Planner(Node):
         self.goal = None
         self.odometry = None
         self.faults = EpisodeLog(self.get_logger())
+        if escape.enabled:      # before the topics: loaded at start, not in the first escape
+            for module in PLANNING_MODULES:
+                importlib.import_module(module)
         self._wire()
-        if escape.enabled:      # scipy loads while the graph starts, not in the first escape
-            import_in_background(*PLANNING_MODULES)
 
     @staticmethod
     def _truth(config, world_file):
