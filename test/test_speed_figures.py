@@ -44,7 +44,7 @@ def test_the_before_after_table_reads_this_run_s_figures_and_judges_each_target(
     assert table['in-process RTF, posts_250 (x)'] == (12.0, False)
     assert table['planner step median, paper_static (us)'] == (250.0, True)
     assert table['planner step p99, paper_static (us)'] == (None, None)
-    assert table['graph lockstep RTF, paper_static (x)'] == (None, None)
+    assert table['graph start-up, paper_static (s)'] == (None, None)
     report(figures)
     out = capsys.readouterr().out
     assert 'not run' in out and 'before' in out and '120.00' in out

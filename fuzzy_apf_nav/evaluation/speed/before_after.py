@@ -7,11 +7,6 @@ the figures of the current ``make bench`` run (``all_figures.main`` passes them)
 prints both. A target holds on a quiet 2-core machine; on a loaded one the wall-clock rows read
 low, which the load printed beside the in-process figures tells.
 
-The graph's start-up, exit, posts_250 rate and node memory have no figure in this tree's
-``simulator_speed`` (the branch that measured them is not merged); their before values were
-start-up 8.5 s, exit 2.7 s (paper_static) and 11.2 s (posts_250), posts_250 lockstep 2.97x and
-the five nodes' peak 680 MB.
-
 Contract: :func:`rows` returns ``[(label, before, now, target, met)]`` for the figures present
 (``now`` None and ``met`` None when that benchmark did not run); :func:`report` prints them.
 """
@@ -24,8 +19,18 @@ CALLBACKS = 'node callbacks: control-step cost'
 
 #: label -> (before, path of the figure in make bench's results, target, 'max' or 'min')
 FIGURES = {
+    'graph start-up, paper_static (s)': (
+        8.5, (SIMULATOR, 'graph paper_static', 'graph_startup_s'), 2.0, 'max'),
+    'graph exit after the outcome, paper_static (s)': (
+        2.7, (SIMULATOR, 'graph paper_static', 'graph_exit_s'), 2.0, 'max'),
     'graph lockstep RTF, paper_static (x)': (
-        6.94, (SIMULATOR, 'graph_rtf'), 10.0, 'min'),
+        6.94, (SIMULATOR, 'graph paper_static', 'graph_rtf'), 10.0, 'min'),
+    'graph lockstep RTF, posts_250 (x)': (
+        2.97, (SIMULATOR, 'graph posts_250', 'graph_rtf'), 5.0, 'min'),
+    'graph exit after the outcome, posts_250 (s)': (
+        11.2, (SIMULATOR, 'graph posts_250', 'graph_exit_s'), 2.0, 'max'),
+    'five nodes, peak summed RSS (MB)': (
+        680.0, (SIMULATOR, 'graph paper_static', 'graph_nodes_peak_rss_mb'), 400.0, 'max'),
     'in-process RTF, paper_static (x)': (
         44.0, (LOOP, 'paper_static', 'sim_seconds_per_wall_second'), 100.0, 'min'),
     'in-process RTF, posts_250 (x)': (
