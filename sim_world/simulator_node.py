@@ -51,7 +51,6 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, LaserScan, Range
 from std_srvs.srv import Trigger
@@ -60,6 +59,7 @@ from visualization_msgs.msg import MarkerArray
 from fuzzy_apf_nav.basics.kinematics import quaternion_from_yaw
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.ros import markers
+from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, INPUT_TIMEOUT, LATCHED_QOS, ParameterSet,
                                           RELIABLE_QOS, run, SENSOR_QOS, stamp_ns)
 from fuzzy_apf_nav.robot.scan import scan_angles
@@ -124,7 +124,7 @@ def time_msg(t_ns):
     return msg
 
 
-class Simulator(Node):
+class Simulator(LeanNode):
     """Publish the robot's clock, odometry, ranges and wheel states; take wheel voltages."""
 
     def __init__(self):

@@ -1,11 +1,12 @@
 """Lockstep parity: a world through the ROS graph gives the in-process loop's trajectory.
 
-``paper_static`` runs once with the launcher (conftest's ``paper_static_run``), every node its own process. The in-process loop
-``fuzzy_apf_nav.harness.closed_loop.run_world`` on the same world, with the PID gains the graph's
-pid_controller loads (config/pid_gains.yaml), must give the same trajectory: positions bit for
-bit, the yaw as the odometry quaternion carries it. The in-process loop is a pure function of
-the world, so equality also shows the graph deterministic. ``test_navigation_graph.py`` checks
-the same on ``trap_u`` and ``paper_dynamic`` with the helpers here.
+``paper_static`` runs once with the launcher (conftest's ``paper_static_run``), every node its
+own process. The in-process loop ``fuzzy_apf_nav.harness.closed_loop.run_world`` on the same
+world, with the PID gains the graph's pid_controller loads (config/pid_gains.yaml), must give
+the same trajectory: positions bit for bit, the yaw as the odometry quaternion carries it. The
+in-process loop is a pure function of the world, so equality also shows the graph
+deterministic. ``test_navigation_graph.py`` checks the same on ``trap_u`` and ``paper_dynamic``
+with the helpers here.
 """
 
 import json

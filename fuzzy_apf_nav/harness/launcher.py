@@ -407,6 +407,7 @@ class RunSession:
         from diagnostic_msgs.msg import DiagnosticArray
         from sensor_msgs.msg import JointState
         from std_srvs.srv import Trigger
+        from fuzzy_apf_nav.ros.lean_node import LeanNode
         from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
 
         # The observer's participant comes first: each node, starting, then finds it at once.
@@ -414,7 +415,7 @@ class RunSession:
         context = rclpy.Context()
         rclpy.init(args=[], context=context, domain_id=domain,
                    signal_handler_options=SignalHandlerOptions.NO)
-        node = rclpy.create_node('navigate', context=context)
+        node = LeanNode('navigate', context=context)
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
         executor.add_node(node)
         try:

@@ -23,7 +23,6 @@ from dataclasses import dataclass, replace
 
 from geometry_msgs.msg import Twist, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.method.fuzzy import FuzzyParams
@@ -32,6 +31,7 @@ from fuzzy_apf_nav.pipeline.avoidance_step import (AVOIDANCE_GROUPS, CollisionAv
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
 from fuzzy_apf_nav.robot.scan import sensor_topics, SensorInputSettings
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
+from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import ParameterSet, RELIABLE_QOS, run, stamp_ns
 from fuzzy_apf_nav.ros.node_tools import (CommandGuard, finite, INPUT_TIMEOUT, rep117_range,
                                           RepeatablePublisher, StampedInputs)
@@ -70,7 +70,7 @@ PARAMETERS = ((Group(FuzzyControllerSettings), Group(SensorInputSettings), Group
               + (scan_group(SCAN_MOUNT_KEYS),))
 
 
-class FuzzyController(Node):
+class FuzzyController(LeanNode):
     """Mamdani fuzzy controller of section VII (rules in docs/fuzzy_rules.md)."""
 
     def __init__(self):

@@ -57,12 +57,12 @@ import foxglove
 from foxglove.websocket import Capability, ServerListener
 from geometry_msgs.msg import PoseStamped
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.ros.bag import BagError, normalize_msgtype, ros2msg_definition
+from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import ParameterSet, run, weakened_qos
 from fuzzy_apf_nav.nodes.recorder import (DEFAULT_TOPIC_TYPES, import_message_class,
                                           RecorderConfigError)
@@ -288,7 +288,7 @@ class _SdkLogForwarder(logging.Handler):
             pass
 
 
-class LiveView(Node):
+class LiveView(LeanNode):
     """Serve the graph's topics to Foxglove and pass the goals clients publish to the graph."""
 
     def __init__(self, **kwargs):

@@ -31,13 +31,13 @@ from dataclasses import dataclass
 import math
 
 from geometry_msgs.msg import Twist, TwistStamped
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.method.pid import WheelGains
 from fuzzy_apf_nav.pipeline.wheel_step import WheelControlStep
 from fuzzy_apf_nav.robot.geometry import RobotGeometry
+from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import (EmergencyStop, EpisodeLog, finite, INPUT_TIMEOUT,
                                           InputWatchdog, ParameterSet, RELIABLE_QOS, run, stamp_ns)
 from fuzzy_apf_nav.ros.robot_parameters import declare_robot, robot_group
@@ -70,7 +70,7 @@ ROBOT_NAMES = ('robot.wheel_radius', 'robot.wheel_separation', 'motor.gain', 'mo
 PARAMETERS = (Group(WheelGains), Group(PidControllerSettings), robot_group(ROBOT_NAMES))
 
 
-class PidController(Node):
+class PidController(LeanNode):
     """Two PID loops (eq. 13) with gains from parameters."""
 
     def __init__(self):

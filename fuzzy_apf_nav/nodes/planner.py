@@ -39,7 +39,6 @@ import math
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
@@ -53,6 +52,7 @@ from fuzzy_apf_nav.robot.geometry import RobotGeometry
 from fuzzy_apf_nav.robot.scan import sensor_topics
 from fuzzy_apf_nav.robot.sensors import SENSOR_NAMES
 from fuzzy_apf_nav.ros import markers
+from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import (EpisodeLog, pose_from_odometry, finite, goal_refusal,
                                           keep_at_start, LATCHED_QOS, odometry_fault,
                                           ParameterSet, RELIABLE_QOS, rep117_range,
@@ -108,7 +108,7 @@ PARAMETERS = (
 )
 
 
-class Planner(Node):
+class Planner(LeanNode):
     """Artificial potential field planner (classic eq. 1-8 or modified eq. 9-12)."""
 
     def __init__(self):

@@ -73,13 +73,13 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.ros.bag import (BagError, BagWriter, COMPRESSIONS, normalize_msgtype,
                                    qos_profile_dict)
+from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import (import_tf_message, ParameterSet, undeclared_overrides,
                                           weakened_qos)
 from fuzzy_apf_nav.robot.sensors import ScanParams
@@ -330,7 +330,7 @@ def qos_to_bag_dict(profile) -> dict:
     )
 
 
-class Recorder(Node):
+class Recorder(LeanNode):
     """Subscribe to the configured topics and write every message into a rosbag2/MCAP bag."""
 
     def __init__(self, **kwargs):
