@@ -121,6 +121,25 @@ def _trials(url):
     return study, {t.number: t for t in study.get_trials()}
 
 
+def test_an_interrupt_dropped_where_it_was_raised_is_raised_at_the_next_held_block():
+    """A real SIGINT raised inside code that drops it (as a gc callback does) is not lost."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)  # a worker may ignore it
+    try:
+        with tune_nav.HeldInterrupt() as interrupt:
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(1.0)
+            except KeyboardInterrupt:
+                pass                  # dropped: Python ignores what a gc callback raises
+            with pytest.raises(KeyboardInterrupt):
+                with interrupt.held():
+                    pass
+            with interrupt.held():    # raised once
+                pass
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
 def test_a_study_is_interrupted_resumed_and_keeps_every_finished_trial(tmp_path):
     (tmp_path / 'worlds').mkdir()
     _empty_world(tmp_path / 'worlds', 'short_a', 1.2)

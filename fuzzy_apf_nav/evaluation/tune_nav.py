@@ -70,7 +70,10 @@ class HeldInterrupt:
 
     Inside :meth:`held` the signal waits for the block's end. A study's database is written
     inside :meth:`held` only, so neither Ctrl-C nor a ``kill`` cuts a trial's record in half.
-    A signal the process was started to ignore stays ignored (a background job's SIGINT).
+    A signal stays pending until a :meth:`held` block's end raises it, also after it was
+    raised at once: Python drops an exception raised where it cannot propagate (a ``gc``
+    callback of Dask's, a ``__del__``), and the next block's end raises it again. A signal the
+    process was started to ignore stays ignored (a background job's SIGINT).
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -80,9 +83,8 @@ class HeldInterrupt:
         self.holding, self.pending, self.previous = 0, False, {}
 
     def _handle(self, signum, frame):
-        if self.holding:
-            self.pending = True
-        else:
+        self.pending = True
+        if not self.holding:
             raise KeyboardInterrupt
 
     def __enter__(self):
