@@ -35,14 +35,14 @@ $(VENV)/.ros2-cli: $(STAMP) $(wildcard $(ROS2_CLI)/install $(ROS2_CLI)/*.whl)
 	@touch $@
 
 # The suite in two parts: everything that does not run on the wall clock on two workers
-# (pytest-xdist; conftest.py groups the tests by module and shared fixture), then the real-time
-# tests alone, so that no other test's load changes their timing. Bytecode is cached for the
-# suite even where the environment turns that off (PYTHONDONTWRITEBYTECODE): it starts hundreds
-# of Python processes, each of which would compile the package again, and pytest would rewrite
-# every test module again in each worker.
+# (pytest-xdist, a module's tests on one worker; conftest.py makes the costly session fixtures
+# once for both), then the real-time tests alone, so that no other test's load changes their
+# timing. Bytecode is cached for the suite even where the environment turns that off
+# (PYTHONDONTWRITEBYTECODE): it starts hundreds of Python processes, each of which would compile
+# the package again, and pytest would rewrite every test module again in each worker.
 test: export PYTHONDONTWRITEBYTECODE =
 test: setup
-	$(PY) -m pytest test -q -n 2 --dist loadgroup -m 'not realtime'
+	$(PY) -m pytest test -q -n 2 --dist loadfile -m 'not realtime'
 	$(PY) -m pytest test -q -m realtime
 
 demo: setup
