@@ -78,8 +78,10 @@ GRAPH_UP_TIMEOUT = 120.0
 #: Wall seconds between two sends of a run's goal until the planner shows it on /apf/goal.
 GOAL_RESEND = 1.0
 #: Wall seconds between the graph looking ready (every endpoint seen, the goal echoed) and the
-#: first tick (``RunSession.drive``): the other nodes match the same endpoints moments later.
-STARTUP_SETTLE = 0.25
+#: first tick (``RunSession.drive``): the other nodes match the same endpoints later. With
+#: 0.25 s, at a load of two test workers on two cores, the recorder's ``/odom`` reader matched
+#: the simulator's writer after tick 24, and the bag lacked the first 1.2 s.
+STARTUP_SETTLE = 3.0
 #: Wall seconds to wait after the outcome for the chain's answer to the last tick (the wheel
 #: command stamped with it), so the bag holds the whole last tick.
 LAST_ANSWER_TIMEOUT = 1.0
