@@ -140,6 +140,30 @@ def test_an_interrupt_dropped_where_it_was_raised_is_raised_at_the_next_held_blo
         signal.signal(signal.SIGINT, before)
 
 
+class NeverRuns:
+    """PointRuns that takes points and never finishes one."""
+
+    def submit(self, number, values):
+        """Take the point."""
+
+    def next_finished(self):
+        """Fail the test: nothing should wait here."""
+        raise AssertionError('waited for a run')
+
+
+def test_a_signal_pending_while_a_trial_is_asked_leaves_no_trial_running():
+    """The interrupt comes due at the end of the ask: that trial is told failed, not left."""
+    space = tune_space.search_space()
+    study = optuna.create_study()
+    study.enqueue_trial(tune_nav.defaults(space))          # a point the settings take
+    interrupt = tune_nav.HeldInterrupt()
+    interrupt.pending = True                 # came while the ask held it
+    with pytest.raises(KeyboardInterrupt):
+        tune_nav.run_trials(study, space, NeverRuns(), 3, None, interrupt)
+    [trial] = study.get_trials(deepcopy=False)
+    assert trial.state == TrialState.FAIL and trial.user_attrs['interrupted']
+
+
 def test_a_study_is_interrupted_resumed_and_keeps_every_finished_trial(tmp_path):
     (tmp_path / 'worlds').mkdir()
     _empty_world(tmp_path / 'worlds', 'short_a', 1.2)

@@ -167,12 +167,13 @@ def run_trials(study, space, runs, budget, deadline, interrupt, progress=None):
         while True:
             while (len(flying) < IN_FLIGHT and finished_count(study) + len(flying) < budget
                    and (deadline is None or time.monotonic() < deadline)):
-                with interrupt.held():
+                with interrupt.held():      # a trial asked is in flying before a signal
                     trial, values = ask_point(study, space)
+                    if trial is not None:
+                        flying[trial.number] = trial
                 if trial is None:
                     progress and progress.update()
                     continue
-                flying[trial.number] = trial
                 runs.submit(trial.number, values)
             if not flying:
                 return
