@@ -68,8 +68,10 @@ INTERRUPTED = 130
 class HeldInterrupt:
     """SIGINT and SIGTERM as ``KeyboardInterrupt`` at once, except inside :meth:`held`.
 
-    Inside :meth:`held` the signal waits for the block's end. A study's database is written
-    inside :meth:`held` only, so neither Ctrl-C nor a ``kill`` cuts a trial's record in half.
+    Inside :meth:`held` the signal waits for the block's end. While trials run, a study's
+    database is read and written inside :meth:`held` only, so neither Ctrl-C nor a ``kill``
+    cuts a trial's record in half or leaves a read of it holding SQLite's lock (the clean-up's
+    write then waited on it for ever).
     A signal stays pending until a :meth:`held` block's end raises it, also after it was
     raised at once: Python drops an exception raised where it cannot propagate (a ``gc``
     callback of Dask's, a ``__del__``), and the next block's end raises it again. A signal the
@@ -101,14 +103,18 @@ class HeldInterrupt:
         self.previous = {}
 
     @contextmanager
-    def held(self):
-        """Defer SIGINT to the end of the block."""
+    def held(self, deliver=True):
+        """Defer SIGINT to the end of the block; ``deliver`` False: not even there.
+
+        ``deliver`` False is for the clean-up on the way out of an interrupt already raised:
+        raising it a second time there would cut the shutdown that follows.
+        """
         self.holding += 1
         try:
             yield
         finally:
             self.holding -= 1
-            if not self.holding and self.pending:
+            if deliver and not self.holding and self.pending:
                 self.pending = False
                 raise KeyboardInterrupt
 
@@ -163,10 +169,16 @@ def run_trials(study, space, runs, budget, deadline, interrupt, progress=None):
     """
     from optuna.trial import TrialState
     flying = {}
+
+    def room():
+        """Whether to ask another trial now (the count read with the signal held)."""
+        with interrupt.held():
+            return (len(flying) < IN_FLIGHT and finished_count(study) + len(flying) < budget
+                    and (deadline is None or time.monotonic() < deadline))
+
     try:
         while True:
-            while (len(flying) < IN_FLIGHT and finished_count(study) + len(flying) < budget
-                   and (deadline is None or time.monotonic() < deadline)):
+            while room():
                 with interrupt.held():      # a trial asked is in flying before a signal
                     trial, values = ask_point(study, space)
                     if trial is not None:
@@ -182,7 +194,7 @@ def run_trials(study, space, runs, budget, deadline, interrupt, progress=None):
                 tell_complete(study, flying.pop(number), records)
             progress and progress.update()
     finally:
-        with interrupt.held():
+        with interrupt.held(deliver=False):
             for trial in flying.values():
                 trial.set_user_attr('interrupted', True)
                 study.tell(trial, state=TrialState.FAIL)
