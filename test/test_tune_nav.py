@@ -151,13 +151,20 @@ class NeverRuns:
         raise AssertionError('waited for a run')
 
 
-def test_a_signal_pending_while_a_trial_is_asked_leaves_no_trial_running():
+def test_a_signal_pending_while_a_trial_is_asked_leaves_no_trial_running(monkeypatch):
     """The interrupt comes due at the end of the ask: that trial is told failed, not left."""
     space = tune_space.search_space()
     study = optuna.create_study()
     study.enqueue_trial(tune_nav.defaults(space))          # a point the settings take
     interrupt = tune_nav.HeldInterrupt()
-    interrupt.pending = True                 # came while the ask held it
+    ask = tune_nav.ask_point
+
+    def ask_then_signal(*args):
+        asked = ask(*args)
+        interrupt.pending = True             # came while the ask held it
+        return asked
+
+    monkeypatch.setattr(tune_nav, 'ask_point', ask_then_signal)
     with pytest.raises(KeyboardInterrupt):
         tune_nav.run_trials(study, space, NeverRuns(), 3, None, interrupt)
     [trial] = study.get_trials(deepcopy=False)
@@ -188,7 +195,9 @@ def test_a_study_is_interrupted_resumed_and_keeps_every_finished_trial(tmp_path)
     assert {n: (after[n].value, after[n].params) for n in kept} == kept
     assert sum(t.state in (TrialState.COMPLETE, TrialState.PRUNED) for t in after.values()) \
         == TRIALS
-    assert study.best_value <= after[0].value
+    # trial 0 (the defaults) may be one that Ctrl-C failed: both first trials were in flight
+    assert study.best_value == min(t.value for t in after.values()
+                                   if t.state == TrialState.COMPLETE)
     out = tmp_path / 'study'
     for picture in ('history.png', 'importance.png'):
         assert (out / picture).read_bytes()[:8] == PNG
