@@ -221,7 +221,7 @@ def carrot_on(path, lookahead):
 
 
 #: What an escape plans with, imported where used (a planner that never escapes never loads
-#: them); :func:`fuzzy_apf_nav.basics.resources.import_in_background` can load them early.
+#: them); the planner node imports them at start when its escape is on.
 PLANNING_MODULES = ('scipy.ndimage', 'scipy.sparse', 'scipy.sparse.csgraph')
 
 

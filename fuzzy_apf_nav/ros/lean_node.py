@@ -3,7 +3,8 @@
 rclpy gives every publisher and every subscription two middleware event handlers unless told
 otherwise (incompatible QoS, incompatible type). Each handler is a waitable that the executor
 enters, counts and adds to its wait set on every spin, whether or not an event ever comes: on a
-node of twenty endpoints most of a spin goes to them (docs/experiments.md, "graph-speed").
+node of twenty endpoints most of a spin goes to them (docs/experiments.md, "The nodes'
+executor cost").
 
 :class:`LeanNode` creates
 
