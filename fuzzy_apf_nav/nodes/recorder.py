@@ -53,7 +53,8 @@ finalized, counts per topic are logged, and the process exits 0.
 
 A subscription re-created for its QoS is destroyed at once, but the events executor may already
 hold a message or a match event of it; taking that raises ``InvalidHandle``. The spin loop
-(:func:`spin_once`) drops such a stale event with a debug line instead of ending the recording.
+(``ros.executor.spin_once``) drops such a stale event with a debug line instead of ending the
+recording.
 
 Parameters: :data:`PARAMETERS`, the node's own (:class:`RecorderSettings`) and the mounts.
 """
@@ -67,11 +68,10 @@ import sys
 import time
 
 import rclpy
-from rclpy._rclpy_pybind11 import InvalidHandle
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -79,6 +79,7 @@ from rclpy.signals import SignalHandlerOptions
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
 from fuzzy_apf_nav.ros.bag import (BagError, BagWriter, COMPRESSIONS, normalize_msgtype,
                                    qos_profile_dict)
+from fuzzy_apf_nav.ros.executor import make_executor, spin_once
 from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import (import_tf_message, ParameterSet, undeclared_overrides,
                                           weakened_qos)
@@ -590,27 +591,6 @@ class Recorder(LeanNode):
         return counts
 
 
-def make_executor():
-    """Return rclpy's events executor, or the single-threaded one where it is missing.
-
-    The events executor takes each message without rebuilding a wait set, so the recorder
-    keeps up with a higher message rate than with the single-threaded executor.
-    """
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        return SingleThreadedExecutor()
-    return EventsExecutor()
-
-
-def spin_once(executor, timeout_sec: float) -> None:
-    """Spin ``executor`` once; an event of an already destroyed subscription is dropped."""
-    try:
-        executor.spin_once(timeout_sec=timeout_sec)
-    except InvalidHandle as error:
-        get_logger('recorder').debug(f'dropped an event of a destroyed subscription: {error}')
-
-
 def _drain(executor, recorder: Recorder) -> None:
     """Take the messages still in flight: spin until quiet for DRAIN_QUIET_S (wall clock)."""
     start = time.monotonic()
@@ -618,7 +598,7 @@ def _drain(executor, recorder: Recorder) -> None:
     while time.monotonic() - start < DRAIN_MAX_S:
         if time.monotonic() - recorder.last_message_wall > DRAIN_QUIET_S:
             break
-        spin_once(executor, 0.02)
+        spin_once(executor, 0.02, 'recorder')
 
 
 def main(args=None) -> int:
@@ -642,7 +622,7 @@ def main(args=None) -> int:
         executor.add_node(recorder)
         try:
             while not stop_requested and rclpy.ok():
-                spin_once(executor, 0.1)
+                spin_once(executor, 0.1, 'recorder')
             if rclpy.ok():
                 _drain(executor, recorder)
         except (KeyboardInterrupt, ExternalShutdownException):

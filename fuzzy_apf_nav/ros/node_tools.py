@@ -26,6 +26,7 @@ from std_msgs.msg import Bool
 
 from fuzzy_apf_nav.basics.kinematics import yaw_from_quaternion
 from fuzzy_apf_nav.basics.schema import Schema
+from fuzzy_apf_nav.ros.executor import spin_until_shutdown
 from fuzzy_apf_nav.robot.scan import layout_refusal, Scan, scan_refusal
 
 #: Range sensors: best effort, keep last 5 (the sensor-data profile of rclpy).
@@ -73,24 +74,21 @@ def subscribe_any_durability(node, msg_type, topic, callback):
     For a latched state that a node starting late must still learn (the emergency stop). Two
     reliable subscriptions: a volatile one (depth 10), which matches every reliable publisher
     (``ros2 topic pub``, RViz, Foxglove: volatile), and a transient-local one (depth 1), which
-    also hands over the last sample a latched publisher holds. A sample both take is passed on
-    once: a sample is known by its source timestamp and publication sequence number. The
-    transient-local subscription's incompatible-QoS event for a volatile publisher is expected
-    and not logged here; a volatile publisher does log it on its side (its samples reach the
-    volatile subscription all the same). Returns the two subscriptions.
+    also hands over the last sample a latched publisher holds. A latched publisher's live
+    sample reaches ``callback`` twice, once from each: ``callback`` must take a state, not an
+    event (``EmergencyStop`` acts on a change only). The events executor (``ros.executor``)
+    runs them in the order they arrived, each sample's two copies one after the other, so the
+    second copy never follows a newer sample; and each subscription's last sample is the
+    newest, so the state after the last arrival is the newest sample's. (Telling the copies
+    apart needs the message info, which rclpy 7.1's events executor cannot hand a callback.)
+    The transient-local subscription's incompatible-QoS event for a volatile publisher is
+    expected and not logged here; a volatile publisher does log it on its side (its samples
+    reach the volatile subscription all the same). Returns the two subscriptions.
     """
-    seen = deque(maxlen=32)
-
-    def once(msg, info):
-        key = (info.get('source_timestamp'), info.get('publication_sequence_number'))
-        if key in seen:
-            return
-        seen.append(key)
-        callback(msg)
-
     quiet = SubscriptionEventCallbacks(incompatible_qos=lambda event: None)
-    return (node.create_subscription(msg_type, topic, once, RELIABLE_QOS),
-            node.create_subscription(msg_type, topic, once, LATCHED_QOS, event_callbacks=quiet))
+    return (node.create_subscription(msg_type, topic, callback, RELIABLE_QOS),
+            node.create_subscription(msg_type, topic, callback, LATCHED_QOS,
+                                     event_callbacks=quiet))
 
 
 class ParameterSet:
@@ -667,7 +665,7 @@ def run(node_class, args=None):
             raise ParameterException(
                 f"unknown parameter(s) {', '.join(unknown)} for node '{node.get_name()}' "
                 '(misspelt key in a params file or -p?)', unknown)
-        rclpy.spin(node)
+        spin_until_shutdown(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:           # RCLError among them
