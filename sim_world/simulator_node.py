@@ -24,6 +24,11 @@ Services (std_srvs/Trigger): ``/sim/pause``, ``/sim/resume`` (the first resume o
 ``start_paused`` node publishes tick 0) and ``/sim/reset`` (back to the world's start at time 0;
 the simulated clock jumps back, so the navigation nodes must be restarted or accept it).
 
+Start (``start_subscribers``, ``sim_world.start_gate``): tick 0 is held until each listed
+writer has matched its readers, at most ``start_timeout`` wall seconds (then it starts with one
+warning naming the writers short of readers); the launcher lists the graph's readers, so no
+node's first tick is lost to a match that came late.
+
 Laser scan (``sensors.scan.enabled``, off by default): ``sensor_msgs/LaserScan`` on ``scan``
 (sensor-data QoS) on every ``sensors.scan.publish_every``-th tick, stamped with the tick, in
 frame ``sensors.scan.frame_id`` (its static TF at the mount, ``sim_world.live_tf``): the ranges
@@ -68,6 +73,7 @@ from fuzzy_apf_nav.ros.robot_parameters import cone_groups, robot_group
 from sim_world.goal_session import GoalSession, SessionGoal
 from sim_world.live_tf import LiveTF
 from sim_world.simulation import COLLIDED, Simulation, TIMEOUT
+from sim_world.start_gate import parse_start_subscribers, StartGate
 from sim_world.world import load_world
 
 WHEEL_JOINTS = ['left_wheel_joint', 'right_wheel_joint']
@@ -104,6 +110,10 @@ class SimulatorSettings:
     base_frame: str = setting('base_link', 'robot body frame', read_only=True)
     marker_every: int = setting(2, 'publish /markers on every k-th tick (0: no markers at '
                                 'all, markers/static neither)', low=0, high=1000)
+    start_subscribers: str = setting('', "hold tick 0 until each writer 'TOPIC=N,...' has "
+                                     "matched N readers ('': do not wait)", read_only=True)
+    start_timeout: float = setting(10.0, 'wall seconds tick 0 waits for start_subscribers, '
+                                   'then starts with a warning', low=0.0, high=600.0)
 
     def __post_init__(self):
         """Refuse a value outside its schema."""
@@ -162,6 +172,9 @@ class Simulator(LeanNode):
         self.moving = [index for index, obstacle in enumerate(self.world.obstacles)
                        if obstacle.motion is not None]
         self.create_interfaces()
+        self.gate = StartGate(self.publishers, parse_start_subscribers(
+            settings.start_subscribers), settings.start_timeout)
+        self.starting = False
         self.publish_static_markers()
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.timer = None
@@ -173,7 +186,7 @@ class Simulator(LeanNode):
             f"{'paused' if self.paused else 'running'}"
             f"{', session: waiting for goals' if self.session else ''}")
         if not self.paused:
-            self.publish_tick()
+            self.start_ticks()
 
     def create_interfaces(self):
         """Create the publishers (live TF included), subscriptions and services."""
@@ -237,7 +250,7 @@ class Simulator(LeanNode):
         self.paused = False
         self.anchor = None
         if was_paused and self.published == 0:
-            self.publish_tick()
+            self.start_ticks()
         response.success, response.message = True, 'running'
         return response
 
@@ -254,7 +267,7 @@ class Simulator(LeanNode):
         self.drawn.clear()
         self.get_logger().info('reset to the start')
         if not self.paused:
-            self.publish_tick()
+            self.start_ticks()
         response.success, response.message = True, 'reset to t=0'
         return response
 
@@ -302,8 +315,23 @@ class Simulator(LeanNode):
         if self.lockstep and not self.paused and stamp_ns(msg.header) == self.now_ns:
             self.advance()
 
+    def start_ticks(self):
+        """Publish tick 0 once the start gate is open; until then the timer asks again."""
+        is_open, lacking = self.gate.start()
+        self.starting = not is_open
+        if self.starting:
+            return
+        if lacking:
+            self.get_logger().warn(
+                f'starting after {self.gate.timeout} s with writers short of their readers: '
+                f"{', '.join(lacking)} (parameter start_subscribers)")
+        self.publish_tick()
+
     def on_timer(self):
         """Real time: advance one tick. Lockstep: watch for a command that does not come."""
+        if self.starting and not self.paused:
+            self.start_ticks()
+            return
         if self.paused or self.published == 0 or not self.sim.active:
             return
         if not self.lockstep:

@@ -23,7 +23,10 @@ from sim_world.world import load_world
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_FILE = ROOT / 'launch' / 'navigation.launch.py'
 #: What only the launcher sets: its run folder, run control and the live view's address.
-LAUNCHER_ONLY = {'recorder': {'output', 'custom_data'}, 'simulator': {'start_paused'},
+#: What only the launcher sets: its run folder, its paused start, and the readers tick 0 waits
+#: for (its own observer among them; a ``ros2 launch`` graph starts at once).
+LAUNCHER_ONLY = {'recorder': {'output', 'custom_data'},
+                 'simulator': {'start_paused', 'start_subscribers'},
                  graph.LIVE_NODE: {'address', 'port'}}
 
 

@@ -219,3 +219,51 @@ def test_static_markers_are_latched_and_moving_ones_sent_when_they_move(
     assert [obstacle_ids(array) for array in dynamic] == [[2, 3]] + [[3]] * (len(dynamic) - 1)
     assert all({'robot', 'sensors', 'path'} <= {m.ns for m in array.markers}
                for array in dynamic)
+
+
+def test_tick_0_waits_until_the_listed_writers_matched_their_readers(ros_processes):
+    """``start_subscribers``: no tick while a listed writer lacks a reader; tick 0 once it has
+    one, and the late reader gets it."""
+    from geometry_msgs.msg import PoseStamped
+    from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
+
+    process = ros_processes(SIM, params={'world': 'paper_static', 'start_paused': True,
+                                         'start_subscribers': '/odom=1,/ground_truth/pose=2'})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        probe = SimulatorProbe(ros)
+        assert probe.ready(), process.output()
+        assert probe.call('resume').success
+        ros.spin_for(1.5)
+        assert probe.clock == [] and probe.odom == [], 'tick 0 came before its readers'
+        late = []
+        ros.node.create_subscription(PoseStamped, '/ground_truth/pose', late.append,
+                                     RELIABLE_QOS)
+        assert ros.spin_until(lambda: late and probe.odom, 20.0), process.output()
+        assert stamp_s(late[0].header) == 0.0 and stamp_s(probe.odom[0].header) == 0.0
+        assert 'short of their readers' not in process.output()
+
+
+def test_tick_0_starts_after_start_timeout_with_the_writers_named(ros_processes):
+    """A reader that never comes: tick 0 after ``start_timeout``, one warning naming it."""
+    process = ros_processes(SIM, params={'world': 'paper_static', 'start_paused': True,
+                                         'start_subscribers': '/ground_truth/pose=3',
+                                         'start_timeout': 0.5})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        probe = SimulatorProbe(ros)
+        assert probe.ready(), process.output()
+        assert probe.call('resume').success
+        asked = time.monotonic()
+        assert probe.wait_odom(1), process.output()
+        assert time.monotonic() - asked >= 0.5
+        assert ros.spin_until(lambda: 'short of their readers' in process.output(), 5.0)
+        assert '/ground_truth/pose (1/3 matched)' in process.output()
+
+
+@pytest.mark.parametrize('value, said', [('odom=1', "got 'odom=1'"),
+                                         ('/odom=two', "got '/odom=two'"),
+                                         ('/cmd_vel=1', 'does not publish /cmd_vel')])
+def test_a_bad_start_subscribers_is_refused_naming_it(ros_processes, value, said):
+    """A relative name, a count that is not whole, a topic it does not write: exit 2."""
+    process = ros_processes(SIM, params={'world': 'paper_static', 'start_subscribers': value})
+    assert process.wait(60.0) == 2, process.output()
+    assert 'start_subscribers' in process.output() and said in process.output()

@@ -64,7 +64,7 @@ from sim_world.world import load_world, WorldError
 
 #: Parameters the launcher sets from the world, the mode and the run folder (``drive``).
 WORLD_AND_RUN_OWNED = {
-    'simulator': ('world', 'start_paused', 'session'),
+    'simulator': ('world', 'start_paused', 'session', 'start_subscribers'),
     'planner': ('goal_tolerance', 'world'),
     'recorder': ('output', 'custom_data'),
     LIVE_NODE: ('address', 'port'),
@@ -77,11 +77,6 @@ LAUNCHER_OWNED = {node: WORLD_AND_RUN_OWNED.get(node, ()) + CONTROLLER_OWNED.get
 GRAPH_UP_TIMEOUT = 120.0
 #: Wall seconds between two sends of a run's goal until the planner shows it on /apf/goal.
 GOAL_RESEND = 1.0
-#: Wall seconds between the graph looking ready (every endpoint seen, the goal echoed) and the
-#: first tick (``RunSession.drive``): the other nodes match the same endpoints later. With
-#: 0.25 s, at a load of two test workers on two cores, the recorder's ``/odom`` reader matched
-#: the simulator's writer after tick 24, and the bag lacked the first 1.2 s.
-STARTUP_SETTLE = 3.0
 #: Wall seconds to wait after the outcome for the chain's answer to the last tick (the wheel
 #: command stamped with it), so the bag holds the whole last tick.
 LAST_ANSWER_TIMEOUT = 1.0
@@ -91,6 +86,9 @@ READY_SUBSCRIBERS = {
     '/apf/desired_velocity': 2, '/cmd_vel': 2, '/joint_states': 2, '/wheel_command': 2,
     '/goal_pose': 2, '/clock': 4,
 }
+#: The simulator's topics among the subscriptions above (its ``start_subscribers``).
+SIMULATOR_TOPICS = ('/clock', '/odom', '/joint_states', '/scan', '/sim/status') + tuple(
+    f'/range/{name}' for name in SENSOR_NAMES)
 #: Default address of the live view (Foxglove WebSocket server).
 LIVE_ADDRESS = '127.0.0.1:8765'
 
@@ -193,6 +191,18 @@ def ready_subscribers(overrides):
         if 'scan' in reads:
             ready['/scan'] = ready.get('/scan', 0) + 1
     return ready
+
+
+def start_subscribers(overrides):
+    """Return the simulator's ``start_subscribers``: its writers' readers in the graph.
+
+    Those of :func:`ready_subscribers` that the simulator writes, and ``/sim/status`` (the
+    recorder and this launcher's observer, which reads the outcome there).
+    """
+    ready = ready_subscribers(overrides)
+    ready['/sim/status'] = 2
+    return ','.join(f'{topic}={ready[topic]}' for topic in SIMULATOR_TOPICS
+                    if ready.get(topic))
 
 
 def node_command(name, params):
@@ -392,6 +402,7 @@ class RunSession:
                      f'params={path}' for path, _ in self.args.params] + [
                      f'{n}.{k}={v}' for n, k, v in self.args.overrides]
         params['recorder'].update(output=str(run_dir / 'bag'), custom_data=json.dumps(notes))
+        params['simulator']['start_subscribers'] = start_subscribers(self.overrides)
         if not self.session:
             params['simulator']['start_paused'] = True
         if self.args.live:
@@ -409,6 +420,7 @@ class RunSession:
         from diagnostic_msgs.msg import DiagnosticArray
         from sensor_msgs.msg import JointState
         from std_srvs.srv import Trigger
+        from fuzzy_apf_nav.ros.executor import make_executor
         from fuzzy_apf_nav.ros.lean_node import LeanNode
         from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
 
@@ -418,7 +430,7 @@ class RunSession:
         rclpy.init(args=[], context=context, domain_id=domain,
                    signal_handler_options=SignalHandlerOptions.NO)
         node = LeanNode('navigate', context=context)
-        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor = make_executor(context)
         executor.add_node(node)
         try:
             node.create_subscription(DiagnosticArray, '/sim/status', self.on_status,
@@ -440,10 +452,10 @@ class RunSession:
             failure = self.send_goal(graph, node, wait)
             if failure:
                 return failure
-            # The counts above are this node's view of the graph; give every other node a
-            # moment to match the same endpoints, or tick 0 can be lost to a subscription not
-            # yet matched and be published again (after the simulator's step_timeout).
-            wait(lambda: False, STARTUP_SETTLE)
+            # The counts above are this node's view of the graph; the other nodes match the
+            # same endpoints later. The simulator holds tick 0 until its own writers have
+            # matched their readers (start_subscribers: with a fixed 0.25 s wait here instead,
+            # the recorder's /odom reader was matched 24 ticks into a loaded run).
             resume.call_async(Trigger.Request())
             finished = wait(lambda: self.status.get('outcome', 'running') != 'running',
                             self.args.wall_timeout)
