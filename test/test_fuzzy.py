@@ -353,3 +353,49 @@ def test_rule_labels_follow_the_table(system, compiled):
     rule = RULES[int(strongest.split('_')[1])]
     assert _key(rule) == ('not_possible',) * 3 + ('N', 'fast')
     assert (rule.wr, rule.wl) == ('SN', 'SP')
+
+
+@pytest.mark.parametrize('params', [FuzzyParams(), FuzzyParams(
+    possible_full=0.3, possible_zero=0.9, angle_zero_width=0.5, distance_step=0.013,
+    angle_step=0.02, speed_step=0.03, output_step=0.007)])
+def test_the_sets_built_without_scikit_fuzzy_are_its_own_bit_for_bit(params):
+    """``fuzzy_tables`` gives scikit-fuzzy's universes, membership arrays and rules exactly."""
+    from fuzzy_apf_nav.method.fuzzy import OUTPUT_NAMES, SENSORS, WHEEL_PEAKS
+    from fuzzy_apf_nav.method.fuzzy_tables import fuzzy_tables
+
+    reference = build_control_system(params)
+    inputs, rules, outputs = fuzzy_tables(params, SENSORS, OUTPUT_NAMES, WHEEL_PEAKS,
+                                          rule_label)
+    for variables, built in ((reference.antecedents, inputs), (reference.consequents, outputs)):
+        variables = {variable.label: variable for variable in variables}
+        assert sorted(variables) == sorted(name for name, _, _ in built)
+        for name, universe, terms in built:
+            assert np.array_equal(universe, variables[name].universe), name
+            assert sorted(terms) == sorted(variables[name].terms), name
+            for term, membership in terms.items():
+                assert np.array_equal(membership, variables[name].terms[term].mf), (name, term)
+    read = CompiledFuzzySystem.from_control_system(reference)
+    built = CompiledFuzzySystem(inputs, rules, outputs)
+    assert built.input_names == read.input_names and built.rule_labels == read.rule_labels
+    values = random_inputs(read, 400, np.random.default_rng(7))
+    for k in range(400):
+        row = {name: float(column[k]) for name, column in values.items()}
+        ours, theirs = built.evaluate(**row), read.evaluate(**row)
+        assert np.array_equal([ours[n] for n in OUTPUT_NAMES], [theirs[n] for n in OUTPUT_NAMES],
+                              equal_nan=True), row
+
+
+def test_the_fuzzy_controller_node_loads_no_scikit_fuzzy():
+    """Starting the fuzzy controller imports neither scikit-fuzzy nor matplotlib nor networkx."""
+    import os
+    import subprocess
+    import sys
+    code = ('import sys, rclpy\n'
+            'from fuzzy_apf_nav.nodes.fuzzy_controller import FuzzyController\n'
+            'rclpy.init(args=[])\n'
+            'FuzzyController().destroy_node()\n'
+            "print(sorted(m for m in ('skfuzzy', 'matplotlib', 'networkx') if m in sys.modules))")
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=120, env={**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'OFF'})
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == '[]', done.stdout

@@ -1,6 +1,6 @@
 """The fuzzy collision controller of section VII (Fig. 9, Table 3): ranges + setpoint -> cmd_vel.
 
-Inputs (scikit-fuzzy antecedents):
+Inputs (antecedents):
 
 - ``front``, ``left``, ``right``: distance from the robot's rim (m), universe
   ``[0, max_range]``. ``possible`` (collision possible) is z-shaped: 1 below
@@ -29,9 +29,8 @@ from dataclasses import dataclass
 import functools
 import math
 
-import numpy as np
-
 from fuzzy_apf_nav.method.fuzzy_compiled import CompiledFuzzySystem, reference_evaluate
+from fuzzy_apf_nav.method.fuzzy_tables import fuzzy_tables, grid
 from fuzzy_apf_nav.method.fuzzy_rules import (ANGLE_TERMS, mirror_inputs, MIRROR_INDEX,
                                               NOT_POSSIBLE, POSSIBLE, RULES, SPEED_TERMS,
                                               WHEEL_TERMS)
@@ -85,16 +84,12 @@ class FuzzyParams:
             raise ValueError(f'angle_zero_width must lie in (0, pi), got {self.angle_zero_width}')
 
 
-def _grid(low, high, step):
-    """Return a uniform universe from ``low`` to ``high`` (both included), spacing ~``step``."""
-    return np.linspace(low, high, int(round((high - low) / step)) + 1)
-
-
 def build_control_system(params=None):
     """Build the scikit-fuzzy ``ControlSystem`` of the controller from the rule table.
 
-    scikit-fuzzy (and networkx, matplotlib behind it) is imported here, not with the module:
-    a process that never builds a fuzzy system (the planner, the simulator) does not load it.
+    The reference (``ReferenceController``, the tests): the controller itself compiles its
+    system from ``fuzzy_tables``, the same sets built without scikit-fuzzy. scikit-fuzzy (and
+    networkx, matplotlib behind it) is imported here, not with the module.
     """
     import networkx as nx
     import skfuzzy as fuzz
@@ -102,14 +97,14 @@ def build_control_system(params=None):
 
     params = params or FuzzyParams()
     variables = {}
-    distance = _grid(0.0, params.max_range, params.distance_step)
+    distance = grid(0.0, params.max_range, params.distance_step)
     for name in SENSORS:
         var = ctrl.Antecedent(distance, name)
         possible = fuzz.zmf(distance, params.possible_full, params.possible_zero)
         var[POSSIBLE] = possible
         var[NOT_POSSIBLE] = 1.0 - possible
         variables[name] = var
-    angle = _grid(-math.pi, math.pi, params.angle_step)
+    angle = grid(-math.pi, math.pi, params.angle_step)
     w = params.angle_zero_width
     var = ctrl.Antecedent(angle, 'angle_error')
     shapes = {'N': fuzz.trapmf(angle, [-math.pi, -math.pi, -w, 0.0]),
@@ -118,14 +113,14 @@ def build_control_system(params=None):
     for term in ANGLE_TERMS:
         var[term] = shapes[term]
     variables['angle_error'] = var
-    speed = _grid(0.0, 1.0, params.speed_step)
+    speed = grid(0.0, 1.0, params.speed_step)
     var = ctrl.Antecedent(speed, 'speed_demand')
     peaks = {'slow': 0.0, 'medium': 0.5, 'fast': 1.0}
     for term in SPEED_TERMS:
         p = peaks[term]
         var[term] = fuzz.trimf(speed, [max(0.0, p - 0.5), p, min(1.0, p + 0.5)])
     variables['speed_demand'] = var
-    wheel = _grid(-1.0, 1.0, params.output_step)
+    wheel = grid(-1.0, 1.0, params.output_step)
     for name in OUTPUT_NAMES:
         var = ctrl.Consequent(wheel, name, defuzzify_method='centroid')
         for term in WHEEL_TERMS:
@@ -148,12 +143,13 @@ def build_control_system(params=None):
 
 @functools.lru_cache(maxsize=8)
 def compiled_system(params):
-    """Return ``(control_system, CompiledFuzzySystem)`` for ``params``, built once per set.
+    """Return the ``CompiledFuzzySystem`` for ``params``, built once per set.
 
-    A run, a benchmark or a node start pays the build (about a second) once per parameter set.
+    Built from ``fuzzy_tables`` (numpy only, bit for bit the arrays scikit-fuzzy gives), so a
+    process that runs the controller never imports scikit-fuzzy, networkx or matplotlib.
     """
-    control_system = build_control_system(params)
-    return control_system, CompiledFuzzySystem.from_control_system(control_system)
+    return CompiledFuzzySystem(*fuzzy_tables(params, SENSORS, OUTPUT_NAMES, WHEEL_PEAKS,
+                                             rule_label))
 
 
 def rule_label(index):
@@ -209,7 +205,7 @@ class FuzzyCollisionController:
         self.wheel_separation = float(wheel_separation)
         self.max_omega = (2.0 * self.max_wheel_speed / self.wheel_separation
                           if max_omega is None else float(max_omega))
-        self.control_system, self.system = compiled_system(self.params)
+        self.system = compiled_system(self.params)
 
     def _inputs(self, front, left, right, angle_error, speed_demand):
         """Return the crisp inputs the rules see, and whether they are mirrored.
