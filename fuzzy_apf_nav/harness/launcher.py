@@ -51,6 +51,7 @@ import yaml
 
 from fuzzy_apf_nav.basics.resources import import_in_background
 from fuzzy_apf_nav.pipeline.presets import CONTROLLERS
+from fuzzy_apf_nav.harness.dds_profile import PROFILE_VARIABLE, profile_environment
 from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_id
 from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
                                          parameter_text, params_files)
@@ -94,7 +95,10 @@ LIVE_ADDRESS = '127.0.0.1:8765'
 
 
 def run_environment(domain_id, log_dir):
-    """Environment of every child: isolated domain, localhost discovery, logs in the run."""
+    """Environment of every child: isolated domain, localhost discovery, logs in the run.
+
+    Also the run's Fast DDS profile (``dds_profile``: quicker discovery), in ``log_dir``.
+    """
     env = dict(os.environ)
     env.update({
         'ROS_DOMAIN_ID': str(domain_id),
@@ -102,7 +106,7 @@ def run_environment(domain_id, log_dir):
         'ROS_LOG_DIR': str(Path(log_dir) / 'ros'),
         'PYTHONUNBUFFERED': '1',
     })
-    return env
+    return profile_environment(env, log_dir)
 
 
 #: The lock file a launcher holds in its run folder for as long as it runs.
@@ -426,6 +430,8 @@ class RunSession:
 
         # The observer's participant comes first: each node, starting, then finds it at once.
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
+        if PROFILE_VARIABLE in env:
+            os.environ[PROFILE_VARIABLE] = env[PROFILE_VARIABLE]
         context = rclpy.Context()
         rclpy.init(args=[], context=context, domain_id=domain,
                    signal_handler_options=SignalHandlerOptions.NO)
