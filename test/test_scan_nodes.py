@@ -250,6 +250,10 @@ def test_scan_nodes_subscribe_the_scan_and_the_ranges_node_does_not(graph):
     """``scan``: /scan (LaserScan) and no ranges; ``ranges``: the three ranges and no /scan."""
     node = graph.ros.node
     for ns, name in (('p', 'planner'), ('f', 'fuzzy_controller'), ('r', 'fuzzy_controller')):
+        # The fixture waited for the topics, not for every node's name: Fast DDS may tell the
+        # node's own announcement up to its announcement period (3 s) later.
+        assert graph.ros.spin_until(
+            lambda: (name, f'/{ns}') in node.get_node_names_and_namespaces(), 20.0), (ns, name)
         subs = dict((t, types[0]) for t, types in
                     node.get_subscriber_names_and_types_by_node(name, f'/{ns}'))
         if ns == 'r':
