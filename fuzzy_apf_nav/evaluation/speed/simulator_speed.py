@@ -14,7 +14,9 @@
   where a tick's time goes (``graph_hops``).
 
 ``python -m fuzzy_apf_nav.evaluation.speed.simulator_speed --graph-only [WORLD ...]`` measures
-the graph alone (``--no-hops``: without the listener of the per-hop breakdown).
+the graph alone (``--no-hops``: without the listener of the per-hop breakdown). ``make bench``
+takes the figures from a run without that listener and the breakdown from a second run with it
+(:func:`probed_graph_figures`).
 """
 
 from dataclasses import replace
@@ -164,9 +166,24 @@ def benchmark(graph=True):
         print(f'{key:>26}: {value}')
     if graph:
         for name in GRAPH_WORLDS:
-            graph = graph_real_time_factor(name)
+            graph = probed_graph_figures(name)
             print_graph_figures(graph)
             figures[f'graph {name}'] = graph
+    return figures
+
+
+def probed_graph_figures(world):
+    """Return ``world``'s graph figures from a run without the probe, hops from one with it.
+
+    The probe is one more reader of six topics, spun by rclpy's Python executor beside the
+    graph: on two cores it slows the run it measures (paper_static: about 12x without it,
+    8.5x with it). So the figures are those of a run as a user makes it, and
+    ``graph_hops`` (with ``graph_rtf_with_probe``) that of a second run, probed.
+    """
+    figures = graph_real_time_factor(world, hops=False)
+    probed = graph_real_time_factor(world, hops=True)
+    figures['graph_rtf_with_probe'] = probed['graph_rtf']
+    figures['graph_hops'] = probed.get('graph_hops', {})
     return figures
 
 
