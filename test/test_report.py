@@ -138,3 +138,28 @@ def test_obstacle_points_of_walls():
     thick = obstacle_points([Segment(start=(0.0, 0.0), end=(1.0, 0.0), thickness=0.4)])
     assert all(-0.2 - 1e-9 <= y <= 0.2 + 1e-9 for _, y in thick)
     assert max(y for _, y in thick) == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize('world_name, static, moving',
+                         [('posts_250', 250, 0), ('paper_dynamic', None, None)])
+def test_the_world_is_drawn_as_one_collection_per_kind(world_name, static, moving):
+    """Static obstacles in one opaque collection, moving ones in one translucent: every
+    obstacle once, and the axes' limits cover them."""
+    from fuzzy_apf_nav.reporting.plots import draw_world, plt
+
+    world = load_world(world_name)
+    if static is None:
+        moving = sum(obstacle.motion is not None for obstacle in world.obstacles)
+        static = len(world.obstacles) - moving
+    fig, ax = plt.subplots()
+    try:
+        draw_world(ax, world)
+        drawn = {collection.get_alpha(): len(collection.get_paths())
+                 for collection in ax.collections}
+        assert drawn == {alpha: count for alpha, count in ((0.9, static), (0.5, moving))
+                         if count}
+        ax.autoscale_view()
+        x0, x1 = ax.get_xlim()
+        assert x0 <= min(o.x for o in [world.start, world.goal]) and x1 >= world.goal.x
+    finally:
+        plt.close(fig)

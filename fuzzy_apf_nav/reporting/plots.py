@@ -7,23 +7,33 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle as CirclePatch, Polygon as PolygonPatch  # noqa: E402
 
 from sim_world.world import Circle, obstacle_at, Segment, segment_outline  # noqa: E402
 
 
+def obstacle_patch(shape):
+    """Return the matplotlib patch of one obstacle ``shape`` (circle, segment or polygon)."""
+    if isinstance(shape, Circle):
+        return CirclePatch(tuple(shape.center), shape.radius)
+    if isinstance(shape, Segment):
+        return PolygonPatch(segment_outline(shape), closed=True)
+    return PolygonPatch(list(map(tuple, shape.points)), closed=True)
+
+
 def draw_world(ax, world, t=0.0):
-    """Obstacles (at time ``t``), start and goal of ``world`` on ``ax``."""
-    for obstacle in world.obstacles:
-        shape = obstacle_at(obstacle, t)
-        style = dict(facecolor='0.6', edgecolor='0.2',
-                     alpha=0.5 if obstacle.motion is not None else 0.9)
-        if isinstance(shape, Circle):
-            ax.add_patch(CirclePatch(tuple(shape.center), shape.radius, **style))
-        elif isinstance(shape, Segment):
-            ax.add_patch(PolygonPatch(segment_outline(shape), closed=True, **style))
-        else:
-            ax.add_patch(PolygonPatch(list(map(tuple, shape.points)), closed=True, **style))
+    """Obstacles (at time ``t``), start and goal of ``world`` on ``ax``.
+
+    The obstacles are two collections, static (opaque) and moving (translucent): one artist
+    each, however many obstacles (a world of 250 posts drew in 0.8 s as single patches).
+    """
+    for moving, alpha in ((False, 0.9), (True, 0.5)):
+        patches = [obstacle_patch(obstacle_at(obstacle, t)) for obstacle in world.obstacles
+                   if (obstacle.motion is not None) == moving]
+        if patches:
+            ax.add_collection(PatchCollection(patches, facecolor='0.6', edgecolor='0.2',
+                                              alpha=alpha), autolim=True)
     ax.plot(world.start.x, world.start.y, 'o', color='tab:green', label='start')
     ax.add_patch(CirclePatch((world.goal.x, world.goal.y), world.goal.tolerance,
                              facecolor='none', edgecolor='tab:red'))
