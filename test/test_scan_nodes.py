@@ -125,6 +125,11 @@ READABLE = {
 }
 
 
+#: A tick not answered within TICK_RESEND_S wall seconds is published again, TICK_SENDS times.
+TICK_RESEND_S = 2.0
+TICK_SENDS = 10
+
+
 class Graph:
     """The module's three nodes, the test node that feeds them and what they published."""
 
@@ -133,10 +138,11 @@ class Graph:
         self.ros, self.processes, self.k = ros, processes, 0
         node = ros.node
         self.setpoints, self.commands = [], {'f': [], 'r': []}
-        node.create_subscription(Vector3Stamped, '/p/apf/desired_velocity',
-                                 self.setpoints.append, RELIABLE_QOS)
+        self.readers = [node.create_subscription(Vector3Stamped, '/p/apf/desired_velocity',
+                                                 self.setpoints.append, RELIABLE_QOS)]
         for ns, out in self.commands.items():
-            node.create_subscription(Twist, f'/{ns}/cmd_vel', out.append, RELIABLE_QOS)
+            self.readers.append(node.create_subscription(Twist, f'/{ns}/cmd_vel', out.append,
+                                                         RELIABLE_QOS))
         self.odom = {ns: node.create_publisher(Odometry, f'/{ns}/odom', RELIABLE_QOS)
                      for ns in NODES}
         self.scan = {ns: node.create_publisher(LaserScan, f'/{ns}/scan', SENSOR_QOS)
@@ -148,15 +154,15 @@ class Graph:
         self.goal = node.create_publisher(PoseStamped, '/p/goal_pose', LATCHED_QOS)
 
     def connected(self):
-        """Tell whether every node subscribes what it reads and the test node hears it."""
-        node = self.ros.node
-        return (all(node.count_subscribers(f'/{ns}/odom') >= 1 for ns in NODES)
-                and all(node.count_subscribers(f'/{ns}/scan') >= 1 for ns in ('p', 'f'))
-                and all(node.count_subscribers(f'/r/range/{n}') >= 1 for n in SENSORS)
-                and all(node.count_subscribers(f'/{ns}/apf/desired_velocity') >= 1
-                        for ns in ('f', 'r'))
-                and node.count_publishers('/p/apf/desired_velocity') >= 1
-                and all(node.count_publishers(f'/{ns}/cmd_vel') >= 1 for ns in ('f', 'r')))
+        """Tell whether every node subscribes what it reads and the test node hears it.
+
+        Counted on the test node's own endpoints (each one's matched peers), not in its view of
+        the graph: a reliable reader gets only what was written after its writer matched it.
+        """
+        writers = ([self.odom[ns] for ns in NODES] + [self.scan[ns] for ns in ('p', 'f')]
+                   + list(self.ranges.values()) + list(self.desired.values()))
+        return (all(writer.get_subscription_count() >= 1 for writer in writers)
+                and all(reader.get_publisher_count() >= 1 for reader in self.readers))
 
     def send_goal(self):
         """Give the planner the goal straight ahead; wait until it logs taking it."""
@@ -178,21 +184,29 @@ class Graph:
         self.k += 1
         t = self.k * TICK
         counts = {ns: len(out) for ns, out in self.commands.items()}
-        for ns in ('f', 'r'):
-            self.desired[ns].publish(desired(t, *setpoint))
-        for ns in NODES:
-            self.odom[ns].publish(odom(t))
-        for ns in ('p', 'f'):
-            self.scan[ns].publish(scan(t))
-        for name in SENSORS:
-            self.ranges[name].publish(range_msg(t, (cones or {}).get(name, math.inf)))
-        if ranges_scan is not None:
-            self.scan['r'].publish(ranges_scan(t))
+
+        def publish():
+            for ns in ('f', 'r'):
+                self.desired[ns].publish(desired(t, *setpoint))
+            for ns in NODES:
+                self.odom[ns].publish(odom(t))
+            for ns in ('p', 'f'):
+                self.scan[ns].publish(scan(t))
+            for name in SENSORS:
+                self.ranges[name].publish(range_msg(t, (cones or {}).get(name, math.inf)))
+            if ranges_scan is not None:
+                self.scan['r'].publish(ranges_scan(t))
 
         def answered():
             return (any(m.header.stamp == odom(t).header.stamp for m in self.setpoints)
                     and all(len(out) > counts[ns] for ns, out in self.commands.items()))
-        assert self.ros.spin_until(answered, 20.0), (
+        # As the lockstep simulator does: a tick not answered is published again (a best-effort
+        # scan sent before the node's reader matched this writer is dropped for good).
+        for _ in range(TICK_SENDS):
+            publish()
+            if self.ros.spin_until(answered, TICK_RESEND_S):
+                break
+        assert answered(), (
             f'tick {self.k} not answered: setpoints {[m.header.stamp for m in self.setpoints]}, '
             f'commands {counts} -> {dict((ns, len(out)) for ns, out in self.commands.items())}')
         setpoint_msg = next(m for m in self.setpoints if m.header.stamp == odom(t).header.stamp)
