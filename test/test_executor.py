@@ -37,29 +37,21 @@ def context():
         release_domain_id(domain)
 
 
-def test_the_nodes_spin_on_the_events_executor_but_where_it_cannot():
+def test_the_nodes_spin_on_the_events_executor_but_where_it_cannot(context):
     """Nodes without guard conditions or message-info callbacks take the events executor."""
-    domain = reserve_domain_id()
-    context = rclpy.Context()
-    rclpy.init(args=[], context=context, domain_id=domain,
-               signal_handler_options=SignalHandlerOptions.NO)
-    try:
-        plain = LeanNode('plain', context=context)
-        EmergencyStop(plain)
-        assert takes_events(plain)
-        assert type(make_executor(context)).__name__ != 'SingleThreadedExecutor'
-        with_info = LeanNode('with_info', context=context)
-        with_info.create_subscription(Bool, 'x', lambda msg, info: None, VOLATILE)
-        assert not takes_events(with_info)
-        guarded = LeanNode('guarded', context=context)
-        guarded.create_guard_condition(lambda: None)
-        assert not takes_events(guarded)
-        assert isinstance(make_executor(context, events=False), SingleThreadedExecutor)
-        for node in (plain, with_info, guarded):
-            node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=context)
-        release_domain_id(domain)
+    plain = LeanNode('plain', context=context)
+    EmergencyStop(plain)
+    assert takes_events(plain)
+    assert type(make_executor(context)).__name__ != 'SingleThreadedExecutor'
+    with_info = LeanNode('with_info', context=context)
+    with_info.create_subscription(Bool, 'x', lambda msg, info: None, VOLATILE)
+    assert not takes_events(with_info)
+    guarded = LeanNode('guarded', context=context)
+    guarded.create_guard_condition(lambda: None)
+    assert not takes_events(guarded)
+    assert isinstance(make_executor(context, events=False), SingleThreadedExecutor)
+    for node in (plain, with_info, guarded):
+        node.destroy_node()
 
 
 def spin_until(executor, predicate, seconds):
