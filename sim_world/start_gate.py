@@ -2,9 +2,9 @@
 
 A reliable, volatile reader gets only the samples written after *its writer* matched it. The
 launcher sees every node's endpoints in its own view of the graph, but two other processes
-match each other later, each on its own discovery thread; under load the recorder's ``/odom``
-reader was matched 24 ticks into a run (docs/experiments.md). So the check belongs on the
-writer's side: :class:`StartGate` counts, for each of the simulator's publishers named in
+match each other later, each on its own discovery thread (a fixed wait lost the first ticks of
+a loaded run: docs/experiments.md). So the check belongs on the writer's side:
+:class:`StartGate` counts, for each of the simulator's publishers named in
 ``start_subscribers``, the readers matched to that writer (``get_subscription_count``).
 
 ``start_subscribers`` (the simulator's parameter) reads ``TOPIC=N,TOPIC=N``: each topic the

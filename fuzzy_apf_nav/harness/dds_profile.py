@@ -1,10 +1,9 @@
 """The Fast DDS profile of a run's processes: each participant announces itself every 0.5 s.
 
 A run starts six participants at once (the launcher's observer and five nodes). With Fast DDS's
-default announcement period of 3 s, the launcher saw the last endpoints of the graph 3.5-3.9 s
-after start although every node was up after 1.5 s: some first endpoint announcements were not
-taken, and the next participant announcement, 3 s later, completed the discovery. With 0.5 s
-it was complete after 1.1-1.2 s (docs/experiments.md, "The events executor in every node").
+default announcement period, 3 s, the launcher's view of the graph was completed only by the
+next announcement, seconds after every node was up (docs/experiments.md, "The events executor
+in every node, a writer-side start and quicker discovery").
 
 Contract of :func:`profile_environment`: it returns ``env`` with ``FASTRTPS_DEFAULT_PROFILES_FILE``
 naming a profile it wrote into ``folder``, unless ``env`` already names a profile file (the
