@@ -17,8 +17,9 @@ outcome, time and path) and ``trajectory.png``. With ``--live`` (the default of 
 ``live_view`` node serves the graph to Foxglove over its WebSocket protocol.
 
 Failures (docs/safety.md): a node that exits is noticed within 0.05 s,
-the others are stopped (SIGINT, then SIGTERM, then SIGKILL) and reaped, the recorder last so the
-bag is finalized, and the summary says ``failed`` with ``failed_node`` and ``exit_code``; exit 1.
+the others are stopped (SIGINT to all at once, then SIGTERM, then SIGKILL) and reaped, the
+recorder with 15 s to drain and finalize the bag (no node publishes while it stops), and the
+summary says ``failed`` with ``failed_node`` and ``exit_code``; exit 1.
 SIGINT or SIGTERM to the launcher ends the run the same way with outcome ``interrupted`` (exit
 128 + signal). Each child gets SIGTERM if the launcher itself dies (``PR_SET_PDEATHSIG``). The
 run folder holds ``pids.json`` (every process id) and a lock: a second launcher on the same
@@ -265,26 +266,30 @@ class Graph:
                 return name, code
         return None
 
-    def stop(self, names=None, timeout=5.0):
-        """SIGINT the processes, then SIGTERM and SIGKILL the ones that do not end; reap all."""
-        names = list(self.procs) if names is None else names
-        procs = [self.procs[n][0] for n in names if n in self.procs]
-        for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 2.0),
-                          (signal.SIGKILL, 2.0)):
-            alive = [p for p in procs if p.poll() is None]
+    def stop(self, timeouts=None, timeout=5.0):
+        """SIGINT every process at once, then SIGTERM and SIGKILL the ones that do not end.
+
+        Each process has ``timeout`` seconds after SIGINT, or its own in ``timeouts``
+        (``{name: seconds}``: the recorder drains and finalizes its bag meanwhile); 2 s
+        after SIGTERM and after SIGKILL. All are reaped and their logs closed.
+        """
+        timeouts = timeouts or {}
+        procs = {name: proc for name, (proc, _) in self.procs.items()}
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            alive = {name: proc for name, proc in procs.items() if proc.poll() is None}
             if not alive:
                 break
-            for proc in alive:
+            for proc in alive.values():
                 proc.send_signal(sig)
-            deadline = time.monotonic() + wait
-            for proc in alive:
+            started = time.monotonic()
+            for name, proc in alive.items():
+                wait = timeouts.get(name, timeout) if sig == signal.SIGINT else 2.0
                 try:
-                    proc.wait(max(0.0, deadline - time.monotonic()))
+                    proc.wait(max(0.0, started + wait - time.monotonic()))
                 except subprocess.TimeoutExpired:
                     pass
-        for name in names:
-            if name in self.procs:
-                self.procs[name][1].close()
+        for _, out in self.procs.values():
+            out.close()
 
     def exit_codes(self):
         """Exit code of every process (None while running)."""
@@ -370,8 +375,7 @@ class RunSession:
             failure = self.drive(graph, env, domain, run_dir)
         finally:
             import_in_background('fuzzy_apf_nav.reporting.plots')   # matplotlib, while nodes stop
-            graph.stop([name for name in graph.procs if name != 'recorder'])
-            graph.stop(['recorder'], timeout=15.0)
+            graph.stop(timeouts={'recorder': 15.0})
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
             release_domain_id(domain)
