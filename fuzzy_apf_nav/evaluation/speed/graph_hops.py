@@ -17,7 +17,8 @@ stamp (``cmd_vel`` is a bare Twist: it is the one sent between the tick's desire
 its wheel command) and returns mean, p50 and p99 per hop in milliseconds.
 
 The probe is one more subscriber of each topic; it costs the publishers one more delivery,
-as the recorder does.
+as the recorder does. It takes the run's discovery profile (``harness.dds_profile``), since the
+launcher does not wait for it before the first tick.
 """
 
 import threading
@@ -79,10 +80,17 @@ class HopProbe:
             node.create_subscription(msg_type, topic, self._keep(name, stamp_of), qos)
 
     def _spin(self):
+        import os
+        import tempfile
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
+        from fuzzy_apf_nav.harness.dds_profile import profile_environment
 
+        # The run's discovery profile (``harness.dds_profile``) for this participant too, or it
+        # joins the graph seconds after the first tick (Fast DDS reads it once per process).
+        os.environ.update(profile_environment(
+            dict(os.environ), os.path.join(tempfile.gettempdir(), 'fuzzy_apf_nav_hop_probe')))
         context = rclpy.Context()
         rclpy.init(args=[], context=context, domain_id=self.domain_id,
                    signal_handler_options=SignalHandlerOptions.NO)
