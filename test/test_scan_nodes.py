@@ -160,15 +160,21 @@ class Graph:
         the graph: a reliable reader gets only what was written after its writer matched it.
         """
         writers = ([self.odom[ns] for ns in NODES] + [self.scan[ns] for ns in ('p', 'f')]
-                   + list(self.ranges.values()) + list(self.desired.values()))
+                   + list(self.ranges.values()) + list(self.desired.values()) + [self.goal])
         return (all(writer.get_subscription_count() >= 1 for writer in writers)
                 and all(reader.get_publisher_count() >= 1 for reader in self.readers))
 
     def send_goal(self):
-        """Give the planner the goal straight ahead; wait until it logs taking it."""
-        self.goal.publish(goal_pose())
-        assert self.ros.spin_until(lambda: 'goal (5.00, 0.00)' in self.log('p'), 30.0), \
-            self.log('p')
+        """Give the planner the goal straight ahead; wait until it logs taking it.
+
+        Sent again every TICK_RESEND_S until taken, as the launcher does: the planner's reader
+        is volatile, so a goal written before that reader matched is not replayed to it.
+        """
+        for _ in range(TICK_SENDS):
+            self.goal.publish(goal_pose())
+            if self.ros.spin_until(lambda: 'goal (5.00, 0.00)' in self.log('p'), TICK_RESEND_S):
+                return
+        assert 'goal (5.00, 0.00)' in self.log('p'), self.log('p')
 
     def log(self, ns):
         """Return everything node ``ns`` printed so far."""
