@@ -360,12 +360,11 @@ def test_rule_labels_follow_the_table(system, compiled):
     angle_step=0.02, speed_step=0.03, output_step=0.007)])
 def test_the_sets_built_without_scikit_fuzzy_are_its_own_bit_for_bit(params):
     """``fuzzy_tables`` gives scikit-fuzzy's universes, membership arrays and rules exactly."""
-    from fuzzy_apf_nav.method.fuzzy import OUTPUT_NAMES, SENSORS, WHEEL_PEAKS
+    from fuzzy_apf_nav.method.fuzzy import OUTPUT_NAMES
     from fuzzy_apf_nav.method.fuzzy_tables import fuzzy_tables
 
     reference = build_control_system(params)
-    inputs, rules, outputs = fuzzy_tables(params, SENSORS, OUTPUT_NAMES, WHEEL_PEAKS,
-                                          rule_label)
+    inputs, rules, outputs = fuzzy_tables(params)
     for variables, built in ((reference.antecedents, inputs), (reference.consequents, outputs)):
         variables = {variable.label: variable for variable in variables}
         assert sorted(variables) == sorted(name for name, _, _ in built)

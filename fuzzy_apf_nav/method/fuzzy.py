@@ -30,7 +30,9 @@ import functools
 import math
 
 from fuzzy_apf_nav.method.fuzzy_compiled import CompiledFuzzySystem, reference_evaluate
-from fuzzy_apf_nav.method.fuzzy_tables import fuzzy_tables, grid
+from fuzzy_apf_nav.method.fuzzy_tables import (angle_corners, fuzzy_tables, OUTPUT_NAMES,
+                                               peak_corners, rule_label, SENSORS, SPEED_PEAKS,
+                                               universes, WHEEL_PEAKS)
 from fuzzy_apf_nav.method.fuzzy_rules import (ANGLE_TERMS, mirror_inputs, MIRROR_INDEX,
                                               NOT_POSSIBLE, POSSIBLE, RULES, SPEED_TERMS,
                                               WHEEL_TERMS)
@@ -38,11 +40,7 @@ from fuzzy_apf_nav.basics.kinematics import wrap_angle
 from fuzzy_apf_nav.basics.schema import check_settings, setting
 from fuzzy_apf_nav.robot.sensors import reading_or_rim
 
-SENSORS = ('front', 'left', 'right')
 INPUT_NAMES = SENSORS + ('angle_error', 'speed_demand')
-OUTPUT_NAMES = ('wr', 'wl')
-#: Peaks of the wheel-speed triangles (each spans its neighbours' peaks, clamped to [-1, 1]).
-WHEEL_PEAKS = {'BN': -1.0, 'SN': -0.5, 'Z': 0.0, 'SP': 0.5, 'BP': 1.0}
 
 
 @dataclass(frozen=True)
@@ -97,35 +95,27 @@ def build_control_system(params=None):
 
     params = params or FuzzyParams()
     variables = {}
-    distance = grid(0.0, params.max_range, params.distance_step)
+    distance, angle, speed, wheel = universes(params)
     for name in SENSORS:
         var = ctrl.Antecedent(distance, name)
         possible = fuzz.zmf(distance, params.possible_full, params.possible_zero)
         var[POSSIBLE] = possible
         var[NOT_POSSIBLE] = 1.0 - possible
         variables[name] = var
-    angle = grid(-math.pi, math.pi, params.angle_step)
-    w = params.angle_zero_width
     var = ctrl.Antecedent(angle, 'angle_error')
-    shapes = {'N': fuzz.trapmf(angle, [-math.pi, -math.pi, -w, 0.0]),
-              'Z': fuzz.trimf(angle, [-w, 0.0, w]),
-              'P': fuzz.trapmf(angle, [0.0, w, math.pi, math.pi])}
+    corners = angle_corners(params.angle_zero_width)
     for term in ANGLE_TERMS:
-        var[term] = shapes[term]
+        shape = fuzz.trapmf if len(corners[term]) == 4 else fuzz.trimf
+        var[term] = shape(angle, list(corners[term]))
     variables['angle_error'] = var
-    speed = grid(0.0, 1.0, params.speed_step)
     var = ctrl.Antecedent(speed, 'speed_demand')
-    peaks = {'slow': 0.0, 'medium': 0.5, 'fast': 1.0}
     for term in SPEED_TERMS:
-        p = peaks[term]
-        var[term] = fuzz.trimf(speed, [max(0.0, p - 0.5), p, min(1.0, p + 0.5)])
+        var[term] = fuzz.trimf(speed, list(peak_corners(SPEED_PEAKS[term], 0.0, 1.0)))
     variables['speed_demand'] = var
-    wheel = grid(-1.0, 1.0, params.output_step)
     for name in OUTPUT_NAMES:
         var = ctrl.Consequent(wheel, name, defuzzify_method='centroid')
         for term in WHEEL_TERMS:
-            p = WHEEL_PEAKS[term]
-            var[term] = fuzz.trimf(wheel, [max(-1.0, p - 0.5), p, min(1.0, p + 0.5)])
+            var[term] = fuzz.trimf(wheel, list(peak_corners(WHEEL_PEAKS[term], -1.0, 1.0)))
         variables[name] = var
     rules = []
     for index, row in enumerate(RULES):
@@ -148,13 +138,7 @@ def compiled_system(params):
     Built from ``fuzzy_tables`` (numpy only, bit for bit the arrays scikit-fuzzy gives), so a
     process that runs the controller never imports scikit-fuzzy, networkx or matplotlib.
     """
-    return CompiledFuzzySystem(*fuzzy_tables(params, SENSORS, OUTPUT_NAMES, WHEEL_PEAKS,
-                                             rule_label))
-
-
-def rule_label(index):
-    """Label of rule ``index`` of ``RULES`` in the control system."""
-    return f'rule_{index:02d}'
+    return CompiledFuzzySystem(*fuzzy_tables(params))
 
 
 #: ``rule_label(i)`` of every rule, in the order of ``RULES``.

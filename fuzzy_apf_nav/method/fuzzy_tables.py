@@ -9,7 +9,9 @@ Contract: every array equals, bit for bit, the one scikit-fuzzy's ``zmf``, ``tri
 ``trapmf`` give on the same universe (``test_fuzzy.py`` compares them and the compiled
 systems' outputs), so a node that compiles its system from here drives exactly as the in-process
 loop. scikit-fuzzy itself (with networkx and matplotlib behind it: about a second and 60 MB per
-process) stays the reference of the tests and of ``ReferenceController``.
+process) stays the reference of the tests and of ``ReferenceController``, which builds its sets
+from the same universes and corners (:func:`universes`, :func:`angle_corners`,
+:func:`peak_corners`) with scikit-fuzzy's own functions.
 
 The shapes, with the same floating-point operations as scikit-fuzzy so that the values agree:
 
@@ -29,9 +31,41 @@ from fuzzy_apf_nav.method.fuzzy_rules import (ANGLE_TERMS, NOT_POSSIBLE, POSSIBL
                                               SPEED_TERMS, WHEEL_TERMS)
 
 
+SENSORS = ('front', 'left', 'right')
+OUTPUT_NAMES = ('wr', 'wl')
+#: Peaks of the wheel-speed triangles (each spans its neighbours' peaks, clamped to [-1, 1]).
+WHEEL_PEAKS = {'BN': -1.0, 'SN': -0.5, 'Z': 0.0, 'SP': 0.5, 'BP': 1.0}
+#: Peaks of the speed-demand triangles (each spans its neighbours' peaks, clamped to [0, 1]).
+SPEED_PEAKS = {'slow': 0.0, 'medium': 0.5, 'fast': 1.0}
+
+
+def rule_label(index):
+    """Label of rule ``index`` of ``RULES`` in the control system."""
+    return f'rule_{index:02d}'
+
+
 def grid(low, high, step):
     """Return a uniform universe from ``low`` to ``high`` (both included), spacing ~``step``."""
     return np.linspace(low, high, int(round((high - low) / step)) + 1)
+
+
+def universes(params):
+    """Return the universes ``(distance, angle, speed, wheel)`` of ``params``."""
+    return (grid(0.0, params.max_range, params.distance_step),
+            grid(-math.pi, math.pi, params.angle_step),
+            grid(0.0, 1.0, params.speed_step),
+            grid(-1.0, 1.0, params.output_step))
+
+
+def peak_corners(peak, low, high):
+    """Return ``(a, b, c)`` of a triangle peaking at ``peak``, 0.5 wide each side, clamped."""
+    return max(low, peak - 0.5), peak, min(high, peak + 0.5)
+
+
+def angle_corners(width):
+    """Return the corners of ``N`` and ``P`` (trapezoids) and ``Z`` (triangle) for ``width``."""
+    return {'N': (-math.pi, -math.pi, -width, 0.0), 'Z': (-width, 0.0, width),
+            'P': (0.0, width, math.pi, math.pi)}
 
 
 def z_shape(x, a, b):
@@ -70,32 +104,22 @@ def trapezoid(x, a, b, c, d):
     return y
 
 
-def wheel_terms(universe, peaks):
-    """Return ``{term: triangle}`` of the wheel outputs: each spans its neighbours' peaks."""
-    return {term: triangle(universe, max(-1.0, peaks[term] - 0.5), peaks[term],
-                           min(1.0, peaks[term] + 0.5)) for term in WHEEL_TERMS}
-
-
-def fuzzy_tables(params, sensors, output_names, wheel_peaks, rule_label):
+def fuzzy_tables(params):
     """Return ``(inputs, rules, outputs)`` of the controller for ``params`` (module text)."""
-    distance = grid(0.0, params.max_range, params.distance_step)
+    distance, angle, speed, wheel = universes(params)
     possible = z_shape(distance, params.possible_full, params.possible_zero)
     inputs = [(name, distance, {POSSIBLE: possible, NOT_POSSIBLE: 1.0 - possible})
-              for name in sensors]
-    angle = grid(-math.pi, math.pi, params.angle_step)
-    w = params.angle_zero_width
-    shapes = {'N': trapezoid(angle, -math.pi, -math.pi, -w, 0.0),
-              'Z': triangle(angle, -w, 0.0, w),
-              'P': trapezoid(angle, 0.0, w, math.pi, math.pi)}
-    inputs.append(('angle_error', angle, {term: shapes[term] for term in ANGLE_TERMS}))
-    speed = grid(0.0, 1.0, params.speed_step)
-    peaks = {'slow': 0.0, 'medium': 0.5, 'fast': 1.0}
+              for name in SENSORS]
+    corners = angle_corners(params.angle_zero_width)
+    inputs.append(('angle_error', angle, {
+        term: (trapezoid if len(corners[term]) == 4 else triangle)(angle, *corners[term])
+        for term in ANGLE_TERMS}))
     inputs.append(('speed_demand', speed, {
-        term: triangle(speed, max(0.0, peaks[term] - 0.5), peaks[term],
-                       min(1.0, peaks[term] + 0.5)) for term in SPEED_TERMS}))
-    wheel = grid(-1.0, 1.0, params.output_step)
-    outputs = [(name, wheel, wheel_terms(wheel, wheel_peaks)) for name in output_names]
-    wr, wl = output_names
+        term: triangle(speed, *peak_corners(SPEED_PEAKS[term], 0.0, 1.0))
+        for term in SPEED_TERMS}))
+    outputs = [(name, wheel, {term: triangle(wheel, *peak_corners(WHEEL_PEAKS[term], -1.0, 1.0))
+                              for term in WHEEL_TERMS}) for name in OUTPUT_NAMES]
+    wr, wl = OUTPUT_NAMES
     rules = [(rule_label(index),
               [('front', row.front), ('left', row.left), ('right', row.right),
                ('angle_error', row.angle), ('speed_demand', row.speed)],
