@@ -39,3 +39,37 @@ def test_no_runs_is_refused_with_the_option_named(capsys):
         parse_args(['--runs', '0'])
     assert exit_info.value.code == 2
     assert '--runs: expected at least 1 run, got 0' in capsys.readouterr().err
+
+
+def test_the_peak_memory_sums_the_nodes_rss_and_their_pss_which_counts_shared_pages_once(
+        tmp_path):
+    """Two real processes that map the same libraries (Python, numpy): their summed PSS is
+    below their summed RSS, and the launcher's own entry in pids.json is not counted."""
+    import json
+    import subprocess
+    import sys
+    import time
+    from fuzzy_apf_nav.evaluation.soak import PeakMemory, pss_mb, rss_mb
+    hold = 'import numpy, sys, time; print(flush=True); time.sleep(30)'
+    children = [subprocess.Popen([sys.executable, '-c', hold], stdout=subprocess.PIPE)
+                for _ in range(2)]
+    try:
+        for child in children:
+            child.stdout.readline()         # numpy is imported
+        pids = {'launcher': 1, 'a': children[0].pid, 'b': children[1].pid}
+        (tmp_path / 'pids.json').write_text(json.dumps(pids))
+        sampler = PeakMemory(tmp_path)
+        sampler.start()
+        time.sleep(1.2)
+        sampler.stop()
+        rss = [rss_mb(child.pid) for child in children]
+        pss = [pss_mb(child.pid) for child in children]
+    finally:
+        for child in children:
+            child.kill()
+            child.wait()
+    assert all(value > 10.0 for value in rss)
+    assert all(0.0 < p < r for p, r in zip(pss, rss))
+    assert sum(rss) - 20.0 < sampler.peak < sum(rss) + 20.0       # not the launcher's pid 1
+    assert 0.0 < sampler.peak_pss < sampler.peak
+    assert pss_mb(children[0].pid) is None                         # gone

@@ -60,15 +60,30 @@ def memory_text(verdict, limit_mb=FLAT_MB):
                else f'NOT flat (more than {limit_mb:g} MB)'))
 
 
-def rss_mb(pid):
-    """Return the resident memory of process ``pid`` in MB (None when it is gone)."""
+def _proc_mb(pid, name, field):
+    """Return the kB figure ``field`` of ``/proc/<pid>/<name>`` in MB (None when it is gone)."""
     try:
-        for line in Path(f'/proc/{pid}/status').read_text().splitlines():
-            if line.startswith('VmRSS:'):
+        for line in Path(f'/proc/{pid}/{name}').read_text().splitlines():
+            if line.startswith(field):
                 return int(line.split()[1]) / 1024.0
     except (OSError, ValueError):
         return None
     return None
+
+
+def rss_mb(pid):
+    """Return the resident memory of process ``pid`` in MB (None when it is gone)."""
+    return _proc_mb(pid, 'status', 'VmRSS:')
+
+
+def pss_mb(pid):
+    """Return the proportional set size of process ``pid`` in MB (None when it is gone).
+
+    PSS counts each page a process shares (the libraries every node maps: Python, numpy,
+    Fast DDS) divided by the number of processes sharing it, so the PSS of several processes
+    adds up to the memory they take together, where their RSS counts a shared page in each.
+    """
+    return _proc_mb(pid, 'smaps_rollup', 'Pss:')
 
 
 def alive(pid):
@@ -96,13 +111,18 @@ def children(pid):
 
 
 class PeakMemory(threading.Thread):
-    """Sample the summed RSS of the processes in ``pids.json`` of a run folder; keep the peak."""
+    """Sample the summed RSS of the processes in ``pids.json`` of a run folder; keep the peak.
+
+    ``peak``: the highest summed RSS (MB) of the nodes (every process but the launcher);
+    ``peak_pss``: the highest summed PSS (MB, :func:`pss_mb`) of the same samples.
+    """
 
     def __init__(self, run_dir):
         """Watch ``run_dir``."""
         super().__init__(daemon=True)
         self.run_dir = Path(run_dir)
         self.peak = 0.0
+        self.peak_pss = 0.0
         self.done = threading.Event()
 
     def run(self):
@@ -112,8 +132,9 @@ class PeakMemory(threading.Thread):
                 pids = json.loads((self.run_dir / 'pids.json').read_text())
             except (OSError, ValueError):
                 continue
-            total = sum(rss_mb(pid) or 0.0 for name, pid in pids.items() if name != 'launcher')
-            self.peak = max(self.peak, total)
+            nodes = [pid for name, pid in pids.items() if name != 'launcher']
+            self.peak = max(self.peak, sum(rss_mb(pid) or 0.0 for pid in nodes))
+            self.peak_pss = max(self.peak_pss, sum(pss_mb(pid) or 0.0 for pid in nodes))
 
     def stop(self):
         """End the sampling."""
@@ -144,7 +165,7 @@ def bag_problem(run_dir):
 def soak(runs, world, folder):
     """Run ``world`` ``runs`` times in ``folder``; return the figures as a dict."""
     from fuzzy_apf_nav.harness.launcher import main as launch, release_freed_memory
-    leaked, invalid, rss, node_peaks = [], [], [], []
+    leaked, invalid, rss, node_peaks, node_pss = [], [], [], [], []
     for index in range(runs):
         run_dir = Path(folder) / f'run-{index:03d}'
         sampler = PeakMemory(run_dir)
@@ -162,9 +183,11 @@ def soak(runs, world, folder):
         release_freed_memory()      # what reading the bag here freed is not the launcher's
         rss.append(rss_mb(os.getpid()))
         node_peaks.append(sampler.peak)
+        node_pss.append(sampler.peak_pss)
         print(f'run {index + 1}/{runs}: exit {code}, {problem or "bag valid"}, '
               f'leaked {len(left)}, launcher RSS {rss[-1]:.1f} MB, '
-              f'nodes peak RSS {sampler.peak:.1f} MB', flush=True)
+              f'nodes peak RSS {sampler.peak:.1f} MB (PSS {sampler.peak_pss:.1f} MB)',
+              flush=True)
     return {
         'runs': runs,
         'leaked_processes': len(leaked),
@@ -174,6 +197,7 @@ def soak(runs, world, folder):
         'memory': memory_verdict(rss),
         'nodes_peak_rss_first_mb': round(node_peaks[0], 1),
         'nodes_peak_rss_last_mb': round(node_peaks[-1], 1),
+        'nodes_peak_pss_last_mb': round(node_pss[-1], 1),
         'valid_bags': runs - len(invalid),
         'invalid': invalid,
     }

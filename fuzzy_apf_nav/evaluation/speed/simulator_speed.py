@@ -84,6 +84,26 @@ def log_stamps(run_dir):
     return stamps
 
 
+def _run_cli(world, run_dir, domain):
+    """Run ``fuzzy-apf-nav run world`` on ``domain``; return its result and times.
+
+    ``(result, wall start (epoch s), wall duration (s), wall end (epoch s), CPU seconds of the
+    children)``: the CPU is user and system time of the launcher and its nodes.
+    """
+    started, wall_started = time.monotonic(), time.time()
+    cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    result = subprocess.run([sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', world,
+                             '--run-dir', str(run_dir), '--domain-id', str(domain)],
+                            capture_output=True, text=True,
+                            env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE=os.environ.get(
+                                'ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')))
+    wall_total, wall_ended = time.monotonic() - started, time.time()
+    cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (cpu_after.ru_utime + cpu_after.ru_stime
+           - cpu_before.ru_utime - cpu_before.ru_stime)
+    return result, wall_started, wall_total, wall_ended, cpu
+
+
 def graph_real_time_factor(world='paper_static', runs_dir=None, hops=True):
     """Run ``world`` through the graph with the launcher; return its figures (dict).
 
@@ -94,7 +114,9 @@ def graph_real_time_factor(world='paper_static', runs_dir=None, hops=True):
     ``graph_rtf``: simulated over wall seconds between the two; ``graph_cpu_s``: the CPU
     seconds (user and system) of the launcher and every node, start to end: a count of work
     that a loaded machine changes less than the wall times; ``graph_nodes_peak_rss_mb``: the
-    peak of the nodes' summed RSS (``soak.PeakMemory``, sampled every 0.5 s). With ``hops`` a
+    peak of the nodes' summed RSS (``soak.PeakMemory``, sampled every 0.5 s), and
+    ``graph_nodes_peak_pss_mb`` of their summed PSS (shared library pages counted once over the
+    five, which their RSS counts in each). With ``hops`` a
     :class:`graph_hops.HopProbe` listens on the run's domain and ``graph_hops`` is the
     per-hop breakdown (:func:`graph_hops.hop_breakdown`).
     """
@@ -107,15 +129,7 @@ def graph_real_time_factor(world='paper_static', runs_dir=None, hops=True):
         if probe:
             probe.start()
         memory.start()
-        started, wall_started = time.monotonic(), time.time()
-        cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        result = subprocess.run([sys.executable, '-m', 'fuzzy_apf_nav.cli', 'run', world,
-                                 '--run-dir', str(run_dir), '--domain-id', str(domain)],
-                                capture_output=True, text=True,
-                                env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE=os.environ.get(
-                                    'ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')))
-        wall_total, wall_ended = time.monotonic() - started, time.time()
-        cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        result, wall_started, wall_total, wall_ended, cpu = _run_cli(world, run_dir, domain)
         samples = probe.stop() if probe else None
     finally:
         memory.stop()
@@ -134,9 +148,9 @@ def graph_real_time_factor(world='paper_static', runs_dir=None, hops=True):
                'graph_exit_bag_closed_s': round(stamps.get('bag', math.nan) - outcome, 3),
                'graph_exit_summary_s': round(summary_written - outcome, 3),
                'graph_total_wall_s': round(wall_total, 3),
-               'graph_cpu_s': round(cpu_after.ru_utime + cpu_after.ru_stime
-                                    - cpu_before.ru_utime - cpu_before.ru_stime, 3),
+               'graph_cpu_s': round(cpu, 3),
                'graph_nodes_peak_rss_mb': round(memory.peak, 1),
+               'graph_nodes_peak_pss_mb': round(memory.peak_pss, 1),
                'graph_rtf': round(sim_time / running, 3), 'graph_ticks_per_s':
                round((summary.get('ticks') or 0) / running, 1),
                'launcher_exit': result.returncode}
