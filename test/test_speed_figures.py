@@ -4,6 +4,7 @@ Speed targets are read in ``make bench``, never asserted here; these tests hold 
 figures come from the runs they name.
 """
 
+from fuzzy_apf_nav.evaluation.navigation_bench import wheel_gains
 from fuzzy_apf_nav.evaluation.speed.all_figures import closed_loop_benchmark
 from fuzzy_apf_nav.evaluation.speed.callback_speed import world_figures
 from fuzzy_apf_nav.harness.closed_loop import run_world
@@ -11,8 +12,9 @@ from sim_world.world import load_world
 
 
 def test_closed_loop_figures_are_of_the_whole_run(capsys):
+    """The run the graph drives: the PID gains of config/pid_gains.yaml (not the defaults)."""
     figures = closed_loop_benchmark(worlds=('trap_gnron',), repeats=2)['trap_gnron']
-    record = run_world(load_world('trap_gnron'))
+    record = run_world(load_world('trap_gnron'), wheel_gains=wheel_gains())
     assert figures['outcome'] == record.metrics['outcome'] == 'reached'
     assert figures['ticks'] == len(record.commands)
     assert figures['sim_time_s'] == record.metrics['sim_time_s']
@@ -29,6 +31,24 @@ def test_step_timings_follow_the_run_the_nodes_drive():
     for step in ('planner', 'fuzzy_controller', 'pid_controller', 'dwa (reference)'):
         assert figures[step]['samples'] == 39
         assert 0.0 < figures[step]['median_us'] <= figures[step]['p99_us']
+
+
+def test_the_planner_ticks_are_split_by_whether_the_escape_searched_a_path(monkeypatch):
+    """Every planner tick is in one of the two lists, and the search ticks are exactly the
+    ticks on which ``Escape._search`` ran (counted here on its own; trap_u escapes early)."""
+    from fuzzy_apf_nav.additions.escape import Escape
+    calls = []
+    search = Escape._search
+
+    def counted(self, *args, **kwargs):
+        calls.append(1)
+        return search(self, *args, **kwargs)
+
+    monkeypatch.setattr(Escape, '_search', counted)
+    figures = world_figures('trap_u', max_ticks=120)
+    split = figures['planner, search ticks']['samples'], figures['planner, other ticks']['samples']
+    assert split[0] >= 1 and sum(split) == figures['planner']['samples'] == 119
+    assert split[0] == len(calls)        # no search on the first (untimed) tick
 
 
 def test_the_before_after_table_reads_this_run_s_figures_and_judges_each_target(capsys):

@@ -58,6 +58,7 @@ Rules (``t`` the tick time, ``rho`` the distance to the goal):
 """
 
 from dataclasses import dataclass, replace
+import importlib
 import math
 
 import numpy as np
@@ -225,12 +226,23 @@ def carrot_on(path, lookahead):
 PLANNING_MODULES = ('scipy.ndimage', 'scipy.sparse', 'scipy.sparse.csgraph')
 
 
+def load_planning_modules():
+    """Import :data:`PLANNING_MODULES` now, so that the first escape does not wait for them."""
+    for module in PLANNING_MODULES:
+        importlib.import_module(module)
+
+
 class Escape:
     """The state machine of the module docstring: ``target()`` gives the point to attract to."""
 
     def __init__(self, params=None):
-        """Start in state ``apf`` with ``params`` (an :class:`EscapeParams`)."""
+        """Start in state ``apf`` with ``params`` (an :class:`EscapeParams`).
+
+        ``searches`` counts the path searches run (:meth:`_search`, the costly part of a tick:
+        a Dijkstra over the whole grid), over the object's life; ``reset`` keeps it.
+        """
         self.params = params or EscapeParams()
+        self.searches = 0
         self.reset()
 
     def reset(self):
@@ -320,6 +332,7 @@ class Escape:
         swapped for another route.
         """
         p = self.params
+        self.searches += 1
         cost = proximity_cost(clearance, p.squeeze, p.comfort, p.proximity_weight)
         if seen is not None and p.unknown_cost > 1.0:
             cost[unseen_cells(passable, seen)] *= p.unknown_cost

@@ -34,7 +34,6 @@ per sensor.
 """
 
 from dataclasses import dataclass, replace
-import importlib
 import math
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
@@ -42,7 +41,7 @@ from nav_msgs.msg import Odometry
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fuzzy_apf_nav.additions.escape import EscapeParams, PLANNING_MODULES
+from fuzzy_apf_nav.additions.escape import EscapeParams, load_planning_modules
 from fuzzy_apf_nav.additions.moving_obstacles import PredictionSettings
 from fuzzy_apf_nav.additions.sensed_map import MapParams
 from fuzzy_apf_nav.basics.schema import check_settings, Group, setting
@@ -131,9 +130,11 @@ class Planner(LeanNode):
         self.goal = None
         self.odometry = None
         self.faults = EpisodeLog(self.get_logger())
-        if escape.enabled:      # before the topics: loaded at start, not in the first escape
-            for module in PLANNING_MODULES:
-                importlib.import_module(module)
+        # Loaded at start, not in the first escape; before the topics, so that once the
+        # launcher sees this node's subscriptions it takes a goal at once (imported after
+        # them, a loaded machine's import outlasted the launcher's goal resend: two goals).
+        if escape.enabled:
+            load_planning_modules()
         self._wire()
 
     @staticmethod

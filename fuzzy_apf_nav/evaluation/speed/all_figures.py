@@ -44,18 +44,24 @@ def closed_loop_benchmark(worlds=LOOP_WORLDS, repeats=3):
     """Run each of ``worlds`` in-process ``repeats`` times; return simulated s per wall s.
 
     Per world: the fastest and the median run (a shared machine's load slows some runs; the
-    fastest is the figure a quiet machine gives), and the load average beside them.
+    fastest is the figure a quiet machine gives), and the load average beside them. The runs
+    are the graph's: the PID gains of config/pid_gains.yaml (``navigation_bench.wheel_gains``),
+    and the escape's modules imported first, as the planner node does at start.
     """
+    from fuzzy_apf_nav.additions.escape import load_planning_modules
+    from fuzzy_apf_nav.evaluation.navigation_bench import wheel_gains
     from fuzzy_apf_nav.harness.closed_loop import run_world
     from sim_world.world import load_world
+    load_planning_modules()
+    gains = wheel_gains()
     figures = {}
     for world in worlds:
         loaded = load_world(world)
-        run_world(loaded, max_ticks=1)            # build the fuzzy system outside the timing
+        run_world(loaded, max_ticks=1, wheel_gains=gains)   # the fuzzy system, built untimed
         walls = []
         for _ in range(repeats):
             start = time.perf_counter()
-            record = run_world(loaded)
+            record = run_world(loaded, wheel_gains=gains)
             walls.append(time.perf_counter() - start)
         sim_time = record.metrics['sim_time_s']
         best, median = min(walls), statistics.median(walls)
