@@ -85,6 +85,19 @@ def written_bag(tmp_path):
     return path, written
 
 
+def test_both_readers_read_only_the_topics_asked_for(written_bag):
+    """``topics``: those topics, with every message, and no other (the run's path reads
+    ``/odom`` alone this way)."""
+    path, written = written_bag
+    for messages in (read_bag_rosbags(path, topics=('/odom',)),
+                     read_bag_mcap(path, topics=('/odom',))):
+        assert set(messages) == {'/odom'}
+        assert [stamp for stamp, _ in messages['/odom']] == [
+            stamp for stamp, _, _ in written['/odom']]
+        assert [m.pose.pose.position.x for _, m in messages['/odom']] == [
+            0.5 * index for index in range(5)]
+
+
 def test_both_readers_return_the_written_values(written_bag):
     """Stamps, values (inf, -inf and NaN included) and order agree in both readers."""
     path, written = written_bag

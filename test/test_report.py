@@ -145,21 +145,34 @@ def test_obstacle_points_of_walls():
 def test_the_world_is_drawn_as_one_collection_per_kind(world_name, static, moving):
     """Static obstacles in one opaque collection, moving ones in one translucent: every
     obstacle once, and the axes' limits cover them."""
-    from fuzzy_apf_nav.reporting.plots import draw_world, plt
+    from matplotlib.figure import Figure
+    from fuzzy_apf_nav.reporting.plots import draw_world
 
     world = load_world(world_name)
     if static is None:
         moving = sum(obstacle.motion is not None for obstacle in world.obstacles)
         static = len(world.obstacles) - moving
-    fig, ax = plt.subplots()
-    try:
-        draw_world(ax, world)
-        drawn = {collection.get_alpha(): len(collection.get_paths())
-                 for collection in ax.collections}
-        assert drawn == {alpha: count for alpha, count in ((0.9, static), (0.5, moving))
-                         if count}
-        ax.autoscale_view()
-        x0, x1 = ax.get_xlim()
-        assert x0 <= min(o.x for o in [world.start, world.goal]) and x1 >= world.goal.x
-    finally:
-        plt.close(fig)
+    ax = Figure().subplots()
+    draw_world(ax, world)
+    drawn = {collection.get_alpha(): len(collection.get_paths())
+             for collection in ax.collections}
+    assert drawn == {alpha: count for alpha, count in ((0.9, static), (0.5, moving)) if count}
+    ax.autoscale_view()
+    x0, x1 = ax.get_xlim()
+    assert x0 <= min(o.x for o in [world.start, world.goal]) and x1 >= world.goal.x
+
+
+def test_the_run_figures_are_drawn_without_pyplot(tmp_path):
+    """The launcher's plot imports no pyplot (its import is the slow part of the exit) and
+    writes the trajectory PNG with the Agg backend."""
+    import subprocess
+    import sys
+    code = ("import sys; from sim_world.world import load_world; "
+            "from fuzzy_apf_nav.reporting.run_summary import write_trajectory; "
+            "w = load_world('paper_static'); "
+            f"write_trajectory(w, [0.0, 1.0], [0.0, 2.0], 'reached', {str(tmp_path / 't.png')!r});"
+            " "
+            "print('matplotlib.pyplot' in sys.modules)")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == 'False'
+    assert (tmp_path / 't.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'

@@ -99,7 +99,8 @@ def plot_paths(result, world_obj, path, title, t=0.0, only=None, until=None, ax=
     ``only`` limits the controllers; ``until`` cuts each path at that time. Saves to ``path``
     unless an ``ax`` is given (then draws on it).
     """
-    from fuzzy_apf_nav.reporting.plots import draw_world, plt
+    from fuzzy_apf_nav.reporting.plots import draw_world, pyplot
+    plt = pyplot()
     own = ax is None
     if own:
         fig, ax = plt.subplots(figsize=(6, 7))
@@ -128,7 +129,8 @@ def plot_paths(result, world_obj, path, title, t=0.0, only=None, until=None, ax=
 
 def plot_snapshots(result, world_obj, path, controller='fuzzy_apf', frames=3):
     """Save Fig. 11-like frames: the moving obstacles and ``controller``'s path at times."""
-    from fuzzy_apf_nav.reporting.plots import plt
+    from fuzzy_apf_nav.reporting.plots import pyplot
+    plt = pyplot()
     trace = _trace(result, world_obj.name, controller)
     end = trace[-1][0] if trace and trace[-1][0] is not None else 0.0
     fig, axes = plt.subplots(1, frames, figsize=(4 * frames, 5.5))
@@ -143,7 +145,8 @@ def plot_snapshots(result, world_obj, path, controller='fuzzy_apf', frames=3):
 
 def plot_traps(result, worlds, path):
     """Save one panel per trap world with every controller's path."""
-    from fuzzy_apf_nav.reporting.plots import plt
+    from fuzzy_apf_nav.reporting.plots import pyplot
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(worlds), figsize=(5 * len(worlds), 5))
     for ax, world_obj in zip(axes if len(worlds) > 1 else [axes], worlds):
         plot_paths(result, world_obj, None, world_obj.name, ax=ax)
@@ -228,7 +231,8 @@ def plot_profiles(aggregates, robots, path):
     One panel per generated family; per robot two bars (tuning seeds, validation seeds): the
     reached share, the collided share stacked on it in red, the rest (timeouts) left empty.
     """
-    from fuzzy_apf_nav.reporting.plots import plt
+    from fuzzy_apf_nav.reporting.plots import pyplot
+    plt = pyplot()
     groups = {(robot_of(a), a['family']): a for a in aggregates
               if a['controller'] == 'fuzzy_apf'}
     families = [f for f in suites.GENERATED if any((r, f) in groups for r in robots)]

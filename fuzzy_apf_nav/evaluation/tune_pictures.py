@@ -20,14 +20,6 @@ MIN_IMPORTANCE_TRIALS = 4
 TOP_QUANTILE = 0.2
 
 
-def _pyplot():
-    """Return ``matplotlib.pyplot`` on the Agg backend."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def complete_trials(study):
     """Return the study's complete trials, by number."""
     return sorted(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)),
@@ -36,7 +28,8 @@ def complete_trials(study):
 
 def plot_history(study, path, defaults_value=None):
     """Save the optimisation history of ``study`` to ``path`` (PNG); return ``path``."""
-    plt = _pyplot()
+    from fuzzy_apf_nav.reporting.plots import pyplot
+    plt = pyplot()
     trials = complete_trials(study)
     numbers = [t.number for t in trials]
     values = [t.value for t in trials]
@@ -72,7 +65,8 @@ def plot_importance(study, path, found=None):
 
     ``found``: the :func:`importances` already computed (None: computed here).
     """
-    plt = _pyplot()
+    from fuzzy_apf_nav.reporting.plots import pyplot
+    plt = pyplot()
     found = importances(study) if found is None else found
     fig, ax = plt.subplots(figsize=(7, 0.8 + 0.3 * max(len(found), 4)))
     if found:

@@ -1,16 +1,31 @@
-"""Figures of a run: trajectory, speeds, ranges and the potential field (PNG, Agg backend)."""
+"""Figures of a run: trajectory, speeds, ranges and the potential field (PNG, Agg backend).
+
+Drawn on ``matplotlib.figure.Figure`` objects of their own, without ``pyplot``: no global
+figure state to close, and the launcher's plot after each run does not wait for pyplot's
+import (docs/experiments.md). ``matplotlib.use('Agg')`` is still set here, for modules that
+draw with ``pyplot`` after importing this one.
+"""
 
 import math
 
 import matplotlib
 
 matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle as CirclePatch, Polygon as PolygonPatch  # noqa: E402
 
 from sim_world.world import Circle, obstacle_at, Segment, segment_outline  # noqa: E402
+
+
+def pyplot():
+    """Return ``matplotlib.pyplot`` on the Agg backend this module set, imported on this call.
+
+    For the figures drawn with its state (the bench's and the tuning study's).
+    """
+    import matplotlib.pyplot as plt
+    return plt
 
 
 def obstacle_patch(shape):
@@ -42,7 +57,8 @@ def draw_world(ax, world, t=0.0):
 
 def plot_trajectory(world, xs, ys, path, title=None):
     """Save the robot's path ``xs``, ``ys`` over ``world`` to ``path`` (PNG)."""
-    fig, ax = plt.subplots(figsize=(6, 7))
+    fig = Figure(figsize=(6, 7))
+    ax = fig.subplots()
     draw_world(ax, world)
     ax.plot(xs, ys, '-', color='tab:blue', linewidth=1.5, label='path')
     ax.set_aspect('equal')
@@ -54,7 +70,6 @@ def plot_trajectory(world, xs, ys, path, title=None):
     ax.autoscale_view()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _shade_spans(ax, times, active, label):
@@ -74,7 +89,8 @@ def _shade_spans(ax, times, active, label):
 
 def plot_speeds(times, speeds, yaw_rates, path, commanded=None, title=None):
     """Save speed and yaw rate over time to ``path``; ``commanded`` = (times, v, omega)."""
-    fig, (ax_v, ax_w) = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    fig = Figure(figsize=(8, 5))
+    ax_v, ax_w = fig.subplots(2, 1, sharex=True)
     ax_v.plot(times, speeds, color='tab:blue', label='measured (odom)')
     ax_w.plot(times, yaw_rates, color='tab:blue', label='measured (odom)')
     if commanded is not None and len(commanded[0]):
@@ -91,7 +107,6 @@ def plot_speeds(times, speeds, yaw_rates, path, commanded=None, title=None):
     ax_v.set_title(title or 'speed and yaw rate')
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def plot_ranges(times, ranges, max_range, possible_distance, path, title=None):
@@ -102,7 +117,8 @@ def plot_ranges(times, ranges, max_range, possible_distance, path, title=None):
     ``possible_distance``: a collision is "possible" for the fuzzy controller, whose
     avoidance rules then override the APF heading.
     """
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
     for name, values in ranges.items():
         shown = [max_range if v == math.inf else (math.nan if not math.isfinite(v) else v)
                  for v in values]
@@ -120,7 +136,6 @@ def plot_ranges(times, ranges, max_range, possible_distance, path, title=None):
     ax.legend(loc='best', fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def plot_potential_field(world, grid_x, grid_y, potential, force_x, force_y, path,
@@ -133,7 +148,8 @@ def plot_potential_field(world, grid_x, grid_y, potential, force_x, force_y, pat
     """
     potential = np.asarray(potential, dtype=float)
     shown = np.log10(1.0 + np.clip(potential, 0.0, 1e12))
-    fig, ax = plt.subplots(figsize=(6, 7))
+    fig = Figure(figsize=(6, 7))
+    ax = fig.subplots()
     levels = np.linspace(np.nanmin(shown), np.nanpercentile(shown, 98), 25)
     contour = ax.contour(grid_x, grid_y, shown, levels=levels, cmap='viridis',
                          linewidths=0.8)
@@ -161,4 +177,3 @@ def plot_potential_field(world, grid_x, grid_y, potential, force_x, force_y, pat
     ax.legend(loc='upper left', fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -31,9 +31,9 @@ def path_from_odometry(odometry):
 
 
 def odometry_path(bag_dir):
-    """Return ``(xs, ys)`` of the robot from the bag's ``/odom``."""
-    from fuzzy_apf_nav.ros.bag import read_bag_rosbags
-    return path_from_odometry(read_bag_rosbags(bag_dir, topics=('/odom',)).get('/odom', []))
+    """Return ``(xs, ys)`` of the robot from the bag's ``/odom`` (read with ``mcap`` alone)."""
+    from fuzzy_apf_nav.ros.bag import read_bag_mcap
+    return path_from_odometry(read_bag_mcap(bag_dir, topics=('/odom',)).get('/odom', []))
 
 
 def write_trajectory(world, xs, ys, outcome, path):

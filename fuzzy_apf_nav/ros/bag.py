@@ -415,11 +415,12 @@ def _mcap_files(path) -> list[Path]:
     return files
 
 
-def read_bag_mcap(path) -> dict:
+def read_bag_mcap(path, topics=None) -> dict:
     """Decode every message with ``mcap`` + ``mcap-ros2-support``: ``{topic: [(t_ns, msg)]}``.
 
     This reader only uses the MCAP files and the schemas inside them (log time order); every
-    channel is present, those without messages with an empty list.
+    channel is present, those without messages with an empty list. ``topics`` (names) reads
+    only those channels, the others left undecoded and out of the result.
     """
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
@@ -431,8 +432,9 @@ def read_bag_mcap(path) -> dict:
             summary = reader.get_summary()
             if summary is not None:
                 for channel in summary.channels.values():
-                    messages.setdefault(channel.topic, [])
+                    if topics is None or channel.topic in topics:
+                        messages.setdefault(channel.topic, [])
             for _schema, channel, message, decoded in reader.iter_decoded_messages(
-                    log_time_order=True):
+                    topics=None if topics is None else list(topics), log_time_order=True):
                 messages.setdefault(channel.topic, []).append((message.log_time, decoded))
     return messages
