@@ -163,6 +163,22 @@ def test_path_trail_is_bounded_and_keeps_the_newest():
         PathTrail(max_points=1)
 
 
+def test_a_trail_strip_holds_the_points_made_as_they_were_added_and_keeps_them():
+    """The strip's points are the trail's positions at z 0.01; a strip taken earlier keeps
+    its points when the trail goes on (and drops its oldest)."""
+    from fuzzy_apf_nav.ros.markers import point
+    trail = PathTrail(max_points=4)
+    for index in range(3):
+        trail.add(0.5 * index, -0.5 * index)
+    first = trail.marker(STAMP)
+    for index in range(3, 9):
+        trail.add(0.5 * index, -0.5 * index)
+    later = trail.marker(STAMP)
+    assert first.points == [point(0.5 * i, -0.5 * i, 0.01) for i in range(3)]
+    assert later.points == [point(x, y, 0.01) for x, y in trail.points]
+    assert [p.x for p in later.points] == [2.5, 3.0, 3.5, 4.0]
+
+
 def test_marker_array_round_trips_and_delete_all():
     """A whole view survives the wire (CDR round trip); delete_all clears."""
     world = load_world('paper_static')

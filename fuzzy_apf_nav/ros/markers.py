@@ -286,28 +286,38 @@ def force_marker(x: float, y: float, fx: float, fy: float, stamp_ns: int, scale:
 
 
 class PathTrail:
-    """The robot's path so far, keeping at most ``max_points`` points (the newest)."""
+    """The robot's path so far, keeping at most ``max_points`` points (the newest).
+
+    Each point's ``geometry_msgs/Point`` is made once, when it is added, and the line strips
+    of :meth:`marker` share them: a strip is sent again every few ticks with the whole path,
+    up to ``max_points`` long. Do not modify a returned strip's points.
+    """
 
     def __init__(self, max_points: int = PATH_POINTS, min_spacing: float = 0.0):
         """Start empty; points closer than ``min_spacing`` m to the last one are skipped."""
         if max_points < 2:
             raise ValueError(f'PathTrail.max_points: expected >= 2, got {max_points}')
-        self.points = deque(maxlen=int(max_points))
+        self._messages = deque(maxlen=int(max_points))
         self.min_spacing = float(min_spacing)
+
+    @property
+    def points(self) -> list:
+        """Return the kept positions ``[(x, y), ...]``, oldest first."""
+        return [(p.x, p.y) for p in self._messages]
 
     def add(self, x: float, y: float) -> None:
         """Append a position (non-finite ones are ignored)."""
         if not (math.isfinite(x) and math.isfinite(y)):
             return
-        if self.points and math.hypot(x - self.points[-1][0],
-                                      y - self.points[-1][1]) < self.min_spacing:
+        last = self._messages[-1] if self._messages else None
+        if last is not None and math.hypot(x - last.x, y - last.y) < self.min_spacing:
             return
-        self.points.append((float(x), float(y)))
+        self._messages.append(point(x, y, 0.01))
 
     def marker(self, stamp_ns: int, frame: str = FRAME) -> Marker:
         """Return the path as a line strip (namespace ``path``, id 0)."""
         strip = make_marker('path', 0, Marker.LINE_STRIP, stamp_ns, frame)
-        strip.points = [point(px, py, 0.01) for px, py in self.points]
+        strip.points = list(self._messages)
         strip.scale.x = 0.04
         strip.color = color('path')
         return strip
