@@ -551,3 +551,37 @@ def test_odometry_tf_takes_any_bytes(data):
         assert isinstance(odometry_tf(get_typestore(Stores.ROS2_JAZZY), data), bytes)
     except ValueError:
         pass
+
+
+@pytest.mark.parametrize('publisher_left', [False, True])
+def test_the_drain_ends_sooner_once_every_publisher_is_gone(tmp_path, domain_id, publisher_left):
+    """A burst, then SIGINT: with the publisher gone first the drain ends on that (as when
+    the whole graph stops), with it still there on the quiet time; the burst is whole."""
+    from geometry_msgs.msg import Twist
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    count = 200
+    bag_path = tmp_path / 'bag'
+    recorder = ManagedProcess(RECORDER, ros_env(tmp_path, domain_id), tmp_path / 'drain.log',
+                              params={'output': str(bag_path), 'topics': ['/cmd_vel']})
+    with recorder, RosTestNode(domain_id, 'drain_test_publisher') as ros:
+        twist_pub = ros.node.create_publisher(
+            Twist, '/cmd_vel', QoSProfile(depth=count, reliability=ReliabilityPolicy.RELIABLE))
+        assert ros.spin_until(lambda: twist_pub.get_subscription_count() >= 1, 20.0)
+        assert recorder.wait_for_output('/cmd_vel: 1 publisher(s) matched', 20.0)
+        for index in range(count):
+            twist = Twist()
+            twist.linear.x = float(index)
+            twist_pub.publish(twist)
+        ros.spin_for(0.3)
+        if not publisher_left:
+            ros.node.destroy_publisher(twist_pub)
+            assert recorder.wait_for_output('/cmd_vel: 0 publisher(s) matched', 20.0)
+        recorder.send_signal(signal.SIGINT)
+        exit_code = recorder.wait(timeout=20.0)
+    log = recorder.output()
+    assert exit_code == 0, log
+    said = 'no message for 0.25 s' if publisher_left else 'every publisher gone'
+    assert f'drained: {said}' in log, log
+    twists = read_bag_rosbags(bag_path)['/cmd_vel']
+    assert [msg.linear.x for _, msg in twists] == [float(i) for i in range(count)]

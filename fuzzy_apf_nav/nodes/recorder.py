@@ -48,8 +48,10 @@ transform can be made of gives none, with one warning). ``record`` (``auto`` whe
 ``tf2_msgs`` is importable): ``/tf`` and ``/tf_static`` are subscribed and recorded as
 published (the simulator publishes them live there; ``/tf_static`` transient local).
 
-SIGINT and SIGTERM end the recording the same way: in-flight messages are drained, the bag is
-finalized, counts per topic are logged, and the process exits 0.
+SIGINT and SIGTERM end the recording the same way: in-flight messages are drained (until none
+came for ``DRAIN_QUIET_S``, or for ``DRAIN_GONE_QUIET_S`` once no topic has a publisher left, as
+when the launcher stops the whole graph; the log says which), the bag is finalized, counts per
+topic are logged, and the process exits 0.
 
 A subscription re-created for its QoS is destroyed at once, but the events executor may already
 hold a message or a match event of it; taking that raises ``InvalidHandle``. The spin loop
@@ -125,8 +127,10 @@ TF_OFFERED_QOS = {
 
 #: Wall-clock period of the QoS watch and the flush of held-back messages.
 WATCH_PERIOD_S = 0.1
-#: At shutdown, drain until no message came for this long (wall clock), at most DRAIN_MAX_S.
+#: At shutdown, drain until no message came for this long (wall clock), at most DRAIN_MAX_S;
+#: once no publisher is matched on any topic (the graph stopped with it), DRAIN_GONE_QUIET_S.
 DRAIN_QUIET_S = 0.25
+DRAIN_GONE_QUIET_S = 0.05
 DRAIN_MAX_S = 2.0
 
 
@@ -591,14 +595,23 @@ class Recorder(LeanNode):
         return counts
 
 
-def _drain(executor, recorder: Recorder) -> None:
-    """Take the messages still in flight: spin until quiet for DRAIN_QUIET_S (wall clock)."""
+def _drain(executor, recorder: Recorder) -> str:
+    """Take the messages still in flight; return why the drain ended.
+
+    Spin until no message came for DRAIN_QUIET_S (wall clock), or for DRAIN_GONE_QUIET_S
+    once no topic has a publisher matched (every writer is gone, so what is still to come is
+    only what was already on its way), at most DRAIN_MAX_S.
+    """
     start = time.monotonic()
     recorder.last_message_wall = start
     while time.monotonic() - start < DRAIN_MAX_S:
-        if time.monotonic() - recorder.last_message_wall > DRAIN_QUIET_S:
-            break
+        quiet = time.monotonic() - recorder.last_message_wall
+        if quiet > DRAIN_QUIET_S:
+            return f'no message for {DRAIN_QUIET_S} s'
+        if quiet > DRAIN_GONE_QUIET_S and not any(recorder.matched_publishers.values()):
+            return f'every publisher gone, no message for {DRAIN_GONE_QUIET_S} s'
         spin_once(executor, 0.02, 'recorder')
+    return f'{DRAIN_MAX_S} s passed'
 
 
 def main(args=None) -> int:
@@ -624,7 +637,7 @@ def main(args=None) -> int:
             while not stop_requested and rclpy.ok():
                 spin_once(executor, 0.1, 'recorder')
             if rclpy.ok():
-                _drain(executor, recorder)
+                recorder.get_logger().info(f'drained: {_drain(executor, recorder)}')
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         recorder.finalize()
