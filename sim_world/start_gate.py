@@ -7,6 +7,11 @@ a loaded run: docs/experiments.md). So the check belongs on the writer's side:
 :class:`StartGate` counts, for each of the simulator's publishers named in
 ``start_subscribers``, the readers matched to that writer (``get_subscription_count``).
 
+The reader's side of a match comes on its own time too: a reader matched late gets back only
+what the writer's keep-last history still holds. The launcher waits for that side where a
+loss would show, the recorder's (``fuzzy_apf_nav.harness.recorder_ready``); a chain node that
+misses tick 0 is answered by the tick published again.
+
 ``start_subscribers`` (the simulator's parameter) reads ``TOPIC=N,TOPIC=N``: each topic the
 simulator publishes, by its resolved name (``/odom``, ``/range/front``), and the readers it
 must have matched. ``''`` means no wait (the default: a graph of the user's own).

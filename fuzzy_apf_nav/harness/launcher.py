@@ -57,6 +57,7 @@ from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_
 from fuzzy_apf_nav.harness.graph import (graph_parameters, GRAPH_NODES, LIVE_NODE, NODES,
                                          parameter_text, params_files)
 from fuzzy_apf_nav.harness.parameter_overrides import CONTROLLER_OWNED, params_file_values
+from fuzzy_apf_nav.harness.recorder_ready import recorder_lacking
 from fuzzy_apf_nav.harness.robot_profiles import (DEFAULT_PROFILE, node_overrides,
                                                   params_file_triples, profile_names,
                                                   with_profile)
@@ -465,7 +466,8 @@ class RunSession:
             # The counts above are this node's view of the graph; the other nodes match the
             # same endpoints later. The simulator holds tick 0 until its own writers have
             # matched their readers (start_subscribers: with a fixed 0.25 s wait here instead,
-            # the recorder's /odom reader was matched 24 ticks into a loaded run).
+            # the recorder's /odom reader was matched 24 ticks into a loaded run), and missing()
+            # has waited for the recorder's side of its matches (recorder_ready).
             resume.call_async(Trigger.Request())
             finished = wait(lambda: self.status.get('outcome', 'running') != 'running',
                             self.args.wall_timeout)
@@ -506,9 +508,14 @@ class RunSession:
         ready = ready_subscribers(self.overrides)
         ready['/wheel_command'] += 1      # this observer's own subscription (the last answer)
 
+        recorder_log = Path(run_dir) / 'logs' / 'recorder.log'
+
         def missing():
             lacking = [f'{t} ({node.count_subscribers(t)}/{n} subscribers)'
                        for t, n in ready.items() if node.count_subscribers(t) < n]
+            if 'recorder' in graph.procs:       # its own side of each match (recorder_ready)
+                text = recorder_log.read_text(errors='replace') if recorder_log.is_file() else ''
+                lacking += recorder_lacking(text, node.count_publishers)
             if not resume.service_is_ready():
                 lacking.append('/sim/resume service')
             if self.args.live and not self.live_url(run_dir):
