@@ -8,7 +8,7 @@ simulator:
     physics_dt: 0.005          # s, fixed integration step (10 per tick)
     step_timeout: 2.0          # lockstep: wall s before the tick is published again (reported)
     marker_every: 2            # /markers on every k-th tick (0: never)
-    command_timeout: 0.5        # real time: an older wheel command (simulated s) becomes 0 V
+    command_timeout: 0.5        # real time: a command stamped longer ago (simulated s) is 0 V
     start_paused: false
     noise_seed: 0              # seed of the motor and sensor noise
     robot.radius: 0.2

@@ -7,9 +7,14 @@ time has arrived; if that takes longer than ``step_timeout`` (wall seconds) it s
 publishes the tick again. In real time mode it advances on a wall timer at ``real_time_factor``
 times real time, holding the last wheel command; ticks that fall behind the wall clock are caught
 up (at most ``MAX_CATCH_UP`` per timer call), so the factor holds on average. There, a wheel
-command older than ``command_timeout`` simulated seconds (the pid controller hung or died) is
-replaced by zero volts, logged once when it starts and once when commands return, so a lost
-controller never leaves the robot driving. A non-finite wheel command counts as zero volts.
+command older than ``command_timeout`` simulated seconds is replaced by zero volts, logged once
+when it starts and once when fresh commands return, so a lost or lagging controller never leaves
+the robot driving. A command's age runs from its stamp, the tick it answers (the pid controller
+stamps its answer with the joint states' tick), so a command computed from inputs that waited in
+a starved controller's queue is as stale as its inputs, however recently it arrived; an
+unstamped command (stamp 0, ``ros2 topic pub``) or one stamped ahead of the clock (a clock
+other than the simulated one) ages from its arrival. No command for that long is stale too
+(the pid controller hung or died). A non-finite wheel command counts as zero volts.
 
 Session mode (``session: true``, the default of ``ros2 launch`` and ``fuzzy-apf-nav session``): the
 robot starts with no goal and waits; each goal the planner takes (``apf/goal``, latched, an
@@ -101,8 +106,8 @@ class SimulatorSettings:
     step_timeout: float = setting(2.0, 'lockstep: wall seconds to wait for a wheel command',
                                   low=0.01, high=600.0)
     command_timeout: float = setting(INPUT_TIMEOUT, 'real time: a wheel command older than this '
-                                     '(simulated s) is replaced by zero volts', low=0.01,
-                                     high=600.0)
+                                     '(simulated s, from its stamp) is replaced by zero volts',
+                                     low=0.01, high=600.0)
     start_paused: bool = setting(False, 'wait for the resume service before the first tick')
     session: bool = setting(False, 'interactive session: no goal at start, goal after goal from '
                             'apf/goal, each time limit from the goal\'s arrival', read_only=True)
@@ -159,7 +164,7 @@ class Simulator(LeanNode):
         self.goals = GoalSession(self.sim, keep_going=self.session)
         self.paused = settings.start_paused
         self.command = (0.0, 0.0)
-        self.command_time = 0
+        self.command_time = self.command_received = 0
         self.faults = EpisodeLog(self.get_logger())
         self.waiting_since = None
         self.published = 0
@@ -259,7 +264,7 @@ class Simulator(LeanNode):
         self.sim.reset()
         self.goals = GoalSession(self.sim, keep_going=self.session)
         self.command = (0.0, 0.0)
-        self.command_time = 0
+        self.command_time = self.command_received = 0
         self.published = 0
         self.republished = 0
         self.tick = 0
@@ -310,10 +315,21 @@ class Simulator(LeanNode):
             self.get_logger().warn('non-finite wheel command: ignored, wheels held at zero')
             command = (0.0, 0.0)
         self.command = command
-        self.command_time = self.now_ns
-        self.faults.clear('wheel_command')
+        self.command_time = self.data_time(msg.header)
+        self.command_received = self.now_ns
+        if self.now_ns - self.command_time <= self.command_timeout_ns:
+            self.faults.clear('wheel_command')
         if self.lockstep and not self.paused and stamp_ns(msg.header) == self.now_ns:
             self.advance()
+
+    def data_time(self, header):
+        """Return the simulated time (ns) a wheel command's age counts from.
+
+        Its stamp, the tick it answers; its arrival (now) when it is unstamped (zero) or
+        stamped ahead of the simulated clock.
+        """
+        stamp = stamp_ns(header)
+        return stamp if 0 < stamp <= self.now_ns else self.now_ns
 
     def start_ticks(self):
         """Publish tick 0 once the start gate is open; until then the timer asks again."""
@@ -364,8 +380,13 @@ class Simulator(LeanNode):
         if not self.sim.active:
             return
         if not self.lockstep and self.now_ns - self.command_time > self.command_timeout_ns:
-            self.faults.report('wheel_command', f'no wheel command for more than '
-                               f'{self.command_timeout_ns * 1e-9:.2f} s simulated, zero volts')
+            limit = self.command_timeout_ns * 1e-9
+            if self.now_ns - self.command_received > self.command_timeout_ns:
+                why = f'no wheel command for more than {limit:.2f} s simulated'
+            else:
+                why = (f'wheel command for a tick {(self.now_ns - self.command_time) * 1e-9:.2f}'
+                       f' s old (more than {limit:.2f} s: its controllers lag)')
+            self.faults.report('wheel_command', f'{why}, zero volts')
             self.command = (0.0, 0.0)
         self.sim.step(*self.command)
         self.tick += 1

@@ -164,6 +164,44 @@ def test_real_time_mode_never_runs_ahead_of_the_factor(ros_processes):
         assert simulated >= 0.25 * factor * 2.0
 
 
+def drive_for(ros, probe, seconds, lag):
+    """For ``seconds`` of wall time, answer each new tick with (6 V, 6 V) stamped ``lag``
+    seconds before it (None: unstamped); return the last odometry's forward speed (m/s)."""
+    answered = len(probe.odom)
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        ros.spin_once(0.005)
+        if len(probe.odom) > answered:
+            answered = len(probe.odom)
+            tick = stamp_s(probe.odom[-1].header)
+            probe.send(0.0 if lag is None else tick - lag, 6.0, 6.0)
+    return probe.odom[-1].twist.twist.linear.x
+
+
+@pytest.mark.realtime
+def test_a_real_time_wheel_command_ages_from_the_tick_it_answers(ros_processes):
+    """Real time: commands answering the latest tick drive the robot. The same commands
+    stamped a second before it (computed by a controller a second behind its inputs) are
+    replaced by zero volts, however often they arrive, with one warning; when fresh ones come
+    back it says so once. Unstamped ones (``ros2 topic pub``) age from their arrival: they
+    drive."""
+    process = ros_processes(SIM, params={'world': 'paper_static', 'lockstep': False,
+                                         'real_time_factor': 2.0, 'start_paused': True})
+    with RosTestNode(ros_processes.domain_id) as ros:
+        probe = SimulatorProbe(ros)
+        assert probe.ready(), process.output()
+        assert probe.call('resume').success
+        assert drive_for(ros, probe, 1.0, lag=0.0) > 0.2, process.output()
+        assert abs(drive_for(ros, probe, 1.5, lag=1.0)) < 0.01, process.output()
+        assert drive_for(ros, probe, 1.0, lag=0.0) > 0.2
+        assert abs(drive_for(ros, probe, 1.0, lag=1.0)) < 0.01
+        assert drive_for(ros, probe, 1.0, lag=None) > 0.2
+        probe.call('pause')
+    output = process.output()
+    assert output.count('its controllers lag), zero volts') == 2, output
+    assert output.count('resuming') == 2, output
+
+
 MARKER_WORLD = """\
 name: marker_world
 start: {x: 0.0, y: 0.0, yaw: 0.0}
