@@ -291,3 +291,25 @@ def test_sigterm_stops_the_server(tmp_path, domain_id):
     live_view.stop()
     with socket.socket() as probe:
         assert probe.connect_ex(('127.0.0.1', port)) != 0
+
+
+@pytest.mark.ros
+def test_ctrl_c_as_it_begins_to_listen_exits_0(tmp_path, domain_id):
+    """A Ctrl-C a few milliseconds after the server listens (the node still being built)
+    ends the node with exit code 0, three times out of three. Before, 7 of 12 such stops
+    ended by SIGINT (-2), with no traceback: the Ctrl-C had come inside a string ``exec``."""
+    for attempt in range(3):
+        live_view = ManagedProcess(LIVE_VIEW, ros_env(tmp_path, domain_id),
+                                   tmp_path / f'live_view_{attempt}.log',
+                                   params={'port': 0, 'use_sim_time': True})
+        live_view.start()
+        try:
+            deadline = time.monotonic() + 30.0
+            while 'live view: ws://' not in live_view.output():
+                assert live_view.is_running() and time.monotonic() < deadline, \
+                    live_view.output()
+                time.sleep(0.002)
+            time.sleep(0.005 * attempt)
+        finally:
+            code = live_view.stop()
+        assert code == 0, (attempt, live_view.output())

@@ -10,13 +10,19 @@ Contract of :func:`spin_until_shutdown`: it returns when the node's context is s
 (rclpy's SIGINT or SIGTERM handler does that), and never busy-waits: it spins with a bounded
 timeout, because the events executor's own ``spin()`` in the rclpy of Jazzy 7.1 keeps a core at
 100 % while idle. An event of an entity destroyed after the middleware queued it raises
-``InvalidHandle`` on take; it is dropped with a debug line (:func:`spin_once`).
+``InvalidHandle`` on take; it is dropped with a debug line (:func:`spin_once`). However it
+ends (a return, or a KeyboardInterrupt from Ctrl-C), SIGINT and SIGTERM are ignored from then
+on and rclpy's signal thread has ended before its executor is freed
+(:func:`fuzzy_apf_nav.ros.node_signals.quiet_signals`: that thread may still be triggering the
+executor's guard condition).
 """
 
 from rclpy._rclpy_pybind11 import InvalidHandle
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.subscription import Subscription
+
+from fuzzy_apf_nav.ros.node_signals import quiet_signals
 
 #: Wall seconds one spin waits for work at most (how soon a shutdown is seen, when idle).
 SPIN_TIMEOUT = 0.5
@@ -65,5 +71,8 @@ def spin_until_shutdown(node):
     """
     executor = make_executor(node.context, events=takes_events(node))
     executor.add_node(node)
-    while node.context.ok():
-        spin_once(executor, SPIN_TIMEOUT, node.get_name())
+    try:
+        while node.context.ok():
+            spin_once(executor, SPIN_TIMEOUT, node.get_name())
+    finally:
+        quiet_signals()     # while the executor (and its SIGINT guard condition) still lives

@@ -27,6 +27,7 @@ from std_msgs.msg import Bool
 from fuzzy_apf_nav.basics.kinematics import yaw_from_quaternion
 from fuzzy_apf_nav.basics.schema import Schema
 from fuzzy_apf_nav.ros.executor import spin_until_shutdown
+from fuzzy_apf_nav.ros.node_signals import interrupt_once, quiet_signals, settle_before_exit
 from fuzzy_apf_nav.robot.scan import layout_refusal, Scan, scan_refusal
 
 #: Range sensors: best effort, keep last 5 (the sensor-data profile of rclpy).
@@ -650,8 +651,24 @@ def run(node_class, args=None):
     while the executor is taking a message. A parameter refused at start-up (by its range, a
     relation, or the ``ValueError`` of the algorithm's parameter class), or an override of a
     parameter the node does not declare (a misspelt key in a params file), ends the process
-    with exit code 2 and the reason.
+    with exit code 2 and the reason. A second Ctrl-C while it shuts down (pressed twice, or a
+    launcher's SIGINT beside the terminal's) is ignored: it would end the process by SIGINT
+    half-way through, which a launcher reports as a crash (exit code -2); only the first
+    raises KeyboardInterrupt. Nor does a Ctrl-C taken during a string ``exec`` (while a module
+    is imported, say) end a ``python -m`` run by SIGINT after it returned
+    (:mod:`fuzzy_apf_nav.ros.node_signals`).
     """
+    try:
+        return _run_node(node_class, args)
+    except KeyboardInterrupt:       # a second Ctrl-C, come while the first was being handled
+        return 0
+    finally:
+        settle_before_exit()
+
+
+def _run_node(node_class, args):
+    """:func:`run` without its last guard: the exit code, or a KeyboardInterrupt."""
+    interrupt_once()
     rclpy.init(args=args)
     node = None
     code = 0
@@ -677,13 +694,28 @@ def run(node_class, args=None):
         print(f'{node_class.__name__}: refused: {error}', file=sys.stderr)
         code = 2
     finally:
-        if node is not None:
-            close = getattr(node, 'close', None)
-            if close is not None:
-                close()
-            node.destroy_node()
-        rclpy.try_shutdown()
+        _shut_down(node)
     return code
+
+
+def _shut_down(node):
+    """Ignore Ctrl-C from now on, then destroy ``node`` (if any) and shut rclpy down.
+
+    Signals are quieted first (:func:`~fuzzy_apf_nav.ros.node_signals.quiet_signals`; also
+    when Ctrl-C came before the node spun). rclpy's signal thread may have shut the context
+    down itself on a Ctrl-C: then ``try_shutdown`` finds it shut down already.
+    """
+    quiet_signals()
+    if node is not None:
+        close = getattr(node, 'close', None)
+        if close is not None:
+            close()
+        node.destroy_node()
+    try:
+        rclpy.try_shutdown()
+    except RuntimeError:
+        if rclpy.ok():
+            raise
 
 
 def pose_from_odometry(msg):
