@@ -43,12 +43,12 @@ setup(
     extras_require={'test': ['pytest', 'hypothesis']},
     entry_points={
         'console_scripts': [
-            'planner = fuzzy_apf_nav.nodes.planner:main',
-            'fuzzy_controller = fuzzy_apf_nav.nodes.fuzzy_controller:main',
-            'pid_controller = fuzzy_apf_nav.nodes.pid_controller:main',
-            'simulator = sim_world.simulator_node:main',
-            'recorder = fuzzy_apf_nav.nodes.recorder:main',
-            'live_view = fuzzy_apf_nav.nodes.live_view:main',
+            'planner = fuzzy_apf_nav.nodes.entry:planner',
+            'fuzzy_controller = fuzzy_apf_nav.nodes.entry:fuzzy_controller',
+            'pid_controller = fuzzy_apf_nav.nodes.entry:pid_controller',
+            'simulator = fuzzy_apf_nav.nodes.entry:simulator',
+            'recorder = fuzzy_apf_nav.nodes.entry:recorder',
+            'live_view = fuzzy_apf_nav.nodes.entry:live_view',
             'navigate = fuzzy_apf_nav.harness.launcher:main',
             'fuzzy-apf-nav = fuzzy_apf_nav.cli:main',
         ],

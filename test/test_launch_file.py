@@ -45,15 +45,22 @@ class _Configuration(_Recorded):
 
 
 def _console_scripts():
-    """Return setup.py's console_scripts as ``{name: module}``, read from its AST."""
+    """Return setup.py's console_scripts as ``{name: module}``, read from its AST.
+
+    ``module`` is the module whose ``main`` the script runs: for a node's script, the module
+    its ``nodes.entry`` function imports.
+    """
     tree = ast.parse((ROOT / 'setup.py').read_text())
     for node in ast.walk(tree):
         if isinstance(node, ast.Dict):
             for key, value in zip(node.keys, node.values):
                 if isinstance(key, ast.Constant) and key.value == 'console_scripts':
                     entries = [ast.literal_eval(item) for item in value.elts]
-                    return {name.strip(): target.split(':')[0].strip()
-                            for name, target in (entry.split('=') for entry in entries)}
+                    targets = {name.strip(): target.strip().split(':')
+                               for name, target in (entry.split('=') for entry in entries)}
+                    return {name: (getattr(importlib.import_module(module), function).module
+                                   if module == 'fuzzy_apf_nav.nodes.entry' else module)
+                            for name, (module, function) in targets.items()}
     raise AssertionError('setup.py: no console_scripts')
 
 
