@@ -17,6 +17,10 @@ import pytest
 from ros_helpers import colcon_build, release_domain_id, reserve_domain_id, ros_env
 from ros_helpers import ros_domain, ros_processes  # noqa: F401
 
+#: Every child process a test starts prints its Python threads' stacks if a fatal signal ends
+#: it: a SIGSEGV in a node is otherwise only the exit code -11 in the report.
+os.environ.setdefault('PYTHONFAULTHANDLER', '1')
+
 
 def made_once(tmp_path_factory, name, make):
     """Return ``make(folder)`` (JSON-able), made once by whichever worker of the run asks first.
