@@ -32,6 +32,15 @@ from fuzzy_apf_nav.harness.ros_domains import release_domain_id, reserve_domain_
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
+def sigint_default():
+    """Reset SIGINT to its default action: a ``preexec_fn`` for a child a test sends Ctrl-C to.
+
+    A child of a background job in a non-interactive shell (CI) inherits SIGINT as ignored,
+    and a Python child then never raises KeyboardInterrupt.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def ros_env(tmp_path, domain_id: int | None = None) -> dict:
     """Return an environment for child processes isolated on their own ROS domain.
 

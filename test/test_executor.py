@@ -5,6 +5,10 @@ own, the node spinning on the executor the package's nodes spin on. Ctrl-C and S
 sent to real processes at each stage of a node's life (``ros.node_signals``, ``nodes.entry``).
 """
 
+import os
+import signal
+import subprocess
+import sys
 import time
 
 import pytest
@@ -17,7 +21,7 @@ from std_msgs.msg import Bool
 from fuzzy_apf_nav.ros.executor import make_executor, takes_events
 from fuzzy_apf_nav.ros.lean_node import LeanNode
 from fuzzy_apf_nav.ros.node_tools import EmergencyStop
-from ros_helpers import release_domain_id, reserve_domain_id
+from ros_helpers import release_domain_id, reserve_domain_id, ros_env, sigint_default
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -101,11 +105,8 @@ def _ctrl_c(command, env, gaps=(), first_line=None):
     """Start ``command`` with SIGINT at its default, and once it printed its first line (which
     must be ``first_line`` if given) send SIGINT, then one more after each of ``gaps``
     seconds; return its exit code and its whole output."""
-    import signal
-    import subprocess
     node = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                            text=True, preexec_fn=sigint_default)
     try:
         line = node.stdout.readline()
         assert line if first_line is None else line == first_line, line
@@ -121,8 +122,6 @@ def _ctrl_c(command, env, gaps=(), first_line=None):
 
 def _env_with_module(tmp_path, name, text):
     """Return a child environment (``ros_env``) in which module ``name`` holds ``text``."""
-    import os
-    from ros_helpers import ros_env
     (tmp_path / f'{name}.py').write_text(text)
     env = ros_env(tmp_path)
     env['PYTHONPATH'] = os.pathsep.join([str(tmp_path), env['PYTHONPATH']])
@@ -134,8 +133,6 @@ def test_a_node_pressed_ctrl_c_twice_still_exits_0(tmp_path, gap):
     """Two SIGINTs ``gap`` seconds apart (a second Ctrl-C, or a launcher's beside the
     terminal's) end a real node process with exit code 0 and no traceback; before, the second
     one, coming during the shutdown, ended it by SIGINT (-2)."""
-    import sys
-    from ros_helpers import ros_env
     code, output = _ctrl_c([sys.executable, '-m', 'fuzzy_apf_nav.nodes.pid_controller'],
                            ros_env(tmp_path), gaps=[gap])
     assert code == 0, output
@@ -173,9 +170,6 @@ def test_once_the_spin_ends_signals_no_longer_reach_rclpy(tmp_path):
     thread, which would trigger the executor's guard condition while the executor is freed (a
     SIGSEGV now and then), has ended. Before, the SIGTERM reached it and it shut the context
     down, and the SIGINT raised KeyboardInterrupt."""
-    import subprocess
-    import sys
-    from ros_helpers import ros_env
     done = subprocess.run([sys.executable, '-c', _SIGNALS_AFTER_THE_SPIN], env=ros_env(tmp_path),
                           capture_output=True, text=True, timeout=30.0)
     output = done.stdout + done.stderr
@@ -207,8 +201,6 @@ def test_a_ctrl_c_inside_a_string_exec_still_exits_0_under_python_m(tmp_path):
     """``python -m``: CPython 3.12 records a KeyboardInterrupt leaving a string ``exec`` as
     unhandled even though ``run`` handles it, and ended the process by SIGINT (-2) after it
     returned 0."""
-    import subprocess
-    import sys
     done = subprocess.run([sys.executable, '-m', 'interrupted_node'],
                           env=_env_with_module(tmp_path, 'interrupted_node', _INTERRUPTED_NODE),
                           capture_output=True, text=True, timeout=30.0)
@@ -233,7 +225,6 @@ def test_a_ctrl_c_while_a_node_still_imports_exits_0(tmp_path):
     """A node's console script (``nodes.entry``, as ``ros2 run`` starts it) stopped by Ctrl-C
     while it still imports the node's modules exits 0 with no traceback; a script that imported
     the node's module itself printed the import's traceback and died by SIGINT (-2)."""
-    import sys
     script = ('import sys\nfrom fuzzy_apf_nav.nodes.entry import node_entry\n'
               "sys.exit(node_entry('slow_node')())\n")
     code, output = _ctrl_c([sys.executable, '-c', script],
@@ -275,8 +266,6 @@ def test_only_the_first_ctrl_c_raises_and_a_quieted_node_takes_every_signal(tmp_
     SIGINT and SIGTERM change nothing, and after the settling they are ignored, with nothing
     written to stderr (a second SIGINT pending when SIGINT was set to SIG_IGN printed "Signal 2
     ignored due to race condition")."""
-    import subprocess
-    import sys
     done = subprocess.run([sys.executable, '-c', _SIGNAL_STAGES], capture_output=True, text=True,
                           timeout=30.0)
     assert done.returncode == 0, done.stdout + done.stderr

@@ -10,6 +10,7 @@ import sys
 import time
 
 from fuzzy_apf_nav.harness.launcher import Graph
+from ros_helpers import sigint_default
 
 CHILD = '''
 import signal, sys, time
@@ -31,7 +32,7 @@ def test_stop_signals_every_process_at_once_and_terms_the_one_that_hangs(tmp_pat
         out = open(tmp_path / f'{name}.log', 'wb')
         proc = subprocess.Popen([sys.executable, '-c', CHILD, str(tmp_path / name), kind],
                                 stdout=out, stderr=subprocess.STDOUT,
-                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                                preexec_fn=sigint_default)
         graph.procs[name] = (proc, out)
     deadline = time.monotonic() + 30.0
     while not all((tmp_path / f'{n}.up').exists() for n in graph.procs):

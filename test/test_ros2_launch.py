@@ -37,7 +37,7 @@ import pytest
 import yaml
 
 from ros_helpers import (installed_env, release_domain_id, REPO_ROOT, reserve_domain_id,
-                         RosTestNode, SimStatus)
+                         RosTestNode, sigint_default, SimStatus)
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e, pytest.mark.realtime]
 
@@ -169,7 +169,7 @@ def start_launch(ros2, colcon_install, tmp_path, *arguments):
          *arguments],
         env=env, cwd=work, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
         start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        preexec_fn=sigint_default)
     return work, env, domain, log_path, log, proc
 
 

@@ -47,7 +47,8 @@ from std_srvs.srv import Trigger
 from foxglove_ws_client import FoxgloveClient, pose_stamped_cdr
 from fuzzy_apf_nav.ros.bag import read_bag_rosbags
 from fuzzy_apf_nav.ros.node_tools import RELIABLE_QOS
-from ros_helpers import release_domain_id, reserve_domain_id, ros_env, RosTestNode, SimStatus
+from ros_helpers import (release_domain_id, reserve_domain_id, ros_env, RosTestNode,
+                         sigint_default, SimStatus)
 
 pytestmark = [pytest.mark.ros, pytest.mark.e2e, pytest.mark.realtime]
 
@@ -69,8 +70,7 @@ def interactive(command, env, log_path):
     """Start ``command`` with SIGINT at its default (as from a terminal); return the Popen."""
     log = open(log_path, 'wb')
     return subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT,
-                            stdin=subprocess.DEVNULL,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                            stdin=subprocess.DEVNULL, preexec_fn=sigint_default)
 
 
 @contextmanager

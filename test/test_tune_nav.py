@@ -25,6 +25,7 @@ from fuzzy_apf_nav.evaluation import tune_nav, tune_space
 from fuzzy_apf_nav.evaluation.tune_objective import RATIO_CAP, score
 from fuzzy_apf_nav.harness.node_parameters import node_parameters
 from fuzzy_apf_nav.harness.parameter_overrides import loop_settings, parse_value
+from ros_helpers import sigint_default
 from test_bench import _empty_world
 
 PNG = b'\x89PNG\r\n\x1a\n'
@@ -106,8 +107,7 @@ def _command(tmp_path, trials):
 def _interrupt_after_first_trial(command, database):
     """Start ``command`` with SIGINT at its default, send SIGINT after a complete trial."""
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, preexec_fn=lambda: signal.signal(signal.SIGINT,
-                                                                           signal.SIG_DFL))
+                               text=True, preexec_fn=sigint_default)
     deadline = time.monotonic() + 120.0
     while _complete(database) < 1 and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
